@@ -1,0 +1,12 @@
+# Per map update timings and counts of the landing commander.
+std_msgs/Header header   # stamp of the processed map
+float32 safety_map_ms    # inflation by the safety radius
+float32 candidates_ms    # extraction of the free cells (with stride)
+float32 kdtree_ms        # k-d tree build
+float32 query_ms         # nearest / scored target query
+float32 total_ms
+uint32 map_width
+uint32 map_height
+uint32 stride             # candidate sampling stride in cells (1 = every cell)
+uint32 candidates
+string state              # state machine state, e.g. IDLE, APPROACH, DESCEND, LANDED

@@ -1,0 +1,32 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>safety_pipeline</name>
+  <version>0.1.0</version>
+  <description>
+    Safe landing of a multirotor in populated areas: a stereo person detector triangulates
+    people into a point cloud, a Temporal OctoMap keeps them with a lifetime per node and
+    projects them to an occupancy grid, and a landing commander inflates the grid by a safety
+    radius and flies a PX4 vehicle through MAVROS to the nearest safe point. Includes an
+    embedded simulator and an evaluation node.
+  </description>
+  <maintainer email="safety-pipeline@example.org">safety_pipeline developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <build_depend>message_generation</build_depend>
+  <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>
+
+  <exec_depend>message_runtime</exec_depend>
+  <exec_depend>mavros_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>rosbag</test_depend>
+  <test_depend>rostest</test_depend>
+</package>

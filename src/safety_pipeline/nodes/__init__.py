@@ -1,0 +1,1 @@
+"""Thin rospy wrappers: one class per node, parameters, publishers and subscribers."""

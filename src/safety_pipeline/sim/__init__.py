@@ -1,0 +1,1 @@
+"""Embedded simulator (world, crowds, stereo renderer, vehicle emulator); ROS-free."""
