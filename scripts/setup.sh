@@ -4,7 +4,7 @@ set -uo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$REPO/.venv"
-WS="$REPO/.ws"
+WS="${SP_WS:-$REPO/.ws}"  # SP_WS: another workspace folder (parallel builds)
 STAMPS="$WS/.stamps"
 
 # Debian packages: ROS 1 (Noetic era), liboctomap, build and test tools, rviz under Xvfb.
