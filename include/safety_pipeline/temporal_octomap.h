@@ -1,0 +1,141 @@
+// Temporal OctoMap core: an occupancy octree whose nodes carry the time they were last observed,
+// a ground footprint of what the camera saw, and an incrementally updated 2-D projection.
+// No ROS in here: times are seconds (message stamps), poses are octomath::Pose6D in the map frame.
+#ifndef SAFETY_PIPELINE_TEMPORAL_OCTOMAP_H
+#define SAFETY_PIPELINE_TEMPORAL_OCTOMAP_H
+
+#include <octomap/OcTreeNode.h>
+#include <octomap/OccupancyOcTreeBase.h>
+#include <octomap/math/Pose6D.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace safety_pipeline {
+
+// An occupancy node stamped with the message time (seconds) of its last observation. On an inner
+// node the stamp is a lower bound of the stamps below it, so expiry only walks stale subtrees.
+class StampedNode : public octomap::OcTreeNode {
+ public:
+  StampedNode() = default;
+  StampedNode(const StampedNode&) = default;
+  // octomap 1.9.7's deleteNode(key) deletes an inner node whose last child it removed without
+  // freeing its (now empty) child array, which the base destructor asserts against: free it here.
+  ~StampedNode() {
+    delete[] children;
+    children = nullptr;
+  }
+  bool operator==(const StampedNode& rhs) const { return value == rhs.value && stamp == rhs.stamp; }
+  void copyData(const StampedNode& from) {
+    octomap::OcTreeNode::copyData(from);
+    stamp = from.stamp;
+  }
+  double stamp = 0.0;
+};
+
+class StampedOcTree : public octomap::OccupancyOcTreeBase<StampedNode> {
+ public:
+  explicit StampedOcTree(double resolution) : octomap::OccupancyOcTreeBase<StampedNode>(resolution) {}
+  StampedOcTree* create() const override { return new StampedOcTree(resolution); }
+  std::string getTreeType() const override { return "StampedOcTree"; }
+};
+
+// Tunables; the names in comments are the node's private parameters, used in error messages.
+struct TemporalOctomapConfig {
+  double resolution = 0.5;           // resolution: voxel edge (m)
+  double prob_hit = 0.7;             // sensor_model/hit
+  double prob_miss = 0.4;            // sensor_model/miss
+  double clamp_min = 0.12;           // sensor_model/min
+  double clamp_max = 0.97;           // sensor_model/max
+  double occupancy_threshold = 0.5;  // occupancy_threshold
+  double max_range = 30.0;           // max_range: points and ground farther from the sensor are ignored (m)
+  double lifetime = 5.0;             // lifetime: a node not re-observed within it is removed (s)
+  double ground_z = 0.0;             // ground_z: height of the ground plane (m)
+  double min_z = -1.0;               // min_z, max_z: occupied voxels in this height band project
+  double max_z = 3.0;                //   to the grid as 100 (m)
+};
+
+// Throws std::invalid_argument "parameter ~NAME = VALUE is out of range: must be EXPECTATION"
+// for the first out-of-range field of config.
+void validate(const TemporalOctomapConfig& config);
+// The same message format for any other parameter (used by the node for its own ones).
+void checkParameter(bool ok, const std::string& name, double value, const std::string& expectation);
+
+// Pinhole intrinsics of a rectified image (sensor_msgs/CameraInfo K, width, height).
+struct CameraModel {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  unsigned width = 0, height = 0;
+};
+
+struct ScanStats {
+  unsigned used = 0;          // finite points within max_range, inserted
+  unsigned invalid = 0;       // NaN / inf
+  unsigned out_of_range = 0;  // beyond max_range (not inserted, no free ray either)
+};
+
+// The projection: row-major (row = y, column = x) like nav_msgs/OccupancyGrid.data; cell (0, 0)
+// has its corner at (origin_x, origin_y). 100 occupied, 0 observed free, -1 unknown.
+struct ProjectedMap {
+  static constexpr int8_t kOccupied = 100, kFree = 0, kUnknown = -1;
+  double resolution = 0, origin_x = 0, origin_y = 0;
+  unsigned width = 0, height = 0;
+  std::vector<int8_t> cells;
+  int8_t at(double x, double y) const;  // kUnknown outside the grid
+};
+
+// One occupied voxel for the lifetime view: centre, edge and remaining lifetime in [0, 1]
+// (1 just observed, 0 about to expire).
+struct OccupiedVoxel {
+  double x, y, z, size, remaining;
+};
+
+class TemporalOctomap {
+ public:
+  explicit TemporalOctomap(const TemporalOctomapConfig& config);  // throws std::invalid_argument
+
+  // Ground cells (keys at ground_z) whose centres the camera sees: in front of it, inside the
+  // image, within max_range of the camera. camera_in_map is the optical frame (z forward).
+  octomap::KeySet footprint(const CameraModel& camera, const octomath::Pose6D& camera_in_map) const;
+
+  // Inserts a scan: points in the sensor frame (sensor_in_map puts them in the map), ray cast
+  // from the sensor origin to each end voxel (free), end voxels occupied; `observed_ground`
+  // (from footprint()) is marked free too, except voxels occupied in this scan. Every touched
+  // node is stamped with `stamp`.
+  ScanStats insert(const std::vector<octomap::point3d>& points, const octomath::Pose6D& sensor_in_map,
+                   double stamp, const octomap::KeySet& observed_ground = octomap::KeySet());
+
+  // Removes every node last observed before now - lifetime (collect, then delete); returns the
+  // number removed. A clock that jumped back by more than a lifetime (a restarted bag) clears all.
+  unsigned expire(double now);
+
+  // Brings the projection up to date, recomputing only the columns changed since the last call.
+  const ProjectedMap& project();
+
+  std::vector<OccupiedVoxel> occupiedVoxels(double now) const;
+  unsigned leafCount() const { return leaves_; }
+  const StampedOcTree& tree() const { return tree_; }
+  const TemporalOctomapConfig& config() const { return config_; }
+
+ private:
+  void observe(const octomap::OcTreeKey& key, bool occupied, double stamp);
+  double collectExpired(StampedNode* node, const octomap::OcTreeKey& key, unsigned depth, double cutoff,
+                        std::vector<octomap::OcTreeKey>& expired);
+  void markDirty(const octomap::OcTreeKey& key);
+  int8_t columnValue(octomap::key_type kx, octomap::key_type ky) const;
+  void growGrid(octomap::key_type min_kx, octomap::key_type min_ky, octomap::key_type max_kx,
+                octomap::key_type max_ky);
+
+  TemporalOctomapConfig config_;
+  StampedOcTree tree_;
+  unsigned leaves_ = 0;
+  double newest_stamp_ = 0.0;
+  octomap::key_type ground_kz_, band_min_kz_, band_max_kz_, scan_min_kz_;
+  std::vector<uint32_t> dirty_;  // columns (kx << 16 | ky) changed since the last projection
+  ProjectedMap map_;
+  octomap::key_type map_kx0_ = 0, map_ky0_ = 0;  // key of cell (0, 0)
+};
+
+}  // namespace safety_pipeline
+
+#endif  // SAFETY_PIPELINE_TEMPORAL_OCTOMAP_H

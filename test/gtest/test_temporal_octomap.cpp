@@ -1,0 +1,331 @@
+// The temporal octomap core: insertion, lifetime expiry on a controlled clock, projection
+// values and their incremental upkeep, footprint geometry, bad input and parameter checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "safety_pipeline/temporal_octomap.h"
+
+namespace safety_pipeline {
+namespace {
+
+using octomap::point3d;
+
+TemporalOctomapConfig testConfig() {
+  TemporalOctomapConfig config;
+  config.resolution = 0.5;
+  config.lifetime = 5.0;
+  config.max_range = 30.0;
+  return config;
+}
+
+// Optical frame of a camera at (x, y, height) looking straight down: x right = map +x,
+// y down = map -y, z forward = map -z (180 degrees about x).
+octomath::Pose6D nadirCamera(double x, double y, double height) {
+  return octomath::Pose6D(octomath::Vector3(x, y, height), octomath::Quaternion(0, 1, 0, 0));
+}
+
+// A map point seen from nadirCamera(cx, cy, height), in the optical frame.
+point3d inCamera(const point3d& map_point, double cx, double cy, double height) {
+  return point3d(map_point.x() - cx, -(map_point.y() - cy), height - map_point.z());
+}
+
+CameraModel vga() {
+  CameraModel camera;
+  camera.fx = camera.fy = 320;
+  camera.cx = 320;
+  camera.cy = 240;
+  camera.width = 640;
+  camera.height = 480;
+  return camera;
+}
+
+const StampedNode* voxel(const TemporalOctomap& octomap, double x, double y, double z) {
+  return octomap.tree().search(x, y, z);
+}
+
+TEST(TemporalOctomap, InsertionMarksTheEndVoxelOccupiedAndTheRayFree) {
+  TemporalOctomap octomap(testConfig());
+  const point3d person(2.2, -1.3, 1.1);
+  const ScanStats stats = octomap.insert({inCamera(person, 0, 0, 10)}, nadirCamera(0, 0, 10), 100.0);
+  EXPECT_EQ(stats.used, 1u);
+  EXPECT_EQ(stats.invalid, 0u);
+
+  const StampedNode* end = voxel(octomap, 2.2, -1.3, 1.1);
+  ASSERT_NE(end, nullptr);
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(end));
+  EXPECT_DOUBLE_EQ(end->stamp, 100.0);
+  const StampedNode* midway = voxel(octomap, 1.1, -0.65, 5.55);
+  ASSERT_NE(midway, nullptr);
+  EXPECT_FALSE(octomap.tree().isNodeOccupied(midway));
+  EXPECT_EQ(voxel(octomap, 2.2, 1.3, 1.1), nullptr);  // never on a ray
+  EXPECT_EQ(voxel(octomap, 2.2, -1.3, 0.4), nullptr);  // behind the person
+  EXPECT_EQ(octomap.leafCount(), octomap.tree().getNumLeafNodes());
+  EXPECT_GT(octomap.leafCount(), 10u);  // the free ray of ~18 voxels plus the end voxel
+}
+
+TEST(TemporalOctomap, NodesExpireAfterTheLifetimeOfTheirLastObservation) {
+  TemporalOctomap octomap(testConfig());
+  const point3d a(1, 1, 1), b(-3, 2, 1);
+  octomap.insert({inCamera(a, 0, 0, 10)}, nadirCamera(0, 0, 10), 100.0);
+  octomap.insert({inCamera(b, 0, 0, 10)}, nadirCamera(0, 0, 10), 103.0);
+
+  EXPECT_EQ(octomap.expire(104.9), 0u);
+  EXPECT_NE(voxel(octomap, 1, 1, 1), nullptr);
+  EXPECT_GT(octomap.expire(105.1), 0u);  // a's voxels, but for those near the camera that b's ray shares
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
+  ASSERT_NE(voxel(octomap, -3, 2, 1), nullptr);
+  EXPECT_EQ(octomap.leafCount(), octomap.tree().getNumLeafNodes());
+
+  octomap.insert({inCamera(b, 0, 0, 10)}, nadirCamera(0, 0, 10), 106.0);  // re-observed
+  octomap.expire(110.5);
+  EXPECT_NE(voxel(octomap, -3, 2, 1), nullptr);
+  octomap.expire(111.1);
+  EXPECT_EQ(octomap.leafCount(), 0u);
+  EXPECT_EQ(octomap.tree().size(), 0u);
+}
+
+TEST(TemporalOctomap, SaturatedNodesAreRestampedWhenReobserved) {
+  // octomap's updateNode returns early for a node already at the clamping bound; its stamp
+  // must move all the same, or a person standing still would expire while in view.
+  TemporalOctomap octomap(testConfig());
+  const point3d person(0.3, 0.3, 1.2);
+  for (int t = 0; t <= 20; ++t) octomap.insert({inCamera(person, 0, 0, 10)}, nadirCamera(0, 0, 10), t);
+  const StampedNode* node = voxel(octomap, 0.3, 0.3, 1.2);
+  ASSERT_NE(node, nullptr);
+  EXPECT_FLOAT_EQ(node->getLogOdds(), octomap.tree().getClampingThresMaxLog());
+  EXPECT_EQ(octomap.expire(24.0), 0u);
+  EXPECT_NE(voxel(octomap, 0.3, 0.3, 1.2), nullptr);
+  EXPECT_GT(octomap.expire(25.5), 0u);
+  EXPECT_EQ(octomap.leafCount(), 0u);
+}
+
+TEST(TemporalOctomap, LateCloudNeverShortensALifetimeNorHidesFromExpiry) {
+  TemporalOctomap octomap(testConfig());
+  const point3d person(4, 4, 1);
+  octomap.insert({inCamera(person, 0, 0, 10)}, nadirCamera(0, 0, 10), 50.0);
+  octomap.expire(50.0);  // tightens the inner bounds to 50
+  octomap.insert({inCamera(person, 0, 0, 10)}, nadirCamera(0, 0, 10), 48.0);  // arrives late
+  EXPECT_DOUBLE_EQ(voxel(octomap, 4, 4, 1)->stamp, 50.0);
+  const point3d other(-4, -4, 1);
+  octomap.insert({inCamera(other, 0, 0, 10)}, nadirCamera(0, 0, 10), 44.0);  // much later
+  octomap.expire(49.5);
+  EXPECT_EQ(voxel(octomap, -4, -4, 1), nullptr);
+  EXPECT_NE(voxel(octomap, 4, 4, 1), nullptr);
+}
+
+TEST(TemporalOctomap, ClockJumpingBackClearsTheMap) {
+  TemporalOctomap octomap(testConfig());
+  octomap.insert({inCamera(point3d(1, 1, 1), 0, 0, 10)}, nadirCamera(0, 0, 10), 1000.0);
+  octomap.project();
+  EXPECT_GT(octomap.expire(10.0), 0u);
+  EXPECT_EQ(octomap.leafCount(), 0u);
+  EXPECT_EQ(octomap.project().at(1, 1), ProjectedMap::kUnknown);
+}
+
+TEST(TemporalOctomap, ProjectionIsOccupiedObservedFreeOrUnknown) {
+  TemporalOctomapConfig config = testConfig();
+  config.max_z = 3.0;
+  TemporalOctomap octomap(config);
+  const octomath::Pose6D camera = nadirCamera(0, 0, 10);
+  const std::vector<point3d> points = {inCamera(point3d(2.1, 1.1, 1.0), 0, 0, 10),
+                                       inCamera(point3d(-2.1, 2.1, 5.0), 0, 0, 10)};  // above max_z
+  octomap.insert(points, camera, 10.0, octomap.footprint(vga(), camera));
+  const ProjectedMap& map = octomap.project();
+  EXPECT_EQ(map.at(2.1, 1.1), ProjectedMap::kOccupied);
+  EXPECT_EQ(map.at(-2.1, 2.1), ProjectedMap::kFree);  // seen, but nothing in [min_z, max_z]
+  EXPECT_EQ(map.at(-5.0, -5.0), ProjectedMap::kFree);   // footprint
+  EXPECT_EQ(map.at(9.9, 0.0), ProjectedMap::kFree);     // footprint edge: x within 10 m
+  EXPECT_EQ(map.at(10.1, 0.0), ProjectedMap::kUnknown);  // just outside the image
+  EXPECT_EQ(map.at(200.0, 0.0), ProjectedMap::kUnknown);  // outside the grid
+  EXPECT_DOUBLE_EQ(map.resolution, 0.5);
+  EXPECT_EQ(map.cells.size(), static_cast<size_t>(map.width) * map.height);
+  // The grid covers the footprint and grows when the camera moves on.
+  EXPECT_LE(map.origin_x, -10.0);
+  const unsigned width = map.width;
+  const octomath::Pose6D moved = nadirCamera(60, 0, 10);
+  octomap.insert({}, moved, 11.0, octomap.footprint(vga(), moved));
+  EXPECT_GT(octomap.project().width, width);
+  EXPECT_EQ(octomap.project().at(60, 0), ProjectedMap::kFree);
+  EXPECT_EQ(octomap.project().at(2.1, 1.1), ProjectedMap::kOccupied);
+
+  octomap.expire(15.5);  // the first frame expires, the second is still in its lifetime
+  EXPECT_EQ(octomap.project().at(2.1, 1.1), ProjectedMap::kUnknown);
+  EXPECT_EQ(octomap.project().at(-5.0, -5.0), ProjectedMap::kUnknown);
+  EXPECT_EQ(octomap.project().at(60, 0), ProjectedMap::kFree);
+}
+
+// The projection computed from scratch, from every leaf of the tree.
+std::vector<int8_t> fullProjection(const TemporalOctomap& octomap, const ProjectedMap& map) {
+  std::vector<int8_t> cells(map.cells.size(), ProjectedMap::kUnknown);
+  const TemporalOctomapConfig& c = octomap.config();
+  const StampedOcTree& tree = octomap.tree();
+  const double low = tree.keyToCoord(std::min(tree.coordToKey(c.ground_z), tree.coordToKey(c.min_z)));
+  const double band_low = tree.keyToCoord(tree.coordToKey(c.min_z));
+  const double band_high = tree.keyToCoord(tree.coordToKey(c.max_z));
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const double z = it.getZ();
+    if (z < low - 1e-6 || z > band_high + 1e-6) continue;
+    const int col = static_cast<int>(std::floor((it.getX() - map.origin_x) / map.resolution));
+    const int row = static_cast<int>(std::floor((it.getY() - map.origin_y) / map.resolution));
+    EXPECT_TRUE(col >= 0 && row >= 0 && col < static_cast<int>(map.width) && row < static_cast<int>(map.height));
+    int8_t& cell = cells[static_cast<size_t>(row) * map.width + col];
+    if (z >= band_low - 1e-6 && tree.isNodeOccupied(*it)) {
+      cell = ProjectedMap::kOccupied;
+    } else if (cell == ProjectedMap::kUnknown) {
+      cell = ProjectedMap::kFree;
+    }
+  }
+  return cells;
+}
+
+TEST(TemporalOctomap, IncrementalProjectionEqualsAFullProjection) {
+  TemporalOctomapConfig config = testConfig();
+  config.lifetime = 2.0;
+  TemporalOctomap octomap(config);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> spread(-8.0, 8.0), height(0.0, 2.0);
+  for (int frame = 0; frame < 60; ++frame) {
+    const double t = frame * 0.1, cx = 1.5 * frame, cy = 10.0 * std::sin(frame * 0.2);
+    const octomath::Pose6D camera = nadirCamera(cx, cy, 10);
+    std::vector<point3d> points;
+    for (int i = 0; i < 30; ++i) {
+      points.push_back(inCamera(point3d(cx + spread(random), cy + spread(random), height(random)), cx, cy, 10));
+    }
+    octomap.insert(points, camera, t, octomap.footprint(vga(), camera));
+    octomap.expire(t);
+    if (frame % 7 == 0) {
+      const ProjectedMap& map = octomap.project();
+      ASSERT_EQ(map.cells, fullProjection(octomap, map)) << "frame " << frame;
+    }
+  }
+  octomap.expire(100.0);
+  const ProjectedMap& map = octomap.project();
+  EXPECT_EQ(map.cells, std::vector<int8_t>(map.cells.size(), ProjectedMap::kUnknown));
+}
+
+TEST(TemporalOctomap, FootprintOfANadirCameraIsTheImageRectangleOnTheGround) {
+  TemporalOctomap octomap(testConfig());
+  // 640 x 480, f = 320 px at 10 m: 20 m x 15 m on the ground, centred under the camera.
+  const octomap::KeySet cells = octomap.footprint(vga(), nadirCamera(10, 20, 10));
+  EXPECT_EQ(cells.size(), 40u * 30u);
+  const StampedOcTree& tree = octomap.tree();
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  for (const octomap::OcTreeKey& key : cells) {
+    const point3d centre = tree.keyToCoord(key);
+    EXPECT_NEAR(centre.z(), 0.25, 1e-6);  // the ground voxel at ground_z = 0
+    lo_x = std::min<double>(lo_x, centre.x());
+    hi_x = std::max<double>(hi_x, centre.x());
+    lo_y = std::min<double>(lo_y, centre.y());
+    hi_y = std::max<double>(hi_y, centre.y());
+  }
+  EXPECT_NEAR(lo_x, 0.25, 1e-4);
+  EXPECT_NEAR(hi_x, 19.75, 1e-4);
+  EXPECT_NEAR(lo_y, 12.75, 1e-4);
+  EXPECT_NEAR(hi_y, 27.25, 1e-4);
+}
+
+TEST(TemporalOctomap, FootprintOfATiltedCameraStopsAtMaxRange) {
+  TemporalOctomapConfig config = testConfig();
+  config.max_range = 20.0;
+  TemporalOctomap octomap(config);
+  // Looking 30 degrees below the horizon toward +y: the upper image rows see the sky.
+  const octomath::Pose6D camera(octomath::Vector3(0, 0, 10), octomath::Quaternion(octomath::Vector3(-2 * M_PI / 3, 0, 0)));
+  const point3d forward = camera.rot().rotate(point3d(0, 0, 1));
+  ASSERT_NEAR(forward.y(), std::cos(M_PI / 6), 1e-5);
+  ASSERT_NEAR(forward.z(), -std::sin(M_PI / 6), 1e-5);
+  const octomap::KeySet cells = octomap.footprint(vga(), camera);
+  ASSERT_FALSE(cells.empty());
+  double farthest = 0, nearest_y = 1e9;
+  for (const octomap::OcTreeKey& key : cells) {
+    const point3d centre = octomap.tree().keyToCoord(key);
+    farthest = std::max<double>(farthest, std::hypot(centre.x(), centre.y()));
+    nearest_y = std::min<double>(nearest_y, centre.y());
+  }
+  const double ground_radius = std::sqrt(20.0 * 20.0 - 10.0 * 10.0);
+  EXPECT_LE(farthest, ground_radius);
+  EXPECT_GT(farthest, ground_radius - 1.0);
+  // The lowest image row looks 30 + 36.9 degrees below the horizon: the ground from there on.
+  EXPECT_NEAR(nearest_y, 10.0 / std::tan(M_PI / 6 + std::atan(240.0 / 320.0)), 0.5);
+
+  EXPECT_TRUE(octomap.footprint(vga(), nadirCamera(0, 0, 25)).empty());   // ground beyond max_range
+  EXPECT_TRUE(octomap.footprint(vga(), nadirCamera(0, 0, -1)).empty());   // below the ground
+}
+
+TEST(TemporalOctomap, EmptyCloudStillMarksTheFootprint) {
+  TemporalOctomap octomap(testConfig());
+  const octomath::Pose6D camera = nadirCamera(0, 0, 10);
+  const ScanStats stats = octomap.insert({}, camera, 1.0, octomap.footprint(vga(), camera));
+  EXPECT_EQ(stats.used, 0u);
+  EXPECT_EQ(octomap.leafCount(), 1200u);
+  EXPECT_EQ(octomap.project().at(3, 3), ProjectedMap::kFree);
+}
+
+TEST(TemporalOctomap, NonFinitePointsAreSkippedAndCounted) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const point3d valid = inCamera(point3d(1, 2, 1), 0, 0, 10);
+  TemporalOctomap octomap(testConfig()), reference(testConfig());
+  const ScanStats stats = octomap.insert(
+      {point3d(nan, 0, 5), valid, point3d(0, inf, 5), point3d(0, 0, -inf), point3d(0, 0, 31)}, nadirCamera(0, 0, 10), 1.0);
+  EXPECT_EQ(stats.used, 1u);
+  EXPECT_EQ(stats.invalid, 3u);
+  EXPECT_EQ(stats.out_of_range, 1u);  // 31 m > max_range: no end voxel and no free ray
+  reference.insert({valid}, nadirCamera(0, 0, 10), 1.0);
+  EXPECT_EQ(octomap.leafCount(), reference.leafCount());
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(voxel(octomap, 1, 2, 1)));
+}
+
+TEST(TemporalOctomap, OccupiedVoxelsCarryTheirRemainingLifetime) {
+  TemporalOctomap octomap(testConfig());
+  octomap.insert({inCamera(point3d(1, 1, 1), 0, 0, 10)}, nadirCamera(0, 0, 10), 10.0);
+  octomap.insert({inCamera(point3d(-1, -1, 1), 0, 0, 10)}, nadirCamera(0, 0, 10), 12.0);
+  const std::vector<OccupiedVoxel> voxels = octomap.occupiedVoxels(13.0);
+  ASSERT_EQ(voxels.size(), 2u);
+  for (const OccupiedVoxel& v : voxels) {
+    EXPECT_DOUBLE_EQ(v.size, 0.5);
+    EXPECT_NEAR(v.remaining, v.x > 0 ? 0.4 : 0.8, 1e-9);  // (stamp + 5 - 13) / 5
+  }
+}
+
+TEST(TemporalOctomapConfig, OutOfRangeValuesNameTheParameter) {
+  struct Case {
+    void (*breaks)(TemporalOctomapConfig&);
+    std::string name;
+  };
+  const std::vector<Case> cases = {
+      {[](TemporalOctomapConfig& c) { c.resolution = 0; }, "~resolution"},
+      {[](TemporalOctomapConfig& c) { c.prob_hit = 0.4; }, "~sensor_model/hit"},
+      {[](TemporalOctomapConfig& c) { c.prob_miss = 0.6; }, "~sensor_model/miss"},
+      {[](TemporalOctomapConfig& c) { c.clamp_min = 0; }, "~sensor_model/min"},
+      {[](TemporalOctomapConfig& c) { c.clamp_max = 1; }, "~sensor_model/max"},
+      {[](TemporalOctomapConfig& c) { c.occupancy_threshold = 0.99; }, "~occupancy_threshold"},
+      {[](TemporalOctomapConfig& c) { c.max_range = -1; }, "~max_range"},
+      {[](TemporalOctomapConfig& c) { c.lifetime = std::nan(""); }, "~lifetime"},
+      {[](TemporalOctomapConfig& c) { c.ground_z = INFINITY; }, "~ground_z"},
+      {[](TemporalOctomapConfig& c) { c.max_z = c.min_z; }, "~max_z"},
+  };
+  for (const Case& broken : cases) {
+    TemporalOctomapConfig config = testConfig();
+    broken.breaks(config);
+    try {
+      TemporalOctomap octomap(config);
+      ADD_FAILURE() << broken.name << " accepted";
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("parameter " + broken.name + " = "), std::string::npos) << error.what();
+    }
+  }
+  EXPECT_NO_THROW(TemporalOctomap octomap(testConfig()));
+}
+
+}  // namespace
+}  // namespace safety_pipeline
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
