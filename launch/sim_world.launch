@@ -1,0 +1,35 @@
+<launch>
+  <!-- The simulated world: a scenario's crowd, the downward stereo camera and /clock (README: sim_world). -->
+  <arg name="world" default="$(find safety_pipeline)/config/scenarios/small_crowd.yaml"
+       doc="scenario YAML (config/scenarios/) or Gazebo SDF world"/>
+  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second"/>
+  <arg name="physics_rate" default="20.0" doc="social-force steps and /clock ticks per sim second"/>
+  <arg name="people_rate" default="10.0" doc="ground-truth people per sim second"/>
+  <arg name="default_pose" default="[0.0, 0.0, 10.0, 0.0]" doc="x, y, z, yaw rendered before the first vehicle pose"/>
+  <arg name="pose" default="/mavros/local_position/pose" doc="vehicle pose (PoseStamped, ENU, map)"/>
+  <arg name="use_sim_time" default="true" doc="every node runs on the clock of sim_world"/>
+  <!-- Camera: empty keeps the scenario's camera section, else the authors' camera (640x480, 1.65 rad, 0.08 m, 20 Hz). -->
+  <arg name="width" default=""/>
+  <arg name="height" default=""/>
+  <arg name="hfov" default="" doc="rad"/>
+  <arg name="baseline" default="" doc="m"/>
+  <arg name="camera_rate" default="" doc="Hz of sim time"/>
+  <arg name="name" default="sim_world"/>
+  <arg name="output" default="screen"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <node pkg="safety_pipeline" type="sim_world" name="$(arg name)" output="$(arg output)" required="true">
+    <rosparam command="load" file="$(find safety_pipeline)/config/sim_world.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="physics_rate" value="$(arg physics_rate)"/>
+    <param name="people_rate" value="$(arg people_rate)"/>
+    <rosparam param="default_pose" subst_value="true">$(arg default_pose)</rosparam>
+    <param name="width" value="$(arg width)" if="$(eval arg('width') != '')"/>
+    <param name="height" value="$(arg height)" if="$(eval arg('height') != '')"/>
+    <param name="hfov" value="$(arg hfov)" if="$(eval arg('hfov') != '')"/>
+    <param name="baseline" value="$(arg baseline)" if="$(eval arg('baseline') != '')"/>
+    <param name="camera_rate" value="$(arg camera_rate)" if="$(eval arg('camera_rate') != '')"/>
+    <remap from="mavros/local_position/pose" to="$(arg pose)"/>
+  </node>
+</launch>

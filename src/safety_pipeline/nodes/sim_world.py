@@ -1,0 +1,205 @@
+"""sim_world: the embedded simulator's world, its stereo camera and the sim clock.
+
+Loads a scenario (YAML or Gazebo SDF world, ``~world``), steps its social-force crowd in fixed
+sim-time steps and publishes ``/clock``: sim time advances ``1 / physics_rate`` per step, paced at
+``~real_time_factor`` of wall time and never faster than the work of a step allows, so results do
+not depend on how loaded the machine is. Renders the stereo pair of the downward camera on the
+vehicle pose (``mavros/local_position/pose``, the default pose before the first one), publishes
+both images with their camera_info, the static camera frames, the ground-truth people and
+their markers.
+"""
+import math
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from safety_pipeline import conversions
+from safety_pipeline.msg import People, Person
+from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.sim.camera import BASE_TO_CAMERA, CAMERA_TO_OPTICAL, StereoCamera, transform, vehicle_pose
+from safety_pipeline.sim.scenario import ScenarioError, load_scenario
+from safety_pipeline.sim.world import World
+
+PERSON_HEIGHT = 1.7  # m, of the markers
+
+
+def _numbers(count):
+    return lambda v: len(v) == count and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
+
+
+class SimWorld:
+    def __init__(self):
+        path = get_param("world", "", str, lambda v: v != "", "the path of a scenario YAML or a Gazebo SDF world")
+        try:
+            scenario = load_scenario(path)
+        except ScenarioError as error:
+            raise ParameterError(f"parameter ~world: {error}") from None
+        for warning in scenario.warnings:
+            rospy.logwarn("sim_world: %s", warning)
+        physics_rate = get_param("physics_rate", 20.0, float, lambda v: 20.0 <= v <= 1000.0, "in [20, 1000] Hz")
+        camera = self._camera(scenario.camera, physics_rate)
+        self.real_time_factor = get_param("real_time_factor", 1.0, float, lambda v: 0.0 < v <= 100.0, "in (0, 100]")
+        people_rate = get_param("people_rate", 10.0, float, lambda v: 0.0 < v <= physics_rate,
+                                "in (0, physics_rate]")
+        x, y, z, yaw = get_param("default_pose", [0.0, 0.0, 10.0, 0.0], list, _numbers(4),
+                                 "[x, y, z, yaw] (4 finite numbers)")
+        self.frames = {key: get_param(f"{key}_frame", default, str, lambda v: v != "", "a frame name")
+                       for key, default in (("map", "map"), ("base", "base_link"), ("camera", "stereo_cam"),
+                                            ("optical", "stereo_cam_optical"))}
+        self.world = World(scenario, camera, self.mount_xyz, 1.0 / physics_rate)
+        self.camera = camera
+        self.T_map_base = vehicle_pose(x, y, z, yaw)
+        self.periods = {"camera": 1.0 / self.camera_rate, "people": 1.0 / people_rate}
+        self.due = {"camera": 0.0, "people": 0.0}
+        self.bad_poses = 0
+        self.lock = threading.Lock()
+
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.image_pubs = [rospy.Publisher(f"stereo/{side}/image_raw", Image, queue_size=2)
+                           for side in ("left", "right")]
+        self.info_pubs = [rospy.Publisher(f"stereo/{side}/camera_info", CameraInfo, queue_size=2)
+                          for side in ("left", "right")]
+        self.people_pub = rospy.Publisher("sim/people", People, queue_size=10)
+        self.marker_pub = rospy.Publisher("sim/people_markers", MarkerArray, queue_size=2)
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self.static_tf.sendTransform(self._static_transforms())
+        self.pose_sub = rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=1)
+        rospy.loginfo("sim_world: %s, %d people (%d walking), %dx%d camera at %.0f Hz, real time factor %.2f",
+                      path, len(scenario.people), sum(p.walking for p in scenario.people), camera.width,
+                      camera.height, self.camera_rate, self.real_time_factor)
+        self.thread = threading.Thread(target=self.run, name="sim_world", daemon=True)
+        self.thread.start()
+
+    def _camera(self, overrides, physics_rate):
+        """Camera parameters: a private parameter wins over the scenario's camera section."""
+        default = StereoCamera()
+
+        def param(name, fallback, kind, valid, expectation):
+            try:
+                return get_param(name, overrides.get(name, fallback), kind, valid, expectation)
+            except ParameterError as error:
+                if name in overrides and not rospy.has_param("~" + name):
+                    raise ParameterError(f"{error} (camera.{name} of the scenario)") from None
+                raise
+
+        width = param("width", default.width, int, lambda v: v >= 16, ">= 16")
+        height = param("height", default.height, int, lambda v: v >= 16, ">= 16")
+        hfov = param("hfov", default.hfov, float, lambda v: 0.1 <= v <= 2.8, "in [0.1, 2.8] rad")
+        baseline = param("baseline", default.baseline, float, lambda v: 0.0 < v <= 2.0, "in (0, 2] m")
+        self.camera_rate = param("camera_rate", 20.0, float, lambda v: 0.0 < v <= physics_rate,
+                                 "in (0, physics_rate]")
+        self.mount_xyz = tuple(param("mount_xyz", [0.01, 0.025, -0.035], list, _numbers(3),
+                                     "[x, y, z] (3 finite numbers, m)"))
+        return StereoCamera(width, height, hfov, baseline)
+
+    def _camera_info(self, right, header):
+        camera = self.camera
+        info = CameraInfo(header=header, width=camera.width, height=camera.height, distortion_model="plumb_bob")
+        info.D = [0.0] * 5
+        info.K = camera.K.flatten().tolist()
+        info.R = np.eye(3).flatten().tolist()
+        info.P = camera.P(right).flatten().tolist()
+        return info
+
+    def _static_transforms(self):
+        transforms = []
+        for parent, child, xyz, quaternion in (("base", "camera", self.mount_xyz, BASE_TO_CAMERA),
+                                                ("camera", "optical", (0.0, 0.0, 0.0), CAMERA_TO_OPTICAL)):
+            msg = TransformStamped()
+            msg.header.frame_id, msg.child_frame_id = self.frames[parent], self.frames[child]
+            msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = xyz
+            q = msg.transform.rotation
+            q.x, q.y, q.z, q.w = quaternion
+            transforms.append(msg)
+        return transforms
+
+    def on_pose(self, msg):
+        p, q = msg.pose.position, msg.pose.orientation
+        values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+        problem = None
+        if msg.header.frame_id not in (self.frames["map"], "/" + self.frames["map"]):
+            problem = f"frame '{msg.header.frame_id}' is not '{self.frames['map']}'"
+        elif not all(math.isfinite(v) for v in values):
+            problem = "position or orientation is not finite"
+        elif abs(math.sqrt(sum(v * v for v in values[3:])) - 1.0) > 0.1:
+            problem = "orientation is not a unit quaternion"
+        if problem:
+            self.bad_poses += 1
+            rospy.logerr_throttle(5.0, f"sim_world: ignored vehicle pose on {self.pose_sub.resolved_name}: "
+                                       f"{problem} ({self.bad_poses} ignored so far)")
+            return
+        with self.lock:
+            self.T_map_base = transform(values[:3], values[3:])
+
+    def run(self):
+        """Step, publish the clock, people and images when due, sleep to the real time factor."""
+        try:
+            self._loop()
+        except Exception as error:  # a crash of the loop must not leave a node without a clock
+            if rospy.is_shutdown():
+                return  # a publish raced the shutdown (topic closed)
+            rospy.logfatal(f"sim_world: simulation loop failed: {error!r}")
+            rospy.signal_shutdown("simulation loop failed")
+            raise
+
+    def _loop(self):
+        world = self.world
+        wall = time.monotonic()
+        while not rospy.is_shutdown():
+            world.step()
+            stamp = rospy.Time.from_sec(world.time)
+            self.clock_pub.publish(Clock(clock=stamp))
+            if self._due("people", world.time):
+                self.publish_people(stamp)
+            if self._due("camera", world.time):
+                self.publish_images(stamp)
+            wall += world.step_size / self.real_time_factor
+            delay = wall - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            elif delay < -world.step_size / self.real_time_factor:
+                wall = time.monotonic()  # more than a step behind: sim time runs slower, it never skips
+
+    def _due(self, what, now):
+        if now + 1e-9 < self.due[what]:
+            return False
+        self.due[what] += self.periods[what]
+        return True
+
+    def publish_images(self, stamp):
+        with self.lock:
+            T_map_base = self.T_map_base
+        header = Header(stamp=stamp, frame_id=self.frames["optical"])
+        images = self.world.render(T_map_base)
+        for right, image, image_pub, info_pub in zip((False, True), images, self.image_pubs, self.info_pubs):
+            image_pub.publish(conversions.array_to_image(image, "bgr8", header))
+            info_pub.publish(self._camera_info(right, header))
+
+    def publish_people(self, stamp):
+        header = Header(stamp=stamp, frame_id=self.frames["map"])
+        msg = People(header=header)
+        markers = MarkerArray()
+        for person in self.world.people():
+            item = Person(id=person.id, name=person.name, radius=person.radius)
+            item.position.x, item.position.y = person.position
+            item.velocity.x, item.velocity.y = person.velocity
+            msg.people.append(item)
+            marker = Marker(header=header, ns="people", id=person.id, type=Marker.CYLINDER, action=Marker.ADD)
+            marker.pose.position.x, marker.pose.position.y = person.position
+            marker.pose.position.z = PERSON_HEIGHT / 2.0
+            marker.pose.orientation.w = 1.0
+            marker.scale.x = marker.scale.y = 2.0 * person.radius
+            marker.scale.z = PERSON_HEIGHT
+            marker.color = ColorRGBA(1.0, 0.5, 0.0, 0.8) if person.walking else ColorRGBA(0.9, 0.1, 0.1, 0.8)
+            markers.markers.append(marker)
+        self.people_pub.publish(msg)
+        self.marker_pub.publish(markers)
