@@ -1,7 +1,9 @@
 cmake_minimum_required(VERSION 3.10)
 project(safety_pipeline)
 
-find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
+find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation nav_msgs roscpp sensor_msgs
+  std_msgs tf2 tf2_ros visualization_msgs)
+find_package(octomap REQUIRED)
 
 catkin_python_setup()
 
@@ -19,13 +21,41 @@ add_message_files(FILES
 )
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
-catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES ${PROJECT_NAME}_temporal_octomap
+  CATKIN_DEPENDS geometry_msgs message_runtime nav_msgs roscpp sensor_msgs std_msgs tf2 tf2_ros visualization_msgs
+  DEPENDS OCTOMAP
+)
 
 # ---- Python nodes and tools: one catkin_install_python block per component.
 catkin_install_python(PROGRAMS scripts/message_validator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == landing commander (Python) ==
+catkin_install_python(PROGRAMS scripts/landing_commander scripts/bench_landing scripts/evaluate_bag
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == simulator (Python) ==
+catkin_install_python(PROGRAMS scripts/sim_world scripts/bench_sim DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/vehicle_emulator scripts/mavros_bridge scripts/mission_driver
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == temporal octomap (C++) ==
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-O2)
+include_directories(include ${catkin_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+add_library(${PROJECT_NAME}_temporal_octomap src/temporal_octomap/conversions.cpp src/temporal_octomap/temporal_octomap.cpp)
+target_link_libraries(${PROJECT_NAME}_temporal_octomap ${catkin_LIBRARIES} ${OCTOMAP_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_temporal_octomap ${catkin_EXPORTED_TARGETS})
+add_executable(temporal_octomap src/temporal_octomap/temporal_octomap_node.cpp)
+target_link_libraries(temporal_octomap ${PROJECT_NAME}_temporal_octomap ${catkin_LIBRARIES})
+add_dependencies(temporal_octomap ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_executable(bench_temporal_octomap src/temporal_octomap/bench_temporal_octomap.cpp)
+target_link_libraries(bench_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
+install(TARGETS bench_temporal_octomap ${PROJECT_NAME}_temporal_octomap temporal_octomap
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/bench_octomap DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -33,6 +63,19 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/rostest/message_validator.test)
   # == landing commander tests ==
+  add_rostest(test/rostest/landing_commander.test)
+  # The shared bags lie beside the checkout (../shared/data); the package folder in the workspace
+  # links to the checkout's files, so the real path of package.xml finds it.
+  get_filename_component(_landing_repo "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+  get_filename_component(_landing_repo "${_landing_repo}" DIRECTORY)
+  add_rostest(test/rostest/landing_commander_bag.test ARGS bag:=${_landing_repo}/../shared/data/bags/Test4.bag)
   # == simulator tests ==
+  add_rostest(test/rostest/sim_world.test)
+  add_rostest(test/rostest/sim_vehicle.test)
+  add_rostest(test/rostest/sim_vehicle_mission.test)
   # == temporal octomap tests ==
+  catkin_add_gtest(test_temporal_octomap test/gtest/test_temporal_octomap.cpp test/gtest/test_temporal_octomap_conversions.cpp)
+  target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
+  add_rostest(test/rostest/temporal_octomap.test)
+  add_rostest(test/rostest/temporal_octomap_sim_time.test)
 endif()

@@ -17,16 +17,30 @@
   <build_depend>message_generation</build_depend>
   <depend>geometry_msgs</depend>
   <depend>std_msgs</depend>
+  <!-- temporal octomap (C++): build and run dependencies -->
+  <depend>nav_msgs</depend>
+  <depend>octomap</depend>
+  <depend>roscpp</depend>
+  <depend>sensor_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>visualization_msgs</depend>
 
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>mavros_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-serial</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rosunit</test_depend>
   <test_depend>rosbag</test_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -11,7 +11,10 @@ STAMPS="$WS/.stamps"
 APT_PACKAGES=(
   ros-core-dev python3-rospy python3-rostest python3-rosbag python3-tf2-ros
   python3-message-filters python3-dynamic-reconfigure libtf2-ros-dev libtf2-sensor-msgs-dev
-  liboctomap-dev catkin catkin-lint libgtest-dev python3-venv python3-dev build-essential cmake
+  python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-visualization-msgs
+  python3-diagnostic-msgs python3-std-srvs python3-rosgraph-msgs python3-yaml
+  libnav-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
+  rosbash liboctomap-dev catkin catkin-lint libgtest-dev python3-venv python3-dev build-essential cmake
 )
 
 say() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }

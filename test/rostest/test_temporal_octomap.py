@@ -168,11 +168,12 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
         cls.start()
 
     def test_people_are_mapped_coloured_by_lifetime_and_expire(self):
+        self.maps.clear()  # a map stored before other tests' people expired must not count
         self.maps.wait_for(lambda g: not (conversions.grid_to_array(g)[0] == 100).any(), timeout=LIFETIME + 3.0,
                            what="map without people (other tests' expired)")
-        person = [3.0, 2.0, 1.0]
+        person = [3.2, 2.2, 1.0]  # inside a 0.5 m cell, off its edges
         self.stream([person], 1.0)
-        grid = self.maps.wait_for(lambda g: cell(g, 3.0, 2.0) == 100, what="map with the person")
+        grid = self.maps.wait_for(lambda g: cell(g, 3.2, 2.2) == 100, what="map with the person")
         self.assertEqual(grid.header.frame_id, "map")
         self.assertAlmostEqual(grid.info.resolution, 0.5)
         self.assertEqual(cell(grid, -4.0, -4.0), 0)   # footprint: observed free
@@ -180,7 +181,7 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
         self.assertEqual(cell(grid, 0.0, 40.0), -1)   # never seen
         self.assertEqual(cell(grid, 13.0, 0.0), -1)   # beyond the image edge (10 m at f = 320 px)
         occupied = np.argwhere(conversions.grid_to_array(grid)[0] == 100)
-        self.assertEqual(len(occupied), 1, "only the person's cell is occupied")
+        self.assertEqual(len(occupied), 1, f"only the person's cell is occupied, not {occupied.tolist()}")
 
         fresh = self.markers.wait_for(lambda m: colour_near(m, person) is not None, what="marker of the person")
         r, g, b, a = colour_near(fresh, person)
@@ -192,7 +193,7 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
         self.markers.clear()
         self.maps.clear()
         stopped = time.monotonic()
-        self.maps.wait_for(lambda g: cell(g, 3.0, 2.0) == -1 and cell(g, -4.0, -4.0) == -1,
+        self.maps.wait_for(lambda g: cell(g, 3.2, 2.2) == -1 and cell(g, -4.0, -4.0) == -1,
                            timeout=LIFETIME + 3.0, what="map with the person expired")
         waited = time.monotonic() - stopped
         self.assertGreater(waited, LIFETIME - 1.0, "expired too early")

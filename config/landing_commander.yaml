@@ -1,0 +1,32 @@
+# landing_commander defaults (see README, section landing_commander, for every parameter).
+# Search
+safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell
+safety_mode: kernel           # kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)
+occupied_threshold: 50        # grid value from which a cell counts as occupied
+unknown_is_free: false        # true: unknown cells and the map border may be landed on (unsafe)
+selection: nearest            # nearest | score (distance weighed against clearance)
+land_to_base: false           # search from home (local origin) instead of the vehicle
+max_targets: 20               # targets published, best first
+score_clearance_weight: 2.0   # m of extra flight per m of clearance below the goal (selection: score)
+score_clearance_goal: 4.0     # m, clearance that costs nothing; also the cap of published clearances
+score_pool: 64                # nearest candidates ranked by score
+# Dynamic stride (paper Eq. 3-4), for very large maps
+dynamic_stride: false
+stride_coef: 0.02             # a of Eq. 4 (initial value; corrected from the measured times)
+target_proc_time: 20.0        # ms, T of Eq. 4
+minimum_stride: 1
+# State machine
+approach_altitude: 10.0       # m (local frame z)
+arrival_tolerance: 1.0        # m, 3-D distance to the approach setpoint that counts as arrived
+map_timeout: 3.0              # s without a valid map -> hold, never descend
+descent: auto_land            # auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)
+descent_rate: 1.0             # m/s, descent: offboard
+offboard_warmup: 1.0          # s of setpoint stream before OFFBOARD is requested (>= 1)
+request_interval: 1.0         # s between repeated set_mode requests
+engage_on_offboard: true      # a pilot's switch to OFFBOARD engages (the authors' behaviour)
+auto_engage: false            # engage as soon as the vehicle is armed and airborne
+setpoint_rate: 30.0           # Hz (20..200)
+# Frames
+frame_id: map                 # setpoint and target frame (MAVROS local frame)
+pose_source: topic            # topic (mavros/local_position/pose) | tf (frame_id -> base_frame)
+base_frame: base_link

@@ -1,0 +1,73 @@
+<launch>
+  <!-- The landing commander: landing-zone search + landing state machine over MAVROS; see README.
+       Every tunable is an arg (defaults = config/landing_commander.yaml); topics are remappable. -->
+  <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied (and unknown) cell"/>
+  <arg name="safety_mode" default="kernel" doc="kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)"/>
+  <arg name="occupied_threshold" default="50" doc="grid value from which a cell counts as occupied"/>
+  <arg name="unknown_is_free" default="false" doc="true: unknown cells and the map border may be landed on (unsafe)"/>
+  <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
+  <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
+  <arg name="max_targets" default="20" doc="targets published, best first"/>
+  <arg name="score_clearance_weight" default="2.0" doc="m of extra flight per m of clearance below the goal (selection: score)"/>
+  <arg name="score_clearance_goal" default="4.0" doc="m, clearance that costs nothing; also the cap of published clearances"/>
+  <arg name="score_pool" default="64" doc="nearest candidates ranked by score"/>
+  <arg name="dynamic_stride" default="false"/>
+  <arg name="stride_coef" default="0.02" doc="a of Eq. 4 (initial value; corrected from the measured times)"/>
+  <arg name="target_proc_time" default="20.0" doc="ms, T of Eq. 4"/>
+  <arg name="minimum_stride" default="1"/>
+  <arg name="approach_altitude" default="10.0" doc="m (local frame z)"/>
+  <arg name="arrival_tolerance" default="1.0" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
+  <arg name="map_timeout" default="3.0" doc="s without a valid map -> hold, never descend"/>
+  <arg name="descent" default="auto_land" doc="auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)"/>
+  <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>
+  <arg name="offboard_warmup" default="1.0" doc="s of setpoint stream before OFFBOARD is requested (>= 1)"/>
+  <arg name="request_interval" default="1.0" doc="s between repeated set_mode requests"/>
+  <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour)"/>
+  <arg name="auto_engage" default="false" doc="engage as soon as the vehicle is armed and airborne"/>
+  <arg name="setpoint_rate" default="30.0" doc="Hz (20..200)"/>
+  <arg name="frame_id" default="map" doc="setpoint and target frame (MAVROS local frame)"/>
+  <arg name="pose_source" default="topic" doc="topic (mavros/local_position/pose) | tf (frame_id -> base_frame)"/>
+  <arg name="base_frame" default="base_link"/>
+  <arg name="map" default="/projected_map" doc="input OccupancyGrid"/>
+  <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>
+  <arg name="setpoint_topic" default="$(arg mavros)/setpoint_position/local" doc="where the setpoints go"/>
+  <arg name="set_mode_service" default="$(arg mavros)/set_mode" doc="the mode service called"/>
+  <arg name="name" default="landing_commander"/>
+  <arg name="output" default="screen"/>
+  <node pkg="safety_pipeline" type="landing_commander" name="$(arg name)" output="$(arg output)">
+    <rosparam command="load" file="$(find safety_pipeline)/config/landing_commander.yaml"/>
+    <param name="safety_dist" value="$(arg safety_dist)"/>
+    <param name="safety_mode" value="$(arg safety_mode)"/>
+    <param name="occupied_threshold" value="$(arg occupied_threshold)"/>
+    <param name="unknown_is_free" value="$(arg unknown_is_free)"/>
+    <param name="selection" value="$(arg selection)"/>
+    <param name="land_to_base" value="$(arg land_to_base)"/>
+    <param name="max_targets" value="$(arg max_targets)"/>
+    <param name="score_clearance_weight" value="$(arg score_clearance_weight)"/>
+    <param name="score_clearance_goal" value="$(arg score_clearance_goal)"/>
+    <param name="score_pool" value="$(arg score_pool)"/>
+    <param name="dynamic_stride" value="$(arg dynamic_stride)"/>
+    <param name="stride_coef" value="$(arg stride_coef)"/>
+    <param name="target_proc_time" value="$(arg target_proc_time)"/>
+    <param name="minimum_stride" value="$(arg minimum_stride)"/>
+    <param name="approach_altitude" value="$(arg approach_altitude)"/>
+    <param name="arrival_tolerance" value="$(arg arrival_tolerance)"/>
+    <param name="map_timeout" value="$(arg map_timeout)"/>
+    <param name="descent" value="$(arg descent)"/>
+    <param name="descent_rate" value="$(arg descent_rate)"/>
+    <param name="offboard_warmup" value="$(arg offboard_warmup)"/>
+    <param name="request_interval" value="$(arg request_interval)"/>
+    <param name="engage_on_offboard" value="$(arg engage_on_offboard)"/>
+    <param name="auto_engage" value="$(arg auto_engage)"/>
+    <param name="setpoint_rate" value="$(arg setpoint_rate)"/>
+    <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="pose_source" value="$(arg pose_source)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <remap from="projected_map" to="$(arg map)"/>
+    <remap from="mavros/state" to="$(arg mavros)/state"/>
+    <remap from="mavros/extended_state" to="$(arg mavros)/extended_state"/>
+    <remap from="mavros/local_position/pose" to="$(arg mavros)/local_position/pose"/>
+    <remap from="mavros/setpoint_position/local" to="$(arg setpoint_topic)"/>
+    <remap from="mavros/set_mode" to="$(arg set_mode_service)"/>
+  </node>
+</launch>

@@ -1,0 +1,320 @@
+"""Landing-zone search (paper section III-C), ROS-free: numpy arrays in, candidates out.
+
+Grid convention (see ``safety_pipeline.conversions``): ``grid[row, col]``, row = y, column = x,
+values -1 unknown, 0..100 occupancy.
+
+Safety map (Eq. 1-2)
+    The paper convolves the obstacle indicator f with a mean kernel kappa: g = kappa * f. Here the
+    kernel has side 2k+1 with k = ceil(safety_dist / resolution) (the paper's 3x3 is k = 1). A cell
+    with g = 0 is free; 0 < g <= 1 has an obstacle within the kernel. For a binary f, {g > 0} is
+    exactly the dilation of f by the (2k+1)x(2k+1) square; what runs is its complement, the
+    erosion of the passable cells (OpenCV's separable SIMD morphology). The ``clearance`` mode
+    uses the Euclidean distance instead: a cell is unsafe when its distance transform (distance
+    from its centre to the nearest obstacle centre) is <= safety_dist, i.e. the dilation by the
+    disc of that radius (thresholding the distance transform without computing all of it).
+    Obstacles are occupied cells (>= occupied_threshold) and, unless ``unknown_is_free``, unknown
+    cells and everything beyond the map border (unseen), so cells within the safety radius of an
+    unknown cell or of the border are never candidates.
+
+Candidates
+    Every free cell on a lattice of the given stride (stride 1 = every cell), as flat indices into
+    the grid (np.flatnonzero of the free mask); no Python loop over cells.
+
+Dynamic stride (Eq. 3-4): see :func:`stride_eq4` and :class:`StrideController`.
+
+k-d tree: :class:`CandidateIndex` (scipy cKDTree over candidate cell centres in metres).
+"""
+import math
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+SAFETY_MODES = ("kernel", "clearance")
+SELECTIONS = ("nearest", "score")
+
+# Float guard for ceil(): 2.0 / 0.25 must give 8, not 9.
+_EPS = 1e-9
+
+
+def kernel_radius(safety_dist, resolution):
+    """k = ceil(safety_dist / resolution): the kernel half side in cells."""
+    return max(0, math.ceil(safety_dist / resolution - _EPS))
+
+
+def safety_element(safety_dist, resolution, mode="kernel"):
+    """uint8 structuring element of side 2k+1: the full square (kernel) or the disc (clearance)."""
+    if mode not in SAFETY_MODES:
+        raise ValueError(f"safety mode must be one of {', '.join(SAFETY_MODES)}, got {mode!r}")
+    k = kernel_radius(safety_dist, resolution)
+    if mode == "kernel":
+        return np.ones((2 * k + 1, 2 * k + 1), np.uint8)
+    radius = safety_dist / resolution
+    dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
+    return (dr * dr + dc * dc <= radius * radius + _EPS).astype(np.uint8)
+
+
+def passable_mask(grid, occupied_threshold=50, unknown_is_free=False):
+    """bool (h, w): cells that are neither occupied (>= occupied_threshold) nor, unless
+    ``unknown_is_free``, unknown (< 0). The obstacle indicator f of Eq. 1 is its complement."""
+    grid = np.asarray(grid, dtype=np.int8)
+    if unknown_is_free:
+        return grid < occupied_threshold
+    # Read as uint8, every negative value (unknown) becomes >= 128: one comparison does both tests.
+    return grid.view(np.uint8) < occupied_threshold
+
+
+def free_cells(passable, element, outside_blocked):
+    """bool (h, w): cells whose whole element neighbourhood is passable, i.e. g = 0 in Eq. 2.
+
+    The erosion of the passable cells by the element (the complement of the dilation of the
+    obstacles); ``outside_blocked`` counts everything beyond the border as an obstacle.
+    """
+    mask = np.ascontiguousarray(passable, dtype=bool).view(np.uint8)
+    if mask.size == 0:
+        return np.zeros(mask.shape, bool)
+    out = cv2.erode(mask, element, borderType=cv2.BORDER_CONSTANT, borderValue=int(not outside_blocked))
+    return out.view(bool)
+
+
+def free_mask(grid, resolution, safety_dist, mode="kernel", occupied_threshold=50, unknown_is_free=False):
+    """bool (h, w): landing-safe cells (g = 0, known, away from the border unless unknown_is_free)."""
+    passable = passable_mask(grid, occupied_threshold, unknown_is_free)
+    element = safety_element(safety_dist, resolution, mode)
+    return free_cells(passable, element, outside_blocked=not unknown_is_free)
+
+
+def sample_candidates(free, stride=1, offset=0):
+    """Flat indices (int64, into ``free``) of the free cells on the lattice ``offset + i * stride``."""
+    if stride < 1:
+        raise ValueError(f"stride must be >= 1, got {stride}")
+    offset = offset % stride
+    if stride == 1:
+        return np.flatnonzero(free)
+    lattice = free[offset::stride, offset::stride]
+    rows, cols = np.divmod(np.flatnonzero(lattice), max(lattice.shape[1], 1))
+    return (offset + rows * stride) * free.shape[1] + offset + cols * stride
+
+
+def occupied_ratio(grid, occupied_threshold=50):
+    """Share of occupied cells (the r of Eq. 3-4)."""
+    grid = np.asarray(grid)
+    return float(np.count_nonzero(grid >= occupied_threshold)) / grid.size if grid.size else 0.0
+
+
+def stride_eq4(coef, kernel_side, height, width, ratio, target_ms):
+    """Eq. 4 as printed: s = a * sqrt((b^2 h w - h w r) / T).
+
+    b = kernel side (cells), h x w map size, r occupied ratio, T target time (ms), a = ``coef``.
+    Note: Eq. 3 models the work as b^2 h w (1 - r) (only free cells are checked, each with a
+    b x b kernel), whose solution would be s = a sqrt(b^2 h w (1 - r) / T); the printed Eq. 4
+    subtracts h w r without the b^2 factor. This follows Eq. 4 as printed.
+    """
+    work = kernel_side * kernel_side * height * width - height * width * ratio
+    return coef * math.sqrt(max(work, 0.0) / target_ms)
+
+
+class StrideController:
+    """The dynamic stride: Eq. 4, with the coefficient a taken from the measured times.
+
+    The first update uses a = ``stride_coef``. A strided search costs ~1/s^2, so an update that
+    took t ms at stride s would have met the target T at s* = s * sqrt(t / T); after every update
+    a is set to the value for which Eq. 4 gives s* (changing by at most 2x per update, so one
+    outlier cannot swing it). The stride is Eq. 4 rounded up, never below ``minimum_stride``: the
+    smallest integer stride expected to meet the target (rounding to nearest would alternate
+    between a stride that is too slow and one that is needlessly sparse).
+    """
+
+    def __init__(self, stride_coef, target_ms, minimum_stride=1):
+        if stride_coef <= 0 or target_ms <= 0 or minimum_stride < 1:
+            raise ValueError("stride_coef and target_ms must be > 0 and minimum_stride >= 1")
+        self.coef = float(stride_coef)
+        self.target_ms = float(target_ms)
+        self.minimum_stride = int(minimum_stride)
+        self.last_stride = self.minimum_stride
+        self.last_scale = 0.0
+
+    def stride(self, kernel_side, height, width, ratio):
+        self.last_scale = stride_eq4(1.0, kernel_side, height, width, ratio, self.target_ms)
+        value = self.coef * self.last_scale
+        self.last_stride = max(self.minimum_stride, math.ceil(value - _EPS))
+        return self.last_stride
+
+    def record(self, measured_ms):
+        """Feed the measured time (ms) of the update that used ``last_stride``."""
+        if self.last_scale <= 0.0:
+            return
+        ideal = self.last_stride * math.sqrt(max(measured_ms, 1e-6) / self.target_ms)
+        self.coef = min(2.0 * self.coef, max(0.5 * self.coef, ideal / self.last_scale))
+
+
+def cell_centres(rows, cols, resolution, origin_x, origin_y):
+    """(n, 2) map-frame (x, y) of the centres of cells (rows, cols)."""
+    x = origin_x + (np.asarray(cols, np.float64) + 0.5) * resolution
+    y = origin_y + (np.asarray(rows, np.float64) + 0.5) * resolution
+    return np.column_stack([x, y])
+
+
+def clearance(passable, rows, cols, resolution, cap, outside_blocked=True):
+    """Distance (m) from each cell centre to the nearest obstacle centre, capped at ``cap``.
+
+    A vectorised look-up of the disc of radius ``cap`` around the few given cells (the published
+    targets, the score pool): O(n * cap^2), not a distance transform of the whole map. Beyond the
+    border counts as an obstacle when ``outside_blocked``.
+    """
+    rows = np.asarray(rows, np.int64)
+    cols = np.asarray(cols, np.int64)
+    reach = max(1, int(math.ceil(cap / resolution)))
+    dr, dc = np.mgrid[-reach:reach + 1, -reach:reach + 1]
+    dist = np.hypot(dr, dc).ravel() * resolution
+    order = np.argsort(dist, kind="stable")
+    dr, dc, dist = dr.ravel()[order], dc.ravel()[order], dist[order]
+    keep = dist <= cap
+    dr, dc, dist = dr[keep], dc[keep], dist[keep]
+    r = rows[:, None] + dr[None, :]
+    c = cols[:, None] + dc[None, :]
+    height, width = passable.shape
+    inside = (r >= 0) & (r < height) & (c >= 0) & (c < width)
+    hit = np.zeros(r.shape, bool)
+    hit[inside] = ~passable[r[inside], c[inside]]
+    if outside_blocked:
+        hit |= ~inside
+    found = hit.any(axis=1)
+    first = hit.argmax(axis=1)
+    return np.where(found, dist[first], cap)
+
+
+class CandidateIndex:
+    """k-d tree over candidate cell centres (metres); nearest and next-nearest queries.
+
+    ``flat``: candidate flat indices into a grid of ``shape`` (what sample_candidates returns).
+    """
+
+    def __init__(self, flat, shape, resolution, origin_x, origin_y):
+        self.flat = np.asarray(flat, np.int64)
+        self.rows, self.cols = np.divmod(self.flat, max(shape[1], 1))
+        self.points = cell_centres(self.rows, self.cols, resolution, origin_x, origin_y)
+        # Unbalanced and non-compact: built ~2.5x faster (measured here on 600k cells: 61 ms vs 162 ms).
+        self.tree = cKDTree(self.points, balanced_tree=False, compact_nodes=False) if len(self.points) else None
+
+    def __len__(self):
+        return len(self.points)
+
+    def nearest(self, x, y, count):
+        """(indices, distances) of the ``count`` candidates nearest (x, y), nearest first."""
+        if self.tree is None or count < 1:
+            return np.empty(0, np.int64), np.empty(0)
+        count = min(count, len(self.points))
+        dist, idx = self.tree.query([x, y], k=count)
+        return np.atleast_1d(idx).astype(np.int64), np.atleast_1d(dist).astype(np.float64)
+
+
+def rank_targets(index, ref_x, ref_y, count, passable, resolution, selection="nearest",
+                 clearance_weight=2.0, clearance_goal=4.0, pool=64, outside_blocked=True):
+    """Best ``count`` targets as (indices into ``index``, distances, clearances), best first.
+
+    Clearances are capped at ``clearance_goal`` (a capped value means "at least").
+    ``nearest``: by distance to the reference. ``score``: among the ``max(pool, count)`` nearest,
+    by score = distance + clearance_weight * max(0, clearance_goal - clearance), i.e. every metre
+    of clearance short of ``clearance_goal`` costs ``clearance_weight`` metres of extra flight.
+    """
+    if selection not in SELECTIONS:
+        raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {selection!r}")
+    size = count if selection == "nearest" else max(pool, count)
+    idx, dist = index.nearest(ref_x, ref_y, size)
+    clear = clearance(passable, index.rows[idx], index.cols[idx], resolution, clearance_goal, outside_blocked)
+    if selection == "score":
+        score = dist + clearance_weight * np.maximum(0.0, clearance_goal - clear)
+        order = np.argsort(score, kind="stable")[:count]
+        idx, dist, clear = idx[order], dist[order], clear[order]
+    return idx[:count], dist[:count], clear[:count]
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """Parameters of one landing-zone search (the node's ~parameters of the same names)."""
+
+    safety_dist: float = 2.0
+    safety_mode: str = "kernel"
+    occupied_threshold: int = 50
+    unknown_is_free: bool = False
+    selection: str = "nearest"
+    max_targets: int = 20
+    score_clearance_weight: float = 2.0
+    score_clearance_goal: float = 4.0
+    score_pool: int = 64
+    dynamic_stride: bool = False
+    stride_coef: float = 0.02
+    target_proc_time: float = 20.0
+    minimum_stride: int = 1
+
+
+@dataclass
+class SearchResult:
+    """One map update: the free mask, the candidates, the ranked targets and the timings (ms)."""
+
+    free: np.ndarray
+    passable: np.ndarray
+    index: CandidateIndex
+    stride: int
+    targets: np.ndarray          # (n, 2) x, y in metres, best first
+    distances: np.ndarray
+    clearances: np.ndarray
+    timings: dict = field(default_factory=dict)
+
+    resolution: float = 1.0
+    origin_x: float = 0.0
+    origin_y: float = 0.0
+
+    def is_free(self, x, y):
+        """Whether map point (x, y) lies in a landing-safe cell of this map (False outside it)."""
+        col = int(math.floor((x - self.origin_x) / self.resolution))
+        row = int(math.floor((y - self.origin_y) / self.resolution))
+        height, width = self.free.shape
+        return 0 <= row < height and 0 <= col < width and bool(self.free[row, col])
+
+    @property
+    def candidates(self):
+        return len(self.index)
+
+
+class LandingSearch:
+    """Safety map -> candidates (stride) -> k-d tree -> ranked targets, timed per stage."""
+
+    def __init__(self, config=SearchConfig()):
+        self.config = config
+        self.stride_controller = (StrideController(config.stride_coef, config.target_proc_time,
+                                                   config.minimum_stride) if config.dynamic_stride else None)
+
+    def update(self, grid, resolution, origin_x, origin_y, ref_x, ref_y):
+        cfg = self.config
+        grid = np.asarray(grid)
+        t0 = time.perf_counter()
+        passable = passable_mask(grid, cfg.occupied_threshold, cfg.unknown_is_free)
+        element = safety_element(cfg.safety_dist, resolution, cfg.safety_mode)
+        free = free_cells(passable, element, outside_blocked=not cfg.unknown_is_free)
+        t1 = time.perf_counter()
+        k = element.shape[0] // 2
+        if self.stride_controller:
+            ratio = occupied_ratio(grid, cfg.occupied_threshold)
+            stride = self.stride_controller.stride(element.shape[0], *grid.shape, ratio)
+        else:
+            stride = cfg.minimum_stride
+        flat = sample_candidates(free, stride, offset=k)
+        t2 = time.perf_counter()
+        index = CandidateIndex(flat, grid.shape, resolution, origin_x, origin_y)
+        t3 = time.perf_counter()
+        idx, dist, clear = rank_targets(
+            index, ref_x, ref_y, cfg.max_targets, passable, resolution, cfg.selection,
+            cfg.score_clearance_weight, cfg.score_clearance_goal, cfg.score_pool,
+            outside_blocked=not cfg.unknown_is_free)
+        t4 = time.perf_counter()
+        timings = {"safety_map_ms": (t1 - t0) * 1e3, "candidates_ms": (t2 - t1) * 1e3,
+                   "kdtree_ms": (t3 - t2) * 1e3, "query_ms": (t4 - t3) * 1e3, "total_ms": (t4 - t0) * 1e3}
+        if self.stride_controller:
+            self.stride_controller.record(timings["total_ms"])
+        return SearchResult(free=free, passable=passable, index=index, stride=stride,
+                            targets=index.points[idx], distances=dist, clearances=clear, timings=timings,
+                            resolution=resolution, origin_x=origin_x, origin_y=origin_y)

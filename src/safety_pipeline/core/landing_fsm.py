@@ -1,0 +1,254 @@
+"""The landing state machine, ROS-free: FCU status, pose and maps in, setpoints and mode requests out.
+
+States
+    IDLE      not engaged. With ``engage_on_offboard`` (the authors' way) a pilot's switch to
+              OFFBOARD engages, so while armed and not in OFFBOARD it streams a hold setpoint at
+              the vehicle (PX4 accepts the switch only with a stream); otherwise it is silent.
+    HOLD      engaged, holding position: no fresh map or no candidate; keeps searching.
+    APPROACH  flying to the target at ``approach_altitude``; OFFBOARD requested once the stream
+              has run ``offboard_warmup`` s; an invalidated target is replaced by the best one of
+              the latest map at once; a stale map -> HOLD.
+    DESCEND   arrived within ``arrival_tolerance``: AUTO.LAND (``descent: auto_land``) or a
+              controlled OFFBOARD descent at ``descent_rate``; the target is re-validated on every
+              map; a target turned unsafe or a stale map -> ABORT.
+    ABORT     OFFBOARD, climb back to ``approach_altitude`` over the current position, then
+              APPROACH (which retargets).
+    LANDED    ``landed_state == ON_GROUND`` during DESCEND; commands nothing any more.
+
+Failsafes: FCU not connected -> command nothing; a pilot's mode change away from the mode the
+machine asked for (once the FCU had confirmed it) -> IDLE; disarmed -> IDLE (LANDED from DESCEND).
+The machine never arms and never takes off: it engages only when armed and not on the ground.
+Time comes from the injected ``clock`` (seconds), so every transition is testable.
+"""
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+IDLE, HOLD, APPROACH, DESCEND, ABORT, LANDED = "IDLE", "HOLD", "APPROACH", "DESCEND", "ABORT", "LANDED"
+OFFBOARD, AUTO_LAND = "OFFBOARD", "AUTO.LAND"
+LANDED_STATE_ON_GROUND = 1  # mavros_msgs/ExtendedState.LANDED_STATE_ON_GROUND
+DESCENTS = ("auto_land", "offboard")
+
+
+@dataclass(frozen=True)
+class FsmConfig:
+    approach_altitude: float = 10.0
+    arrival_tolerance: float = 1.0
+    map_timeout: float = 3.0
+    descent: str = "auto_land"
+    descent_rate: float = 1.0
+    offboard_warmup: float = 1.0
+    request_interval: float = 1.0
+    engage_on_offboard: bool = True
+    auto_engage: bool = False
+
+
+@dataclass(frozen=True)
+class FcuStatus:
+    connected: bool = False
+    armed: bool = False
+    mode: str = ""
+    landed_state: int = 0
+
+
+@dataclass(frozen=True)
+class Command:
+    """What to send this tick: a position setpoint (x, y, z) and/or a mode request."""
+
+    setpoint: Optional[Tuple[float, float, float]] = None
+    mode: Optional[str] = None
+
+
+class LandingStateMachine:
+    def __init__(self, config, clock):
+        if config.descent not in DESCENTS:
+            raise ValueError(f"descent must be one of {', '.join(DESCENTS)}, got {config.descent!r}")
+        self.config = config
+        self.clock = clock
+        self.state = IDLE
+        self.reason = "start"
+        self.target = None           # (x, y) of the active target
+        self.targets = []            # (x, y) of the latest map, best first
+        self.is_free = None          # is_free(x, y) on the latest map
+        self.last_map_time = None
+        self.fcu = FcuStatus()
+        self.pose = None
+        self.hold_point = None
+        self.stream_since = None
+        self.expected_mode = None
+        self.mode_confirmed = False
+        self.last_request = -math.inf
+        self.descent_start = None
+
+    # ------------------------------------------------------------------ inputs
+    def on_map(self, targets, is_free):
+        """A processed map: its ranked targets (x, y) and its safety test ``is_free(x, y)``."""
+        self.last_map_time = self.clock()
+        self.targets = [tuple(map(float, t)) for t in targets]
+        self.is_free = is_free
+
+    def engage(self):
+        """Start a landing (the ~engage service). Returns (success, message)."""
+        if self.state != IDLE:
+            return False, f"already engaged (state {self.state})"
+        refusal = self._engage_refusal()
+        if refusal:
+            return False, refusal
+        self._enter(HOLD, "engaged")
+        return True, "engaged"
+
+    def map_fresh(self):
+        return self.last_map_time is not None and self.clock() - self.last_map_time <= self.config.map_timeout
+
+    # ------------------------------------------------------------------ the tick
+    def step(self, fcu, pose):
+        """One control tick: ``fcu`` status, vehicle ``pose`` (x, y, z) or None -> Command."""
+        self.fcu, self.pose = fcu, pose
+        command = self._decide(fcu, pose)
+        if command.setpoint is None:
+            self.stream_since = None
+        elif self.stream_since is None:
+            self.stream_since = self.clock()
+        return command
+
+    def _decide(self, fcu, pose):
+        if not fcu.connected or pose is None:
+            return Command()
+        self._watch_pilot_and_arming(fcu)
+        if self.state == LANDED:
+            return Command()
+        if self.state == IDLE:
+            if not self._should_auto_engage(fcu):
+                # The pre-stream a pilot's switch to OFFBOARD needs; silent when that switch does
+                # not engage, or while another controller flies in OFFBOARD.
+                prestream = fcu.armed and self.config.engage_on_offboard and fcu.mode != OFFBOARD
+                return Command(setpoint=tuple(pose)) if prestream else Command()
+            self._enter(HOLD, "pilot switched to OFFBOARD" if fcu.mode == OFFBOARD else "auto engage")
+        handler = {HOLD: self._hold, APPROACH: self._approach, DESCEND: self._descend, ABORT: self._abort}
+        return handler[self.state](fcu, pose)
+
+    # ------------------------------------------------------------------ states
+    def _hold(self, fcu, pose):
+        if self.map_fresh():
+            target = self._valid_target()
+            if target is not None:
+                self.target = target
+                self._enter(APPROACH, "target selected")
+                return self._approach(fcu, pose)
+        if self.hold_point is None:
+            self.hold_point = tuple(pose)
+        return self._offboard(self.hold_point)
+
+    def _approach(self, fcu, pose):
+        if not self.map_fresh():
+            return self._to_hold(pose, "map stale")
+        if not self._target_valid():
+            replacement = self._valid_target()
+            if replacement is None:
+                return self._to_hold(pose, "target lost, no candidate")
+            self.target = replacement
+            self.reason = "retarget"
+        setpoint = (self.target[0], self.target[1], self.config.approach_altitude)
+        if fcu.mode == OFFBOARD and _distance(pose, setpoint) <= self.config.arrival_tolerance:
+            self._enter(DESCEND, "arrived")
+            return self._descend(fcu, pose)
+        return self._offboard(setpoint)
+
+    def _descend(self, fcu, pose):
+        if fcu.landed_state == LANDED_STATE_ON_GROUND:
+            self._enter(LANDED, "on ground")
+            return Command()
+        if not self.map_fresh():
+            return self._to_abort(pose, "map stale during descent")
+        if not self._target_valid():
+            return self._to_abort(pose, "target unsafe during descent")
+        if self.config.descent == "offboard":
+            z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (self.clock() - self.descent_start))
+            return self._offboard((self.target[0], self.target[1], z))
+        # The stream goes on during AUTO.LAND so that an abort can switch back to OFFBOARD at once.
+        return self._request((self.target[0], self.target[1], pose[2]), AUTO_LAND, wait_for_stream=False)
+
+    def _abort(self, fcu, pose):
+        setpoint = self.hold_point
+        if fcu.mode == OFFBOARD and abs(pose[2] - setpoint[2]) <= self.config.arrival_tolerance:
+            self._enter(APPROACH, "climbed back")
+            return self._approach(fcu, pose)
+        return self._offboard(setpoint)
+
+    # ------------------------------------------------------------------ helpers
+    def _to_hold(self, pose, reason):
+        self._enter(HOLD, reason)
+        self.hold_point = tuple(pose)
+        return self._offboard(self.hold_point)
+
+    def _to_abort(self, pose, reason):
+        self._enter(ABORT, reason)
+        self.hold_point = (pose[0], pose[1], self.config.approach_altitude)
+        return self._offboard(self.hold_point)
+
+    def _enter(self, state, reason):
+        if state != self.state:
+            self.state = state
+            self.reason = reason
+            if state == HOLD:
+                self.hold_point = None
+            if state == DESCEND:
+                self.descent_start = self.clock()
+            if state in (IDLE, LANDED):
+                self._expect(None)
+
+    def _offboard(self, setpoint):
+        return self._request(setpoint, OFFBOARD, wait_for_stream=True)
+
+    def _request(self, setpoint, mode, wait_for_stream):
+        """Stream ``setpoint`` and ask for ``mode`` when the FCU is not in it (rate-limited)."""
+        self._expect(mode)
+        now = self.clock()
+        if self.fcu.mode == mode:
+            self.mode_confirmed = True
+            return Command(setpoint=setpoint)
+        streamed = self.stream_since is not None and now - self.stream_since >= self.config.offboard_warmup
+        if (streamed or not wait_for_stream) and now - self.last_request >= self.config.request_interval:
+            self.last_request = now
+            return Command(setpoint=setpoint, mode=mode)
+        return Command(setpoint=setpoint)
+
+    def _expect(self, mode):
+        if mode != self.expected_mode:
+            self.expected_mode = mode
+            self.mode_confirmed = False
+            self.last_request = -math.inf
+
+    def _watch_pilot_and_arming(self, fcu):
+        if self.state in (IDLE, LANDED):
+            return
+        if not fcu.armed:
+            self._enter(LANDED if self.state == DESCEND else IDLE, "disarmed")
+        elif self.mode_confirmed and fcu.mode != self.expected_mode:
+            self._enter(IDLE, f"pilot switched to {fcu.mode}")
+
+    def _engage_refusal(self):
+        if not self.fcu.connected:
+            return "FCU not connected"
+        if not self.fcu.armed:
+            return "vehicle not armed (the landing commander never arms)"
+        if self.fcu.landed_state == LANDED_STATE_ON_GROUND:
+            return "vehicle on the ground (the landing commander never takes off)"
+        return ""
+
+    def _should_auto_engage(self, fcu):
+        wants = self.config.auto_engage or (self.config.engage_on_offboard and fcu.mode == OFFBOARD)
+        return wants and not self._engage_refusal()
+
+    def _target_valid(self):
+        return self.target is not None and self.is_free is not None and self.is_free(*self.target)
+
+    def _valid_target(self):
+        for target in self.targets:
+            if self.is_free is not None and self.is_free(*target):
+                return target
+        return None
+
+
+def _distance(a, b):
+    return math.sqrt(sum((p - q) ** 2 for p, q in zip(a, b)))

@@ -1,0 +1,268 @@
+"""landing_commander: the landing-zone search and the landing state machine on ROS (see README).
+
+Event-driven: every ``projected_map`` is searched when it arrives (core ``LandingSearch``) and
+its outputs published; a timer at ``~setpoint_rate`` steps the state machine (core
+``LandingStateMachine``) and streams ``mavros/setpoint_position/local``; mode requests go to
+``mavros/set_mode`` from a worker thread so that a slow service never stalls the stream.
+"""
+import math
+import queue
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Point, PoseStamped
+from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.srv import SetMode
+from nav_msgs.msg import OccupancyGrid
+from rospy.numpy_msg import numpy_msg
+from std_srvs.srv import Trigger, TriggerResponse
+from visualization_msgs.msg import Marker, MarkerArray
+
+from safety_pipeline import conversions
+from safety_pipeline.core import landing
+from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine
+from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets
+from safety_pipeline.nodes.params import get_param
+
+# The authors' /occupancy_output convention: inflation 100, candidates -120, active target -150.
+# -150 does not fit int8; their grids carry it wrapped (two's complement, 106) and so do ours.
+INFLATED, CANDIDATE, ACTIVE = 100, -120, np.int8(np.int16(-150).astype(np.uint8).view(np.int8))
+NumpyGrid = numpy_msg(OccupancyGrid)
+
+
+class _NumpyData(np.ndarray):
+    """Grid data for a numpy_msg publisher: Debian's generated serialize_numpy still calls
+    ndarray.tostring(), which numpy 2 removed; this view offers it as tobytes()."""
+
+    tostring = np.ndarray.tobytes
+
+
+class LandingCommander:
+    def __init__(self):
+        positive = (lambda v: v > 0, "> 0")
+        nonneg = (lambda v: v >= 0, ">= 0")
+        self.search_config = landing.SearchConfig(
+            safety_dist=get_param("safety_dist", 2.0, float, *positive),
+            safety_mode=get_param("safety_mode", "kernel", str, lambda v: v in landing.SAFETY_MODES,
+                                  "one of " + ", ".join(landing.SAFETY_MODES)),
+            occupied_threshold=get_param("occupied_threshold", 50, int, lambda v: 1 <= v <= 100, "in 1..100"),
+            unknown_is_free=get_param("unknown_is_free", False, bool),
+            selection=get_param("selection", "nearest", str, lambda v: v in landing.SELECTIONS,
+                                "one of " + ", ".join(landing.SELECTIONS)),
+            max_targets=get_param("max_targets", 20, int, lambda v: v >= 1, ">= 1"),
+            score_clearance_weight=get_param("score_clearance_weight", 2.0, float, *nonneg),
+            score_clearance_goal=get_param("score_clearance_goal", 4.0, float, *positive),
+            score_pool=get_param("score_pool", 64, int, lambda v: v >= 1, ">= 1"),
+            dynamic_stride=get_param("dynamic_stride", False, bool),
+            stride_coef=get_param("stride_coef", 0.02, float, *positive),
+            target_proc_time=get_param("target_proc_time", 20.0, float, *positive),
+            minimum_stride=get_param("minimum_stride", 1, int, lambda v: v >= 1, ">= 1"))
+        fsm_config = FsmConfig(
+            approach_altitude=get_param("approach_altitude", 10.0, float, *positive),
+            arrival_tolerance=get_param("arrival_tolerance", 1.0, float, *positive),
+            map_timeout=get_param("map_timeout", 3.0, float, *positive),
+            descent=get_param("descent", "auto_land", str, lambda v: v in DESCENTS, "one of " + ", ".join(DESCENTS)),
+            descent_rate=get_param("descent_rate", 1.0, float, *positive),
+            offboard_warmup=get_param("offboard_warmup", 1.0, float, lambda v: v >= 1.0,
+                                      ">= 1.0 (PX4 wants the stream for 1 s before OFFBOARD)"),
+            request_interval=get_param("request_interval", 1.0, float, *positive),
+            engage_on_offboard=get_param("engage_on_offboard", True, bool),
+            auto_engage=get_param("auto_engage", False, bool))
+        self.land_to_base = get_param("land_to_base", False, bool)
+        rate = get_param("setpoint_rate", 30.0, float, lambda v: 20.0 <= v <= 200.0, "in 20..200 Hz")
+        self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
+        self.pose_source = get_param("pose_source", "topic", str, lambda v: v in ("topic", "tf"), "topic or tf")
+        self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name")
+
+        self.search = landing.LandingSearch(self.search_config)
+        self.lock = threading.Lock()
+        self.fsm = LandingStateMachine(fsm_config, clock=rospy.get_time)
+        self.fcu = FcuStatus()
+        self.landed_state = 0
+        self.pose_msg = None
+        self.last_state = None
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+
+        self.occupancy_pub = rospy.Publisher("occupancy_output", NumpyGrid, queue_size=1)
+        self.targets_pub = rospy.Publisher("Debug_Landing_Targets", LandingTargets, queue_size=1)
+        self.debug_pub = rospy.Publisher("~debug", LandingCommanderDebug, queue_size=5)
+        self.markers_pub = rospy.Publisher("~markers", MarkerArray, queue_size=1)
+        self.setpoint_pub = rospy.Publisher("mavros/setpoint_position/local", PoseStamped, queue_size=10)
+        self.set_mode = rospy.ServiceProxy("mavros/set_mode", SetMode)
+        self.mode_requests = queue.Queue(maxsize=1)
+        threading.Thread(target=self._mode_worker, daemon=True).start()
+
+        rospy.Subscriber("mavros/state", State, self.on_state, queue_size=10)
+        rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
+        if self.pose_source == "topic":
+            rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=10)
+        self.map_sub = rospy.Subscriber("projected_map", NumpyGrid, self.on_map, queue_size=1, buff_size=2 ** 26)
+        rospy.Service("~engage", Trigger, self.on_engage)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.on_tick)
+
+    # ------------------------------------------------------------------ inputs
+    def on_state(self, msg):
+        with self.lock:
+            self.fcu = FcuStatus(connected=msg.connected, armed=msg.armed, mode=msg.mode,
+                                 landed_state=self.landed_state)
+
+    def on_extended_state(self, msg):
+        with self.lock:
+            self.landed_state = msg.landed_state
+            self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
+
+    def on_pose(self, msg):
+        self.pose_msg = msg
+
+    def on_engage(self, _request):
+        with self.lock:
+            ok, message = self.fsm.engage()
+        rospy.loginfo("landing_commander: engage request: %s", message)
+        return TriggerResponse(success=ok, message=message)
+
+    def current_pose(self):
+        """(position (x, y, z), orientation) of the vehicle in frame_id, or None."""
+        if self.pose_source == "topic":
+            msg = self.pose_msg
+            if msg is None:
+                return None
+            p = msg.pose.position
+            return (p.x, p.y, p.z), msg.pose.orientation
+        try:
+            tf = self.tf_buffer.lookup_transform(self.frame_id, self.base_frame, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
+            rospy.logwarn_throttle(5.0, f"landing_commander: no pose from tf {self.frame_id} -> {self.base_frame}: {error}")
+            return None
+        t = tf.transform.translation
+        return (t.x, t.y, t.z), tf.transform.rotation
+
+    def grid_origin(self, meta):
+        """Origin (x, y) of the grid in frame_id; raises ConversionError naming the problem."""
+        if meta.frame_id in ("", self.frame_id):
+            return meta.origin_x, meta.origin_y
+        try:
+            tf = self.tf_buffer.lookup_transform(self.frame_id, meta.frame_id, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
+            raise conversions.ConversionError(
+                f"cannot transform grid frame '{meta.frame_id}' to '{self.frame_id}': {error}") from error
+        q = tf.transform.rotation
+        if abs(q.x) > 1e-6 or abs(q.y) > 1e-6 or abs(q.z) > 1e-6:
+            raise conversions.ConversionError(
+                f"grid frame '{meta.frame_id}' is rotated relative to '{self.frame_id}'; only translations are supported")
+        return meta.origin_x + tf.transform.translation.x, meta.origin_y + tf.transform.translation.y
+
+    # ------------------------------------------------------------------ map update
+    def on_map(self, msg):
+        t0 = time.perf_counter()
+        try:
+            grid, meta = conversions.grid_to_array(msg)
+            origin_x, origin_y = self.grid_origin(meta)
+        except conversions.ConversionError as error:
+            rospy.logerr("landing_commander: dropped map on %s: %s", self.map_sub.resolved_name, error)
+            return
+        t1 = time.perf_counter()
+        pose = self.current_pose()
+        ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]
+        result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref)
+        with self.lock:
+            self.fsm.on_map(result.targets, result.is_free)
+        self.on_tick(None)  # re-validate (retarget, abort) on this map at once, not at the next tick
+        with self.lock:
+            active, state, reason = self.fsm.target, self.fsm.state, self.fsm.reason
+        if active is not None and not result.is_free(*active):
+            active = None   # aborting from a target this map holds unsafe: not shown as a target
+        t2 = time.perf_counter()
+        self.publish_outputs(msg, grid, meta, (origin_x, origin_y), result, active)
+        t3 = time.perf_counter()
+        debug = LandingCommanderDebug(
+            convert_ms=(t1 - t0) * 1e3, output_ms=(t3 - t2) * 1e3, map_width=grid.shape[1], map_height=grid.shape[0],
+            map_area=grid.size * meta.resolution ** 2, stride=result.stride, candidates=result.candidates,
+            state=state, reason=reason, **result.timings)
+        debug.header = msg.header
+        self.debug_pub.publish(debug)
+
+    def publish_outputs(self, msg, grid, meta, origin, result, active):
+        cfg = self.search_config
+        element = landing.safety_element(cfg.safety_dist, meta.resolution, cfg.safety_mode)
+        out = grid.copy()
+        out[~landing.free_cells(grid < cfg.occupied_threshold, element, outside_blocked=False)] = INFLATED
+        out.ravel()[result.index.flat] = CANDIDATE
+        targets = LandingTargets(header=msg.header, active_index=-1)
+        targets.header.frame_id = self.frame_id
+        for (x, y), d, c in zip(result.targets, result.distances, result.clearances):
+            targets.targets.append(LandingTarget(x=x, y=y, distance=d, clearance=c))
+        if active is not None:
+            row, col = replace(meta, origin_x=origin[0], origin_y=origin[1]).world_to_cell(*active)
+            if 0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]:
+                out[row, col] = ACTIVE
+            same_cell = 0.5 * meta.resolution
+            matches = [i for i, t in enumerate(targets.targets)
+                       if abs(t.x - active[0]) < same_cell and abs(t.y - active[1]) < same_cell]
+            if matches:
+                targets.active_index = matches[0]
+            else:
+                targets.targets.append(LandingTarget(x=active[0], y=active[1], distance=math.nan, clearance=math.nan))
+                targets.active_index = len(targets.targets) - 1
+        self.occupancy_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=out.ravel().view(_NumpyData)))
+        self.targets_pub.publish(targets)
+        self.markers_pub.publish(self.markers(msg.header.stamp, result.targets, active))
+
+    def markers(self, stamp, targets, active):
+        def marker(ns, kind, color):
+            m = Marker(ns=ns, id=0, type=kind, action=Marker.ADD)
+            m.header.frame_id, m.header.stamp = self.frame_id, stamp
+            m.pose.orientation.w = 1.0
+            m.color.r, m.color.g, m.color.b, m.color.a = color
+            return m
+        candidates = marker("candidates", Marker.POINTS, (0.1, 0.9, 0.2, 1.0))
+        candidates.scale.x = candidates.scale.y = 0.5
+        candidates.points = [Point(x=x, y=y, z=0.05) for x, y in targets]
+        target = marker("active_target", Marker.SPHERE, (1.0, 0.1, 0.1, 1.0))
+        circle = marker("safety_circle", Marker.LINE_STRIP, (1.0, 0.6, 0.0, 1.0))
+        circle.scale.x = 0.1
+        if active is None:
+            target.action = circle.action = Marker.DELETE
+        else:
+            target.pose.position = Point(x=active[0], y=active[1], z=0.1)
+            target.scale.x = target.scale.y = target.scale.z = 0.8
+            angles = np.linspace(0.0, 2.0 * math.pi, 49)
+            r = self.search_config.safety_dist
+            circle.points = [Point(x=active[0] + r * math.cos(a), y=active[1] + r * math.sin(a), z=0.05) for a in angles]
+        return MarkerArray(markers=[candidates, target, circle])
+
+    # ------------------------------------------------------------------ control tick
+    def on_tick(self, _event):
+        pose = self.current_pose()
+        with self.lock:
+            command = self.fsm.step(self.fcu, pose[0] if pose else None)
+            state, reason = self.fsm.state, self.fsm.reason
+        if (state, reason) != self.last_state:
+            rospy.loginfo("landing_commander: state %s (%s)", state, reason)
+            self.last_state = (state, reason)
+        if command.setpoint is not None:
+            setpoint = PoseStamped()
+            setpoint.header.stamp = rospy.Time.now()
+            setpoint.header.frame_id = self.frame_id
+            setpoint.pose.position = Point(*command.setpoint)
+            setpoint.pose.orientation = pose[1]
+            self.setpoint_pub.publish(setpoint)
+        if command.mode is not None:
+            try:
+                self.mode_requests.put_nowait(command.mode)
+            except queue.Full:
+                rospy.logwarn("landing_commander: set_mode %s not sent: the previous request is still pending",
+                              command.mode)
+
+    def _mode_worker(self):
+        while not rospy.is_shutdown():
+            mode = self.mode_requests.get()
+            try:
+                response = self.set_mode(base_mode=0, custom_mode=mode)
+                rospy.loginfo("landing_commander: set_mode %s: mode_sent=%s", mode, response.mode_sent)
+            except (rospy.ServiceException, rospy.ROSException) as error:
+                rospy.logerr("landing_commander: set_mode %s failed: %s", mode, error)

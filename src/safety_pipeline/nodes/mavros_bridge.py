@@ -1,0 +1,161 @@
+"""mavros_bridge: the MAVROS topics and services the pipeline uses, over pymavlink.
+
+Run it under the name ``mavros`` and its private names are MAVROS's: ``/mavros/state``,
+``/mavros/extended_state``, ``/mavros/local_position/pose``, ``/mavros/setpoint_position/local``,
+``/mavros/set_mode``, ``/mavros/cmd/arming``. The MAVLink side (``safety_pipeline.sim.mavlink_*``)
+is ROS-free; this node converts messages and publishes tf ``map -> base_link`` and /diagnostics.
+"""
+import math
+
+import rospy
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.srv import CommandBool, CommandBoolResponse, SetMode, SetModeResponse
+from scipy.spatial.transform import Rotation
+
+from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.sim.mavlink_bridge import Bridge
+from safety_pipeline.sim.mavlink_link import FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url
+from safety_pipeline.sim.vehicle import ACCEPTED
+
+_ID = (lambda v: 1 <= v <= 255, "in 1..255")
+_SECONDS = (lambda v: math.isfinite(v) and v > 0.0, "a finite number > 0")
+
+
+class MavrosBridge:
+    def __init__(self):
+        url = get_param("fcu_url", "udp://:14540@127.0.0.1:14557", str)
+        system_id = get_param("system_id", 1, int, *_ID)
+        component_id = get_param("component_id", 240, int, *_ID)
+        target_system = get_param("target_system_id", 1, int, *_ID)
+        target_component = get_param("target_component_id", 1, int, *_ID)
+        conn_timeout = get_param("conn_timeout", 1.5, float, lambda v: 0.0 < v <= 1.9,
+                                 "in (0, 1.9] s (connected must drop within 2 s of link loss)")
+        command_timeout = get_param("command_timeout", 2.0, float, *_SECONDS)
+        heartbeat_rate = get_param("heartbeat_rate", 1.0, float, lambda v: 0.1 <= v <= 50.0, "in 0.1..50 Hz")
+        self.frame_id = get_param("frame_id", "map", str, bool, "a non-empty frame name")
+        self.child_frame_id = get_param("child_frame_id", "base_link", str, bool, "a non-empty frame name")
+        self.publish_tf = get_param("publish_tf", True, bool)
+        self.url = url
+        try:
+            parsed = parse_fcu_url(url)
+            system_id, component_id = parsed.ids or (system_id, component_id)
+            endpoint = MavlinkEndpoint(open_transport(parsed), system_id, component_id, peer_system=target_system)
+        except FcuUrlError as error:
+            raise ParameterError(f"parameter ~fcu_url = {url!r} is unusable: {error}") from error
+
+        self.state_pub = rospy.Publisher("~state", State, queue_size=10)
+        self.extended_pub = rospy.Publisher("~extended_state", ExtendedState, queue_size=10)
+        self.pose_pub = rospy.Publisher("~local_position/pose", PoseStamped, queue_size=10)
+        self.diagnostics_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.bridge = Bridge(endpoint, target_system, target_component, conn_timeout=conn_timeout,
+                             command_timeout=command_timeout, heartbeat_period=1.0 / heartbeat_rate,
+                             on_state=self.on_state, on_extended_state=self.on_extended_state,
+                             on_pose=self.on_pose, on_text=self.on_text)
+        self.rejected_setpoints = 0
+        self.dropped = (0, 0)
+        rospy.Subscriber("~setpoint_position/local", PoseStamped, self.on_setpoint, queue_size=10)
+        rospy.Service("~set_mode", SetMode, self.on_set_mode)
+        rospy.Service("~cmd/arming", CommandBool, self.on_arming)
+        self.bridge.start()
+        rospy.on_shutdown(self.bridge.close)
+        self.diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self.on_diagnostics)
+        rospy.loginfo("mavros_bridge: %s, vehicle %d/%d, we are %d/%d", url, target_system, target_component,
+                      system_id, component_id)
+
+    # ---- MAVLink -> ROS (on the bridge's receive thread) ---------------------------------------
+    def on_state(self, state):
+        msg = State(connected=state.connected, armed=state.armed, guided=state.guided,
+                    manual_input=state.manual_input, mode=state.mode, system_status=state.system_status)
+        msg.header.stamp = rospy.Time.now()
+        self.state_pub.publish(msg)
+        if not state.connected:
+            rospy.logwarn("mavros_bridge: FCU link lost (nothing for %.1f s)", self.bridge.conn_timeout)
+
+    def on_extended_state(self, vtol_state, landed_state):
+        msg = ExtendedState(vtol_state=vtol_state, landed_state=landed_state)
+        msg.header.stamp = rospy.Time.now()
+        self.extended_pub.publish(msg)
+
+    def on_pose(self, position, attitude, _velocity):
+        stamp = rospy.Time.now()
+        msg = PoseStamped()
+        msg.header.stamp, msg.header.frame_id = stamp, self.frame_id
+        p, q = msg.pose.position, msg.pose.orientation
+        p.x, p.y, p.z = position
+        q.x, q.y, q.z, q.w = attitude.as_quat()
+        self.pose_pub.publish(msg)
+        if self.publish_tf:
+            transform = TransformStamped()
+            transform.header = msg.header
+            transform.child_frame_id = self.child_frame_id
+            t = transform.transform.translation
+            t.x, t.y, t.z = position
+            transform.transform.rotation = q
+            self.tf.sendTransform(transform)
+
+    def on_text(self, severity, text):
+        (rospy.logwarn if severity <= 4 else rospy.loginfo)("FCU: %s", text)
+
+    # ---- ROS -> MAVLink -----------------------------------------------------------------------
+    def on_setpoint(self, msg):
+        p, q = msg.pose.position, msg.pose.orientation
+        values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+        if not all(math.isfinite(v) for v in values):
+            self.rejected_setpoints += 1
+            rospy.logerr_throttle(5.0, "mavros_bridge: setpoint with a non-finite value dropped: %s" % (values,))
+            return
+        norm = math.sqrt(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2)
+        attitude = Rotation.from_quat((q.x, q.y, q.z, q.w)) if norm > 1e-6 else None  # unset: keep yaw
+        self.bridge.send_setpoint((p.x, p.y, p.z), attitude)
+
+    def on_set_mode(self, request):
+        if not request.custom_mode:
+            rospy.logerr("mavros_bridge: set_mode needs custom_mode (a PX4 mode string); base_mode alone "
+                         "is not supported")
+            return SetModeResponse(mode_sent=False)
+        try:
+            result = self.bridge.set_mode(request.custom_mode)
+        except ValueError as error:
+            rospy.logerr("mavros_bridge: set_mode: %s", error)
+            return SetModeResponse(mode_sent=False)
+        if result != ACCEPTED:
+            rospy.logwarn("mavros_bridge: set_mode %s: %s", request.custom_mode, self._outcome(result))
+        return SetModeResponse(mode_sent=result == ACCEPTED)
+
+    def on_arming(self, request):
+        result = self.bridge.arm(request.value)
+        if result is None:
+            raise rospy.ServiceException(f"arming: {self._outcome(result)}")
+        if result != ACCEPTED:
+            rospy.logwarn("mavros_bridge: %s refused: %s", "arming" if request.value else "disarming",
+                          self._outcome(result))
+        return CommandBoolResponse(success=result == ACCEPTED, result=result)
+
+    def _outcome(self, result):
+        if result is None:
+            return ("FCU not connected" if not self.bridge.state.connected
+                    else f"no COMMAND_ACK within {self.bridge.command_timeout:g} s")
+        return {1: "temporarily rejected", 2: "denied", 3: "unsupported", 4: "failed"}.get(result, f"result {result}")
+
+    def on_diagnostics(self, _event):
+        endpoint, state = self.bridge.endpoint, self.bridge.state
+        status = DiagnosticStatus(name="mavros_bridge: FCU link", hardware_id=self.url,
+                                  level=DiagnosticStatus.OK if state.connected else DiagnosticStatus.ERROR,
+                                  message="connected" if state.connected else "not connected")
+        counts = {"received": endpoint.received, "foreign_system": endpoint.foreign, "garbage": endpoint.garbage,
+                  "malformed": self.bridge.malformed, "rejected_setpoints": self.rejected_setpoints}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in counts.items()]
+        status.values.append(KeyValue(key="mode", value=state.mode))
+        dropped = (endpoint.foreign, endpoint.garbage)
+        if dropped != self.dropped:
+            rospy.logwarn("mavros_bridge: ignored so far: %d message(s) from other systems than %d, "
+                          "%d chunk(s) of non-MAVLink bytes", endpoint.foreign, self.bridge.target[0],
+                          endpoint.garbage)
+            self.dropped = dropped
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = rospy.Time.now()
+        self.diagnostics_pub.publish(msg)

@@ -1,0 +1,210 @@
+"""MAVLink 2 links for the vehicle emulator and the bridge: fcu_url parsing, UDP and serial
+transports, and an endpoint that frames, filters and counts messages (ROS-free).
+
+``parse_fcu_url`` reads the URLs MAVROS takes: ``udp://[bind_host][:port]@[remote_host][:port]``
+(bind defaults to 0.0.0.0:14555, the remote port to 14550; without a remote host the peer is
+learnt from the first valid packet), ``serial://DEVICE[:BAUD]`` and ``serial-hwfc://`` (RTS/CTS),
+a bare device path, each optionally with ``?ids=SYSID,COMPID``. Anything else raises
+``FcuUrlError`` saying what is wrong.
+"""
+import re
+import select
+import socket
+import threading
+from dataclasses import dataclass
+from urllib.parse import parse_qs
+
+from pymavlink.dialects.v20 import common as mavlink
+
+DEFAULT_BIND = ("0.0.0.0", 14555)
+DEFAULT_REMOTE_PORT = 14550
+DEFAULT_BAUD = 57600
+
+
+class FcuUrlError(ValueError):
+    """An fcu_url that cannot be used, with the reason."""
+
+
+@dataclass(frozen=True)
+class FcuUrl:
+    scheme: str                 # "udp" or "serial"
+    bind: tuple = None          # (host, port) for udp
+    remote: tuple = None        # (host, port) for udp; None: learnt from the first packet
+    device: str = None          # serial device path
+    baud: int = None
+    flow_control: bool = False  # serial-hwfc
+    ids: tuple = None           # (system id, component id) from ?ids=, overriding the parameters
+
+
+def _port(text, url, what):
+    if not re.fullmatch(r"\d{1,5}", text) or not 0 < int(text) < 65536:
+        raise FcuUrlError(f"fcu_url {url!r}: {what} port {text!r} is not a number in 1..65535")
+    return int(text)
+
+
+def _host_port(text, url, what, default_host, default_port):
+    host, sep, port = text.rpartition(":")
+    if not sep:
+        host, port = text, ""
+    return host or default_host, _port(port, url, what) if port else default_port
+
+
+def parse_fcu_url(url):
+    """Parse a MAVROS fcu_url into an ``FcuUrl``; raises ``FcuUrlError`` naming the problem."""
+    if not isinstance(url, str) or not url.strip():
+        raise FcuUrlError("fcu_url is empty: expected e.g. udp://:14540@127.0.0.1:14557 "
+                          "or serial:///dev/ttyACM0:57600")
+    url = url.strip()
+    body, _, query = url.partition("?")
+    ids = None
+    if query:
+        values = parse_qs(query).get("ids")
+        match = re.fullmatch(r"(\d{1,3}),(\d{1,3})", values[0]) if values else None
+        if not match or not all(0 < int(v) < 256 for v in match.groups()):
+            raise FcuUrlError(f"fcu_url {url!r}: query must be ?ids=SYSID,COMPID with ids in 1..255")
+        ids = (int(match.group(1)), int(match.group(2)))
+    scheme, sep, rest = body.partition("://")
+    if not sep:
+        if body.startswith("/"):
+            scheme, rest = "serial", body
+        else:
+            raise FcuUrlError(f"fcu_url {url!r} has no scheme: expected udp://, serial://, "
+                              "serial-hwfc:// or a device path")
+    rest = rest.rstrip("/")
+    if scheme == "udp":
+        bind_text, at, remote_text = rest.partition("@")
+        if not at:
+            raise FcuUrlError(f"fcu_url {url!r}: udp:// needs '@' between the bind and remote "
+                              "address, e.g. udp://:14540@127.0.0.1:14557")
+        bind = _host_port(bind_text, url, "bind", *DEFAULT_BIND)
+        remote = None
+        if remote_text:
+            remote = _host_port(remote_text, url, "remote", "", DEFAULT_REMOTE_PORT)
+            if not remote[0]:
+                remote = None
+        return FcuUrl("udp", bind=bind, remote=remote, ids=ids)
+    if scheme in ("serial", "serial-hwfc"):
+        match = re.fullmatch(r"(/[^:]*)(?::(\w+))?", rest)
+        if not match or match.group(1) == "/":
+            raise FcuUrlError(f"fcu_url {url!r}: expected {scheme}:///path/to/device[:baudrate]")
+        baud = match.group(2)
+        if baud is not None and (not baud.isdigit() or int(baud) == 0):
+            raise FcuUrlError(f"fcu_url {url!r}: baud rate {baud!r} is not a positive number")
+        return FcuUrl("serial", device=match.group(1), baud=int(baud) if baud else DEFAULT_BAUD,
+                      flow_control=scheme == "serial-hwfc", ids=ids)
+    raise FcuUrlError(f"fcu_url {url!r}: scheme {scheme!r} is not supported by this bridge "
+                      "(use udp:// or serial://; run real MAVROS for tcp:// and broadcast links)")
+
+
+class UdpTransport:
+    """A bound UDP socket; datagrams go to the remote, which follows the peer that last sent."""
+
+    def __init__(self, bind, remote=None):
+        self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            self.socket.bind(bind)
+        except OSError as error:
+            self.socket.close()
+            raise FcuUrlError(f"cannot bind UDP {bind[0]}:{bind[1]}: {error.strerror}") from error
+        self.socket.setblocking(False)
+        self.remote = remote
+
+    def write(self, data):
+        if self.remote is not None:
+            try:
+                self.socket.sendto(data, self.remote)
+            except OSError:
+                pass  # nobody listening yet: a datagram link just loses it, as a radio would
+
+    def read(self, timeout):
+        """Bytes of one datagram and its source, or (b"", None) after ``timeout`` seconds."""
+        if timeout > 0 and not select.select([self.socket], [], [], timeout)[0]:
+            return b"", None
+        try:
+            return self.socket.recvfrom(65535)
+        except (BlockingIOError, ConnectionRefusedError):
+            return b"", None
+
+    def learn_peer(self, source):
+        self.remote = source
+
+    def close(self):
+        self.socket.close()
+
+
+class SerialTransport:
+    """A serial port (pyserial), raw 8N1, optional RTS/CTS flow control."""
+
+    def __init__(self, device, baud, flow_control=False):
+        import serial  # only serial links need pyserial
+        try:
+            self.port = serial.Serial(device, baud, rtscts=flow_control, timeout=0)
+        except (serial.SerialException, ValueError) as error:
+            raise FcuUrlError(f"cannot open serial device {device} at {baud} baud: {error}") from error
+
+    def write(self, data):
+        self.port.write(data)
+
+    def read(self, timeout):
+        if timeout > 0 and not select.select([self.port.fileno()], [], [], timeout)[0]:
+            return b"", None
+        return self.port.read(self.port.in_waiting or 1), None
+
+    def learn_peer(self, source):
+        pass
+
+    def close(self):
+        self.port.close()
+
+
+def open_transport(fcu_url):
+    """The transport of a parsed ``FcuUrl``."""
+    if fcu_url.scheme == "udp":
+        return UdpTransport(fcu_url.bind, fcu_url.remote)
+    return SerialTransport(fcu_url.device, fcu_url.baud, fcu_url.flow_control)
+
+
+class MavlinkEndpoint:
+    """MAVLink 2 framing over a transport, sending as (system_id, component_id).
+
+    ``receive`` returns the messages from ``peer_system`` (any system when None); messages from
+    other systems and bytes that are not MAVLink are dropped and counted in ``foreign`` and
+    ``garbage``. ``send`` may be called from several threads.
+    """
+
+    def __init__(self, transport, system_id, component_id, peer_system=None):
+        self.transport = transport
+        self.peer_system = peer_system
+        self.mav = mavlink.MAVLink(None, srcSystem=system_id, srcComponent=component_id)
+        self.mav.robust_parsing = True
+        self.received = self.foreign = self.garbage = 0
+        self._send_lock = threading.Lock()
+
+    def send(self, message):
+        with self._send_lock:
+            self.transport.write(message.pack(self.mav))
+
+    def receive(self, timeout=0.0, max_reads=1000):
+        """Messages waiting now, after waiting up to ``timeout`` s for the first bytes."""
+        accepted = []
+        data, source = self.transport.read(timeout)
+        for _ in range(max_reads):
+            if not data:
+                break
+            valid = 0
+            for message in self.mav.parse_buffer(data) or []:
+                if message.get_type() == "BAD_DATA":
+                    self.garbage += 1
+                elif self.peer_system is not None and message.get_srcSystem() != self.peer_system:
+                    self.foreign += 1
+                else:
+                    accepted.append(message)
+                    valid += 1
+            if valid:
+                self.transport.learn_peer(source)
+            data, source = self.transport.read(0.0)
+        self.received += len(accepted)
+        return accepted
+
+    def close(self):
+        self.transport.close()

@@ -1,0 +1,1 @@
+"""Command-line tools (benchmarks, bag evaluation): ROS message I/O around the core."""

@@ -1,0 +1,251 @@
+#!/usr/bin/env python3
+"""Drives the real landing_commander from the MAVROS side: this test node publishes
+/mavros/state, /mavros/extended_state and /mavros/local_position/pose of a small point-mass
+vehicle that follows the setpoints in OFFBOARD and sinks in AUTO.LAND, serves /mavros/set_mode
+(recording every call), and publishes the maps. One mission, in order: malformed grids, the
+setpoint stream and the OFFBOARD warm-up, approach and retarget, hold on a stale map, AUTO.LAND on
+arrival, abort during the descent, touchdown."""
+import math
+import subprocess
+import threading
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.srv import SetMode, SetModeResponse
+from nav_msgs.msg import OccupancyGrid
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from safety_pipeline import conversions
+from safety_pipeline.conversions import GridMeta
+from safety_pipeline.msg import LandingCommanderDebug, LandingTargets
+
+# The grids come in frame "grid", which this node places at (5, -3) in map by a static tf: the same
+# cells as GridMeta(1.0, -20.0, -20.0, "map"), so positions in map are what the node must work with.
+META = GridMeta(1.0, -25.0, -17.0, "grid")
+META_IN_MAP = GridMeta(1.0, -20.0, -20.0, "map")
+SPEED, SINK = 1.0, 2.0   # m/s in OFFBOARD, m/s in AUTO.LAND
+RATE = 50.0
+
+
+class FakeMavros:
+    """The MAVROS side: vehicle state, pose and set_mode, stepped at RATE Hz."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.position = np.array([0.0, 0.0, 10.0])
+        self.mode, self.armed, self.landed_state = "POSCTL", False, ExtendedState.LANDED_STATE_IN_AIR
+        self.setpoints = []          # (receipt time, (x, y, z))
+        self.mode_calls = []         # (time, custom_mode)
+        self.state_pub = rospy.Publisher("/mavros/state", State, queue_size=10)
+        self.ext_pub = rospy.Publisher("/mavros/extended_state", ExtendedState, queue_size=10)
+        self.pose_pub = rospy.Publisher("/mavros/local_position/pose", PoseStamped, queue_size=10)
+        rospy.Subscriber("/mavros/setpoint_position/local", PoseStamped, self.on_setpoint)
+        rospy.Service("/mavros/set_mode", SetMode, self.on_set_mode)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / RATE), self.step)
+
+    def on_setpoint(self, msg):
+        p = msg.pose.position
+        with self.lock:
+            self.setpoints.append((rospy.get_time(), (p.x, p.y, p.z)))
+
+    def on_set_mode(self, request):
+        with self.lock:
+            now = rospy.get_time()
+            self.mode_calls.append((now, request.custom_mode))
+            streaming = self.setpoints and now - self.setpoints[-1][0] < 0.5
+            if request.custom_mode != "OFFBOARD" or streaming:   # PX4 refuses OFFBOARD without a stream
+                self.mode = request.custom_mode
+        return SetModeResponse(mode_sent=True)
+
+    def step(self, _event):
+        dt = 1.0 / RATE
+        with self.lock:
+            if self.mode == "OFFBOARD" and self.setpoints:
+                delta = np.array(self.setpoints[-1][1]) - self.position
+                dist = np.linalg.norm(delta)
+                self.position += delta if dist <= SPEED * dt else delta / dist * SPEED * dt
+            elif self.mode == "AUTO.LAND" and self.landed_state != ExtendedState.LANDED_STATE_ON_GROUND:
+                self.position[2] = max(0.0, self.position[2] - SINK * dt)
+                if self.position[2] == 0.0:
+                    self.landed_state = ExtendedState.LANDED_STATE_ON_GROUND
+            state = State(connected=True, armed=self.armed, mode=self.mode)
+            extended = ExtendedState(landed_state=self.landed_state)
+            pose = PoseStamped()
+            pose.header.frame_id = "map"
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = self.position
+            pose.pose.orientation.w = 1.0
+        self.state_pub.publish(state)
+        self.ext_pub.publish(extended)
+        self.pose_pub.publish(pose)
+
+
+class MapSource:
+    """Publishes the current grid at 5 Hz while not paused."""
+
+    def __init__(self):
+        self.grid = np.zeros((40, 40), np.int8)
+        self.paused = False
+        self.pub = rospy.Publisher("/projected_map", OccupancyGrid, queue_size=5)
+        transform = TransformStamped()
+        transform.header.stamp = rospy.Time.now()
+        transform.header.frame_id, transform.child_frame_id = "map", "grid"
+        transform.transform.translation.x, transform.transform.translation.y = 5.0, -3.0
+        transform.transform.rotation.w = 1.0
+        self.tf = tf2_ros.StaticTransformBroadcaster()
+        self.tf.sendTransform(transform)
+        self.timer = rospy.Timer(rospy.Duration(0.2), self.publish)
+
+    def publish(self, _event=None):
+        if not self.paused:
+            self.pub.publish(conversions.array_to_grid(self.grid, META, stamp=rospy.Time.now()))
+
+    def occupy(self, x, y, half=0):
+        """Occupy the cells around map point (x, y)."""
+        row, col = META_IN_MAP.world_to_cell(x, y)
+        self.grid[max(0, row - half):row + half + 1, max(0, col - half):col + half + 1] = 100
+
+
+def wait_for(condition, timeout, what):
+    deadline = rospy.get_time() + timeout
+    while not condition():
+        if rospy.get_time() > deadline:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        rospy.sleep(0.02)
+
+
+class TestLandingCommander(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_landing_commander")
+        cls.fcu = FakeMavros()
+        cls.debug, cls.targets, cls.outputs, cls.markers = [], [], [], []
+        rospy.Subscriber("/landing_commander/markers", MarkerArray, cls.markers.append)
+        rospy.Subscriber("/occupancy_output", OccupancyGrid, cls.outputs.append)
+        rospy.Subscriber("/landing_commander/debug", LandingCommanderDebug, cls.debug.append)
+        rospy.Subscriber("/Debug_Landing_Targets", LandingTargets, cls.targets.append)
+        rospy.wait_for_service("/landing_commander/engage", timeout=30.0)
+        cls.engage = rospy.ServiceProxy("/landing_commander/engage", Trigger)
+        cls.maps = MapSource()
+
+    def active(self):
+        msg = self.targets[-1]
+        return msg.targets[msg.active_index] if msg.active_index >= 0 else None
+
+    def last_setpoint(self):
+        with self.fcu.lock:
+            return self.fcu.setpoints[-1][1] if self.fcu.setpoints else None
+
+    def mode_calls(self, mode):
+        with self.fcu.lock:
+            return [t for t, m in self.fcu.mode_calls if m == mode]
+
+    def test_1_malformed_grids_are_dropped_and_the_node_keeps_serving(self):
+        wait_for(lambda: len(self.debug) > 0, 15.0, "a first map update")
+        self.maps.paused = True
+        rospy.sleep(0.3)
+        before = len(self.debug)
+        bad = [conversions.array_to_grid(self.maps.grid, META) for _ in range(4)]
+        bad[0].data = bad[0].data[:-3]
+        bad[1].info.resolution = 0.0
+        bad[2].info.origin.position.x = math.nan
+        bad[3].header.frame_id = "nowhere"
+        for msg in bad:
+            self.maps.pub.publish(msg)
+            rospy.sleep(0.15)
+        self.assertEqual(len(self.debug), before, "a malformed grid was processed")
+        self.maps.paused = False
+        wait_for(lambda: len(self.debug) > before, 5.0, "a map update after the malformed grids")
+        self.assertEqual(self.debug[-1].state, "IDLE")
+        wait_for(lambda: self.outputs, 2.0, "an /occupancy_output")
+        out = np.array(self.outputs[-1].data).reshape(40, 40)   # empty grid: every cell 2 m from the border
+        self.assertTrue((out[2:-2, 2:-2] == -120).all())
+        self.assertEqual(np.count_nonzero(out), 36 * 36)
+        self.assertFalse(self.fcu.setpoints, "setpoints streamed while the vehicle was disarmed")
+
+    def test_2_setpoint_stream_and_offboard_after_one_second(self):
+        self.maps.occupy(0.0, 0.0, half=2)            # people right below the vehicle
+        rospy.sleep(0.5)
+        with self.fcu.lock:
+            self.fcu.armed = True                     # the pilot arms; the node never does
+        wait_for(lambda: self.fcu.setpoints, 5.0, "the hold stream once armed")
+        stream_start = self.fcu.setpoints[0][0]
+        response = self.engage()
+        self.assertTrue(response.success, response.message)
+        wait_for(lambda: self.mode_calls("OFFBOARD"), 5.0, "the OFFBOARD request")
+        # >= 1 s from the node's first setpoint; the exact bound is unit-tested with a fake clock
+        self.assertGreaterEqual(self.mode_calls("OFFBOARD")[0] - stream_start, 0.95)
+        rospy.sleep(1.0)
+        with self.fcu.lock:
+            times = [t for t, _ in self.fcu.setpoints]
+        window = [t for t in times if times[-1] - 1.0 <= t <= times[-1]]
+        self.assertGreaterEqual(len(window), 20, f"only {len(window)} setpoints in the last second")
+        self.assertLess(max(np.diff(times[-30:])), 0.25)   # far from PX4's 0.5 s offboard-loss timeout
+
+    def test_3_approach_at_altitude_and_retarget_when_the_target_turns_occupied(self):
+        wait_for(lambda: self.active() is not None, 5.0, "an active target")
+        target = self.active()
+        self.assertGreater(target.clearance, 2.0)
+        self.assertGreater(math.hypot(target.x, target.y), 2.0 + 2.0)   # outside the people's inflation
+        wait_for(lambda: self.last_setpoint()[:2] == (target.x, target.y), 2.0, "setpoints at the target")
+        self.assertAlmostEqual(self.last_setpoint()[2], 10.0)
+        rospy.sleep(0.3)
+        markers = {m.ns: m for m in self.markers[-1].markers}
+        self.assertEqual(markers["active_target"].action, Marker.ADD)
+        self.assertEqual((markers["active_target"].pose.position.x, markers["active_target"].pose.position.y),
+                         (target.x, target.y))
+        radii = [math.hypot(p.x - target.x, p.y - target.y) for p in markers["safety_circle"].points]
+        self.assertTrue(np.allclose(radii, 2.0))
+        self.assertEqual(len(markers["candidates"].points), len(self.targets[-1].targets))
+        self.maps.occupy(target.x, target.y)
+        wait_for(lambda: self.last_setpoint()[:2] != (target.x, target.y), 1.5, "the retarget")
+        new = self.last_setpoint()
+        self.assertGreater(math.hypot(new[0] - target.x, new[1] - target.y), 2.0)
+        self.assertFalse(self.mode_calls("AUTO.LAND"))
+
+    def test_4_hold_on_a_stale_map_never_descends(self):
+        self.maps.paused = True
+        rospy.sleep(1.3)                               # map_timeout is 1 s in this test
+        held = self.last_setpoint()
+        rospy.sleep(1.5)
+        self.assertEqual(self.last_setpoint(), held)
+        self.assertFalse(self.mode_calls("AUTO.LAND"), "descent begun on a stale map")
+        self.maps.paused = False
+
+    def test_5_auto_land_on_arrival(self):
+        wait_for(lambda: self.mode_calls("AUTO.LAND"), 15.0, "AUTO.LAND on arrival")
+        target = self.active()
+        with self.fcu.lock:
+            position = self.fcu.position.copy()
+        self.assertLessEqual(math.hypot(position[0] - target.x, position[1] - target.y), 1.0)
+
+    def test_6_abort_during_descent_climbs_back_and_retargets(self):
+        wait_for(lambda: self.fcu.position[2] < 8.0, 5.0, "the descent")
+        target = self.active()
+        offboard_before = len(self.mode_calls("OFFBOARD"))
+        self.maps.occupy(target.x, target.y)
+        wait_for(lambda: len(self.mode_calls("OFFBOARD")) > offboard_before, 2.0, "OFFBOARD after the abort")
+        self.assertAlmostEqual(self.last_setpoint()[2], 10.0)
+        wait_for(lambda: self.active() is not None and (self.active().x, self.active().y) != (target.x, target.y),
+                 10.0, "a new target after the abort")
+
+    def test_7_lands_on_the_new_target(self):
+        wait_for(lambda: self.debug[-1].state == "LANDED", 25.0, "LANDED")
+        self.assertEqual(self.fcu.landed_state, ExtendedState.LANDED_STATE_ON_GROUND)
+        self.assertGreaterEqual(len(self.mode_calls("AUTO.LAND")), 2)
+
+    def test_8_bad_parameter_stops_the_node_naming_it(self):
+        result = subprocess.run(
+            ["rosrun", "safety_pipeline", "landing_commander", "__name:=bad_commander", "_setpoint_rate:=5.0"],
+            capture_output=True, text=True, timeout=30)
+        self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
+        self.assertIn("parameter ~setpoint_rate = 5.0 is out of range", result.stdout + result.stderr)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("safety_pipeline", "landing_commander", TestLandingCommander)

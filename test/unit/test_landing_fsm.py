@@ -1,0 +1,294 @@
+"""Every transition of the landing state machine, with a fake clock."""
+import pytest
+
+from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, AUTO_LAND, DESCEND, HOLD, IDLE, LANDED, OFFBOARD,
+                                              Command, FcuStatus, FsmConfig, LandingStateMachine)
+
+AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
+
+
+class Clock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+class Harness:
+    """A machine, its clock and a free-space model the test edits (cells blocked by hand)."""
+
+    def __init__(self, **config):
+        self.clock = Clock()
+        self.fsm = LandingStateMachine(FsmConfig(**config), self.clock)
+        self.blocked = set()
+        self.fcu = AIR
+        self.pose = (0.0, 0.0, 10.0)
+
+    def is_free(self, x, y):
+        return (round(x), round(y)) not in self.blocked
+
+    def map(self, targets=((5.0, 0.0), (0.0, 6.0), (-8.0, 0.0))):
+        self.fsm.on_map(targets, self.is_free)
+
+    def tick(self, dt=0.05, **fcu):
+        self.clock.now += dt
+        if fcu:
+            self.fcu = FcuStatus(**{**self.fcu.__dict__, **fcu})
+        return self.fsm.step(self.fcu, self.pose)
+
+    def run(self, seconds, dt=0.05, **fcu):
+        commands = [self.tick(dt, **fcu)]
+        commands += [self.tick(dt) for _ in range(int(round(seconds / dt)) - 1)]
+        return commands
+
+    def engaged_in_offboard(self):
+        """Engage, stream until OFFBOARD is requested, then report OFFBOARD."""
+        self.map()
+        self.tick()
+        assert self.fsm.engage() == (True, "engaged")
+        commands = self.run(1.2)
+        assert any(c.mode == OFFBOARD for c in commands)
+        self.tick(mode=OFFBOARD)
+        return commands
+
+
+def test_idle_streams_a_hold_at_the_vehicle_only_when_connected_and_armed():
+    h = Harness()
+    assert h.tick() == Command(setpoint=(0.0, 0.0, 10.0))
+    assert h.tick(armed=False) == Command()
+    assert h.tick(armed=True, connected=False) == Command()
+    assert h.fsm.state == IDLE
+
+
+def test_engage_refused_when_disarmed_on_ground_or_disconnected():
+    h = Harness()
+    h.tick(armed=False)
+    assert h.fsm.engage()[0] is False and "not armed" in h.fsm.engage()[1]
+    h.tick(armed=True, landed_state=1)
+    assert "never takes off" in h.fsm.engage()[1]
+    h.tick(landed_state=2, connected=False)
+    assert "not connected" in h.fsm.engage()[1]
+    assert h.fsm.state == IDLE
+
+
+def test_engage_approach_offboard_only_after_one_second_of_stream():
+    h = Harness()
+    h.map()
+    h.tick()
+    assert h.fsm.engage()[0]
+    assert h.fsm.engage() == (False, "already engaged (state HOLD)")
+    h.pose = (0.0, 0.0, 3.0)
+    first = h.tick()
+    assert h.fsm.state == APPROACH and first.setpoint == (5.0, 0.0, 10.0)
+    stream_start = h.fsm.stream_since
+    commands = [h.tick() for _ in range(30)]
+    requests = [h.clock.now - 0.05 * (30 - i - 1) for i, c in enumerate(commands) if c.mode == OFFBOARD]
+    assert requests and requests[0] - stream_start >= 1.0
+    assert all(c.setpoint == (5.0, 0.0, 10.0) for c in commands)
+
+
+def test_stream_restarts_after_disconnection_before_offboard():
+    h = Harness()
+    h.map()
+    h.tick()
+    h.fsm.engage()
+    h.run(0.8)
+    h.tick(connected=False)
+    assert h.fsm.stream_since is None
+    commands = h.run(0.9, connected=True)
+    assert not any(c.mode for c in commands)       # the 1 s count started again
+    assert any(c.mode == OFFBOARD for c in h.run(0.3))
+
+
+def test_offboard_requests_are_rate_limited():
+    h = Harness(request_interval=1.0)
+    h.map()
+    h.tick()
+    h.fsm.engage()
+    commands = h.run(2.9)
+    assert sum(c.mode == OFFBOARD for c in commands) == 2
+
+
+def test_pilot_switch_to_offboard_engages():
+    h = Harness()
+    h.map()
+    h.tick()
+    h.tick(mode=OFFBOARD)
+    assert h.fsm.state == APPROACH and h.fsm.reason == "target selected"
+
+
+def test_pilot_switch_to_offboard_does_not_engage_when_disabled_and_idle_is_silent():
+    h = Harness(engage_on_offboard=False)
+    h.map()
+    assert h.tick() == Command()                    # no pre-stream: nothing to switch for
+    assert h.tick(mode=OFFBOARD) == Command()       # another controller flies in OFFBOARD
+    assert h.fsm.state == IDLE
+    assert h.fsm.engage()[0] and h.tick().setpoint == (5.0, 0.0, 10.0)
+
+
+def test_idle_is_silent_in_offboard_when_engaging_is_refused():
+    h = Harness()
+    h.map()
+    assert h.tick(mode=OFFBOARD, landed_state=1) == Command()   # on the ground: never takes off
+    assert h.fsm.state == IDLE
+
+
+def test_auto_engage():
+    h = Harness(auto_engage=True)
+    h.map()
+    h.tick()
+    assert h.fsm.state == APPROACH
+
+
+def test_arrival_switches_to_auto_land_and_landed_on_ground():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (4.6, 0.3, 9.7)
+    command = h.tick()
+    assert h.fsm.state == DESCEND and command.mode == AUTO_LAND
+    assert command.setpoint == (5.0, 0.0, 9.7)      # the stream goes on for a possible abort
+    h.tick(mode=AUTO_LAND)
+    h.map()
+    h.pose = (5.0, 0.0, 0.2)
+    assert h.tick(landed_state=1) == Command()
+    assert h.fsm.state == LANDED
+    assert h.tick() == Command()
+
+
+def test_no_arrival_outside_tolerance_or_before_offboard():
+    h = Harness(arrival_tolerance=0.5)
+    h.map()
+    h.tick()
+    h.fsm.engage()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    assert h.fsm.state == APPROACH                  # at the target but not in OFFBOARD yet
+    h.pose = (5.0, 0.7, 10.0)
+    h.tick(mode=OFFBOARD)
+    assert h.fsm.state == APPROACH
+
+
+def test_retarget_at_once_when_the_target_turns_unsafe_during_approach():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.blocked.add((5, 0))
+    h.map()
+    command = h.tick()
+    assert h.fsm.state == APPROACH and h.fsm.reason == "retarget"
+    assert command.setpoint == (0.0, 6.0, 10.0)
+
+
+def test_no_candidate_holds_position_and_keeps_searching():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.blocked |= {(5, 0), (0, 6), (-8, 0)}
+    h.map()
+    h.pose = (1.0, 1.0, 10.0)
+    command = h.tick()
+    assert h.fsm.state == HOLD and command.setpoint == (1.0, 1.0, 10.0)
+    h.blocked.clear()
+    h.map()
+    assert h.tick().setpoint == (5.0, 0.0, 10.0) and h.fsm.state == APPROACH
+
+
+def test_stale_map_holds_and_never_begins_a_descent():
+    h = Harness(map_timeout=2.0)
+    h.engaged_in_offboard()
+    h.pose = (2.0, 0.0, 10.0)
+    h.run(2.1)
+    assert h.fsm.state == HOLD and h.fsm.reason == "map stale"
+    h.pose = (5.0, 0.0, 10.0)                        # over the target, but the map is stale
+    commands = h.run(1.0)
+    assert h.fsm.state == HOLD
+    assert all(c.setpoint == (2.0, 0.0, 10.0) and c.mode is None for c in commands)
+    h.map()
+    h.tick()
+    assert h.fsm.state == DESCEND
+
+
+def test_stale_map_during_descent_aborts_and_climbs_back():
+    h = Harness(map_timeout=2.0)
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.tick(mode=AUTO_LAND)
+    h.pose = (5.0, 0.0, 6.0)
+    h.run(2.1)
+    assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
+    command = h.tick()
+    assert command.setpoint == (5.0, 0.0, 10.0)
+
+
+def test_target_unsafe_during_descent_aborts_then_retargets():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.tick(mode=AUTO_LAND)
+    h.pose = (5.0, 0.0, 5.0)
+    h.blocked.add((5, 0))
+    h.map()
+    command = h.tick()
+    assert h.fsm.state == ABORT and h.fsm.reason == "target unsafe during descent"
+    assert command.setpoint == (5.0, 0.0, 10.0) and command.mode == OFFBOARD
+    h.tick(mode=OFFBOARD)
+    h.pose = (5.0, 0.0, 9.5)
+    command = h.tick()
+    assert h.fsm.state == APPROACH and command.setpoint == (0.0, 6.0, 10.0)
+
+
+def test_offboard_descent_ramps_the_setpoint_down():
+    h = Harness(descent="offboard", descent_rate=2.0)
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    assert h.fsm.state == DESCEND
+    h.map()
+    command = h.run(1.0)[-1]
+    assert command.setpoint[2] == pytest.approx(8.0, abs=0.11) and command.mode is None
+    for _ in range(5):
+        h.map()
+        command = h.run(1.0)[-1]
+    assert command.setpoint[2] == 0.0 and h.fsm.state == DESCEND
+
+
+def test_pilot_mode_change_disengages():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.tick(mode="POSCTL")
+    assert h.fsm.state == IDLE and h.fsm.reason == "pilot switched to POSCTL"
+    assert h.tick().mode is None
+
+
+def test_disarm_during_approach_disengages_and_during_descent_lands():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.tick(armed=False)
+    assert h.fsm.state == IDLE
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.tick(mode=AUTO_LAND)
+    h.tick(armed=False)
+    assert h.fsm.state == LANDED
+
+
+def test_fcu_disconnected_commands_nothing_while_engaged():
+    h = Harness()
+    h.engaged_in_offboard()
+    assert h.tick(connected=False) == Command()
+    assert h.fsm.state == APPROACH
+    assert h.tick(connected=True).setpoint == (5.0, 0.0, 10.0)
+
+
+def test_no_pose_commands_nothing():
+    h = Harness()
+    h.pose = None
+    assert h.tick() == Command()
+
+
+def test_bad_descent_is_refused():
+    with pytest.raises(ValueError, match="descent"):
+        LandingStateMachine(FsmConfig(descent="parachute"), Clock())

@@ -1,0 +1,244 @@
+"""Landing-zone search core against brute-force references (hypothesis), stride formula, k-d tree."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy import ndimage
+
+from safety_pipeline.core import landing
+
+GRIDS = arrays(np.int8, st.tuples(st.integers(1, 14), st.integers(1, 14)),
+               elements=st.sampled_from([-1, 0, 0, 0, 0, 20, 50, 100]))
+RESOLUTIONS = st.sampled_from([0.25, 0.5, 1.0, 0.7])
+SAFETY = st.sampled_from([0.0, 0.3, 0.5, 1.0, 1.2, 2.0])
+
+
+def brute_obstacles(grid, threshold, unknown_is_free):
+    return [[grid[r, c] >= threshold or (not unknown_is_free and grid[r, c] < 0)
+             for c in range(grid.shape[1])] for r in range(grid.shape[0])]
+
+
+def brute_free(grid, resolution, safety, mode, threshold, unknown_is_free):
+    """Loop over every cell and every cell of its neighbourhood; beyond the border is unseen."""
+    obstacles = brute_obstacles(grid, threshold, unknown_is_free)
+    k = math.ceil(safety / resolution - 1e-9)
+    radius2 = (safety / resolution) ** 2
+    height, width = grid.shape
+    free = np.zeros(grid.shape, bool)
+    for r in range(height):
+        for c in range(width):
+            blocked = False
+            for dr in range(-k, k + 1):
+                for dc in range(-k, k + 1):
+                    if mode == "clearance" and dr * dr + dc * dc > radius2 + 1e-9:
+                        continue
+                    rr, cc = r + dr, c + dc
+                    if 0 <= rr < height and 0 <= cc < width:
+                        blocked |= obstacles[rr][cc]
+                    else:
+                        blocked |= not unknown_is_free
+            free[r, c] = not blocked
+    return free
+
+
+def mean_kernel_g(grid, resolution, safety, threshold, unknown_is_free):
+    """Eq. 1-2 literally: g = mean of the obstacle indicator over the (2k+1)^2 window."""
+    k = math.ceil(safety / resolution - 1e-9)
+    f = np.array(brute_obstacles(grid, threshold, unknown_is_free), float)
+    padded = np.pad(f, k, constant_values=0.0 if unknown_is_free else 1.0)
+    side = 2 * k + 1
+    g = np.zeros(grid.shape)
+    for r in range(grid.shape[0]):
+        for c in range(grid.shape[1]):
+            g[r, c] = padded[r:r + side, c:c + side].sum() / side ** 2
+    return g
+
+
+@settings(max_examples=150, deadline=None)
+@given(GRIDS, RESOLUTIONS, SAFETY, st.sampled_from(["kernel", "clearance"]), st.sampled_from([50, 100]),
+       st.booleans())
+def test_free_mask_equals_brute_force(grid, resolution, safety, mode, threshold, unknown_is_free):
+    expected = brute_free(grid, resolution, safety, mode, threshold, unknown_is_free)
+    got = landing.free_mask(grid, resolution, safety, mode, threshold, unknown_is_free)
+    np.testing.assert_array_equal(got, expected)
+
+
+@settings(max_examples=80, deadline=None)
+@given(GRIDS, RESOLUTIONS, SAFETY, st.booleans())
+def test_kernel_mode_is_the_mean_kernel_g_equal_zero(grid, resolution, safety, unknown_is_free):
+    g = mean_kernel_g(grid, resolution, safety, 50, unknown_is_free)
+    got = landing.free_mask(grid, resolution, safety, "kernel", 50, unknown_is_free)
+    np.testing.assert_array_equal(got, g == 0.0)
+
+
+@settings(max_examples=80, deadline=None)
+@given(GRIDS, RESOLUTIONS, SAFETY)
+def test_clearance_mode_is_the_thresholded_distance_transform(grid, resolution, safety):
+    k = math.ceil(safety / resolution - 1e-9) + 1
+    obstacles = np.pad(np.array(brute_obstacles(grid, 50, False)), k, constant_values=True)
+    edt = ndimage.distance_transform_edt(~obstacles)[k:-k, k:-k] * resolution
+    got = landing.free_mask(grid, resolution, safety, "clearance", 50, False)
+    np.testing.assert_array_equal(got, edt > safety + 1e-9)
+
+
+def test_unknown_cells_and_border_band_are_never_candidates():
+    grid = np.zeros((12, 12), np.int8)
+    grid[6, 6] = -1
+    free = landing.free_mask(grid, 1.0, 2.0)
+    assert not free[:2].any() and not free[-2:].any() and not free[:, :2].any() and not free[:, -2:].any()
+    assert not free[4:9, 4:9].any()
+    assert free[2, 2] and free[9, 9] and free[3, 6]
+    assert landing.free_mask(grid, 1.0, 2.0, unknown_is_free=True).all()
+
+
+def test_kernel_radius_is_the_ceiling_of_safety_over_resolution():
+    assert landing.kernel_radius(2.0, 0.25) == 8
+    assert landing.kernel_radius(2.0, 1.0) == 2
+    assert landing.kernel_radius(2.1, 1.0) == 3
+    assert landing.kernel_radius(0.3, 1.0) == 1
+    assert landing.safety_element(2.0, 1.0).shape == (5, 5)
+    with pytest.raises(ValueError, match="safety mode"):
+        landing.safety_element(2.0, 1.0, "circle")
+
+
+@settings(max_examples=100, deadline=None)
+@given(arrays(bool, st.tuples(st.integers(1, 20), st.integers(1, 20))), st.integers(1, 6), st.integers(0, 8))
+def test_candidates_are_the_free_cells_of_the_lattice(free, stride, offset):
+    flat = landing.sample_candidates(free, stride, offset)
+    rows, cols = np.divmod(flat, free.shape[1])
+    o = offset % stride
+    expected = [(r, c) for r in range(free.shape[0]) for c in range(free.shape[1])
+                if free[r, c] and (r - o) % stride == 0 and (c - o) % stride == 0]
+    assert sorted(zip(rows.tolist(), cols.tolist())) == expected
+
+
+def test_stride_is_at_least_one():
+    with pytest.raises(ValueError, match="stride"):
+        landing.sample_candidates(np.ones((3, 3), bool), 0)
+
+
+# ---------------------------------------------------------------- dynamic stride (Eq. 3-4)
+
+def test_stride_formula_is_eq4_as_printed():
+    a, b, h, w, r, t = 0.5, 5, 40, 60, 0.1, 20.0
+    expected = a * math.sqrt((b * b * h * w - h * w * r) / t)
+    assert landing.stride_eq4(a, b, h, w, r, t) == pytest.approx(expected)
+    eq3 = a * math.sqrt(b * b * h * w * (1 - r) / t)
+    assert landing.stride_eq4(a, b, h, w, r, t) != pytest.approx(eq3)  # the discrepancy the README notes
+    assert landing.stride_eq4(a, b, h, w, 0.0, t) == pytest.approx(a * math.sqrt(b * b * h * w / t))  # r = 0: they agree
+
+
+def test_stride_controller_rounds_up_respects_minimum_and_follows_measured_time():
+    controller = landing.StrideController(stride_coef=0.05, target_ms=20.0, minimum_stride=2)
+    scale = landing.stride_eq4(1.0, 5, 100, 100, 0.0, 20.0)
+    assert controller.stride(5, 100, 100, 0.0) == math.ceil(0.05 * scale) == 6
+    controller.record(40.0)                      # 2x over: s* = 6 * sqrt(2)
+    assert controller.coef * scale == pytest.approx(6.0 * math.sqrt(2.0))
+    assert controller.stride(5, 100, 100, 0.0) == 9
+    controller.record(0.001)                     # an outlier: the coefficient at most halves
+    assert controller.coef * scale == pytest.approx(3.0 * math.sqrt(2.0))
+    assert controller.stride(5, 100, 100, 0.0) == 5
+    controller.record(0.0001)
+    controller.stride(5, 100, 100, 0.0)
+    controller.record(0.0001)
+    assert controller.stride(5, 100, 100, 0.0) == 2  # never below the minimum
+    with pytest.raises(ValueError):
+        landing.StrideController(0.0, 20.0)
+
+
+@pytest.mark.parametrize("size", [300, 1000, 3000])
+def test_stride_controller_settles_within_the_target_for_a_fixed_plus_1_over_s2_cost(size):
+    controller = landing.StrideController(stride_coef=0.001, target_ms=20.0)
+    kernel = 5
+    times, strides = [], []
+    for _ in range(30):
+        stride = controller.stride(kernel, size, size, 0.02)
+        measured = 3.0 + 4e-6 * kernel * kernel * size * size / stride ** 2
+        controller.record(measured)
+        times.append(measured)
+        strides.append(stride)
+    assert len(set(strides[-10:])) == 1, strides              # settled, no oscillation
+    assert all(t <= 20.0 for t in times[-10:]), times
+    if strides[-1] > 1:                                        # and not sparser than needed
+        assert 3.0 + 4e-6 * kernel * kernel * size * size / (strides[-1] - 1) ** 2 > 20.0
+
+
+# ---------------------------------------------------------------- k-d tree, clearance, ranking
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(bool, st.tuples(st.integers(1, 15), st.integers(1, 15))), st.floats(-5, 20), st.floats(-5, 20))
+def test_kdtree_nearest_first_order_matches_sorting(free, x, y):
+    flat = landing.sample_candidates(free)
+    index = landing.CandidateIndex(flat, free.shape, 0.5, -1.0, 2.0)
+    idx, dist = index.nearest(x, y, 5)
+    rows, cols = np.divmod(flat, free.shape[1])
+    centres = np.column_stack([-1.0 + (cols + 0.5) * 0.5, 2.0 + (rows + 0.5) * 0.5])
+    brute = np.sort(np.hypot(centres[:, 0] - x, centres[:, 1] - y))[:5]
+    np.testing.assert_allclose(dist, brute)
+    np.testing.assert_allclose(np.hypot(*(index.points[idx] - [x, y]).T), dist)
+    assert list(dist) == sorted(dist)
+
+
+def test_kdtree_on_no_candidates_is_empty():
+    index = landing.CandidateIndex(np.empty(0, np.int64), (4, 4), 1.0, 0.0, 0.0)
+    assert len(index) == 0
+    assert index.nearest(0.0, 0.0, 3)[0].size == 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(GRIDS, st.floats(0.5, 5.0))
+def test_clearance_equals_brute_force_distance(grid, cap):
+    passable = landing.passable_mask(grid)
+    rows, cols = np.nonzero(passable)
+    got = landing.clearance(passable, rows, cols, 0.5, cap)
+    obstacles = [(r, c) for r in range(-1, grid.shape[0] + 1) for c in range(-1, grid.shape[1] + 1)
+                 if not (0 <= r < grid.shape[0] and 0 <= c < grid.shape[1]) or not passable[r, c]]
+    for value, r, c in zip(got, rows, cols):
+        nearest = min(math.hypot(r - orow, c - ocol) * 0.5 for orow, ocol in obstacles)
+        assert value == pytest.approx(min(nearest, cap))
+
+
+def test_score_prefers_a_roomy_spot_that_costs_little_extra_flight():
+    grid = np.zeros((40, 40), np.int8)
+    grid[:, 17] = 100          # a wall of people left of the vehicle: nearby cells are cramped
+    search_config = dict(safety_dist=2.0, max_targets=3, score_clearance_goal=6.0)
+    nearest = landing.LandingSearch(landing.SearchConfig(selection="nearest", **search_config))
+    score = landing.LandingSearch(landing.SearchConfig(selection="score", score_clearance_weight=2.0,
+                                                       **search_config))
+    near = nearest.update(grid, 1.0, 0.0, 0.0, 20.5, 20.5)
+    roomy = score.update(grid, 1.0, 0.0, 0.0, 20.5, 20.5)
+    assert near.clearances[0] < 6.0
+    assert roomy.clearances[0] == pytest.approx(6.0)
+    assert roomy.distances[0] > near.distances[0]
+    assert roomy.distances[0] - near.distances[0] <= 2.0 * (6.0 - near.clearances[0])
+    zero = landing.LandingSearch(landing.SearchConfig(selection="score", score_clearance_weight=0.0, **search_config))
+    np.testing.assert_allclose(zero.update(grid, 1.0, 0.0, 0.0, 20.5, 20.5).distances, near.distances)
+
+
+def test_search_result_validity_and_retarget_to_next_nearest():
+    grid = np.zeros((30, 30), np.int8)
+    search = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0, max_targets=5))
+    first = search.update(grid, 1.0, 10.0, -5.0, 20.0, 5.0)
+    target = first.targets[0]
+    assert first.is_free(*target)
+    assert not first.is_free(9.0, 0.0) and not first.is_free(100.0, 0.0)
+    row, col = int((target[1] + 5.0) // 1.0), int((target[0] - 10.0) // 1.0)
+    grid[row, col] = 100       # a person walks onto the target
+    second = search.update(grid, 1.0, 10.0, -5.0, 20.0, 5.0)
+    assert not second.is_free(*target)
+    assert second.is_free(*second.targets[0])
+    assert math.dist(second.targets[0], target) > 1.0
+    assert list(second.distances) == sorted(second.distances)
+    assert second.timings.keys() == {"safety_map_ms", "candidates_ms", "kdtree_ms", "query_ms", "total_ms"}
+
+
+def test_dynamic_stride_search_samples_a_lattice():
+    grid = np.zeros((200, 200), np.int8)
+    search = landing.LandingSearch(landing.SearchConfig(dynamic_stride=True, stride_coef=0.05, target_proc_time=20.0))
+    result = search.update(grid, 1.0, 0.0, 0.0, 50.0, 50.0)
+    assert result.stride > 1
+    assert result.candidates < np.count_nonzero(result.free)
+    assert np.all((result.index.rows - 2) % result.stride == 0)

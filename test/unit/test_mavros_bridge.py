@@ -1,0 +1,301 @@
+"""The bridge's pure parts (fcu_url, NED<->ENU) and the bridge against the vehicle emulator over
+real MAVLink 2 on loopback UDP (and a pseudo-terminal for serial): mode refusals and acceptance,
+stream loss, landing, foreign and garbage traffic, link loss and a vehicle restart."""
+import math
+import os
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+from scipy.spatial.transform import Rotation
+
+from safety_pipeline.sim.mavlink_bridge import Bridge, enu_to_ned, ned_to_enu
+from safety_pipeline.sim.mavlink_link import (FcuUrl, FcuUrlError, MavlinkEndpoint, SerialTransport,
+                                              UdpTransport, parse_fcu_url)
+from safety_pipeline.sim.vehicle import ACCEPTED, ON_GROUND, TEMPORARILY_REJECTED, Vehicle, VehicleConfig
+from safety_pipeline.sim.vehicle_mavlink import VehicleEmulator
+
+
+# ---- fcu_url --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("url, expected", [
+    ("udp://:14540@127.0.0.1:14557", FcuUrl("udp", bind=("0.0.0.0", 14540), remote=("127.0.0.1", 14557))),
+    ("udp://@192.168.1.5:14550", FcuUrl("udp", bind=("0.0.0.0", 14555), remote=("192.168.1.5", 14550))),
+    ("udp://127.0.0.1:14600@", FcuUrl("udp", bind=("127.0.0.1", 14600), remote=None)),
+    ("udp://@10.0.0.2", FcuUrl("udp", bind=("0.0.0.0", 14555), remote=("10.0.0.2", 14550))),
+    ("udp://:14540@127.0.0.1:14557/?ids=2,191", FcuUrl("udp", bind=("0.0.0.0", 14540),
+                                                        remote=("127.0.0.1", 14557), ids=(2, 191))),
+    ("serial:///dev/ttyACM0:57600", FcuUrl("serial", device="/dev/ttyACM0", baud=57600)),
+    ("serial:///dev/ttyUSB0", FcuUrl("serial", device="/dev/ttyUSB0", baud=57600)),
+    ("serial-hwfc:///dev/ttyS1:921600", FcuUrl("serial", device="/dev/ttyS1", baud=921600, flow_control=True)),
+    ("/dev/ttyACM0:115200", FcuUrl("serial", device="/dev/ttyACM0", baud=115200)),
+])
+def test_fcu_url_parsed_as_mavros_writes_it(url, expected):
+    assert parse_fcu_url(url) == expected
+
+
+@pytest.mark.parametrize("url, message", [
+    ("", "fcu_url is empty"),
+    ("localhost:14540", "has no scheme"),
+    ("udp://:14540", "needs '@'"),
+    ("udp://:99999@127.0.0.1:14557", "bind port '99999' is not a number in 1..65535"),
+    ("udp://:14540@127.0.0.1:port", "remote port 'port'"),
+    ("tcp://127.0.0.1:5760", "scheme 'tcp' is not supported"),
+    ("serial://ttyACM0:57600", "expected serial:///path/to/device"),
+    ("serial:///dev/ttyACM0:fast", "baud rate 'fast'"),
+    ("udp://:14540@127.0.0.1:14557?ids=1", "?ids=SYSID,COMPID"),
+])
+def test_unusable_fcu_url_refused_naming_the_problem(url, message):
+    with pytest.raises(FcuUrlError, match=message.replace("?", r"\?").replace("(", r"\(")):
+        parse_fcu_url(url)
+
+
+def test_port_in_use_and_missing_serial_device_are_clear_errors():
+    with UdpTransport(("127.0.0.1", 0)).socket as taken:
+        port = taken.getsockname()[1]
+        with pytest.raises(FcuUrlError, match=f"cannot bind UDP 127.0.0.1:{port}"):
+            UdpTransport(("127.0.0.1", port))
+    with pytest.raises(FcuUrlError, match="cannot open serial device /dev/does-not-exist"):
+        SerialTransport("/dev/does-not-exist", 57600)
+
+
+# ---- NED <-> ENU ----------------------------------------------------------------------------
+
+def test_ned_enu_positions_and_headings():
+    position, _ = ned_to_enu((1.0, 2.0, -3.0))
+    np.testing.assert_allclose(position, (2.0, 1.0, 3.0))
+    north = Rotation.from_euler("ZYX", (0.0, 0.0, 0.0))            # NED yaw 0: facing north
+    _, enu = ned_to_enu((0, 0, 0), north)
+    np.testing.assert_allclose(enu.apply((1.0, 0.0, 0.0)), (0.0, 1.0, 0.0), atol=1e-12)  # forward = +y (north)
+    _, enu = ned_to_enu((0, 0, 0), Rotation.from_euler("ZYX", (math.pi / 2, 0.0, 0.0)))  # facing east
+    np.testing.assert_allclose(enu.as_euler("ZYX"), (0.0, 0.0, 0.0), atol=1e-12)
+    # nose up (FRD pitch +) is FLU pitch -, right wing down (roll +) stays roll +
+    _, enu = ned_to_enu((0, 0, 0), Rotation.from_euler("ZYX", (0.0, 0.1, 0.2)))
+    np.testing.assert_allclose(enu.as_euler("ZYX"), (math.pi / 2, -0.1, 0.2), atol=1e-12)
+
+
+def test_ned_enu_round_trip():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        position, attitude = rng.normal(size=3) * 10, Rotation.random(random_state=rng)
+        back, back_attitude = enu_to_ned(*ned_to_enu(position, attitude))
+        np.testing.assert_allclose(back, position, atol=1e-12)
+        assert (back_attitude * attitude.inv()).magnitude() < 1e-9
+
+
+# ---- bridge against the emulator over loopback UDP ---------------------------------------------
+
+SPEED = 2.0  # the emulator's clock runs this many times faster than the wall (sim time)
+
+
+class RunningEmulator:
+    """The emulator stepped at 100 Hz (wall) in a thread on a clock SPEED times the wall's."""
+
+    def __init__(self, port=0, config=None):
+        self.endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", port)), 1, 1)
+        self.port = self.endpoint.transport.socket.getsockname()[1]
+        self.emulator = VehicleEmulator(Vehicle(config=config or VehicleConfig()), self.endpoint, log=lambda text: None)
+        self.vehicle = self.emulator.vehicle
+        self.stop = threading.Event()
+        self.start = time.monotonic()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def now(self):
+        return SPEED * (time.monotonic() - self.start)
+
+    def _run(self):
+        while not self.stop.is_set():
+            self.emulator.step(self.now())
+            time.sleep(0.01)
+
+    def close(self):
+        self.stop.set()
+        self.thread.join()
+        self.endpoint.close()
+
+
+class Recorder:
+    def __init__(self):
+        self.states, self.landed, self.poses, self.texts = [], [], [], []
+
+    def kwargs(self):
+        return dict(on_state=lambda s: self.states.append((s.connected, s.armed, s.mode)),
+                    on_extended_state=lambda vtol, landed: self.landed.append(landed),
+                    on_pose=lambda p, a, v: self.poses.append(p), on_text=lambda sev, t: self.texts.append(t))
+
+
+def wait_for(condition, timeout, what):
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.01)
+
+
+@pytest.fixture
+def link():
+    vehicle = RunningEmulator()
+    record = Recorder()
+    bridge = Bridge(MavlinkEndpoint(UdpTransport(("127.0.0.1", 0), ("127.0.0.1", vehicle.port)), 1, 240,
+                                    peer_system=1), conn_timeout=1.0, **record.kwargs()).start()
+    wait_for(lambda: bridge.state.connected and record.poses, 3.0, "the bridge to connect")
+    yield vehicle, bridge, record
+    bridge.close()
+    vehicle.close()
+
+
+def stream(bridge, position, seconds, rate=20.0):
+    for _ in range(int(seconds * rate)):
+        bridge.send_setpoint(position)
+        time.sleep(1.0 / rate)
+
+
+def take_off(bridge, record, altitude):
+    stream(bridge, (0.0, 0.0, altitude), 0.75)  # 1.5 s of emulator time
+    assert bridge.set_mode("OFFBOARD") == ACCEPTED
+    assert bridge.arm(True) == ACCEPTED
+    deadline = time.monotonic() + 5.0
+    while abs(record.poses[-1][2] - altitude) > 0.1:
+        assert time.monotonic() < deadline, f"no take-off: {record.poses[-1]}"
+        stream(bridge, (0.0, 0.0, altitude), 0.1)
+
+
+def test_offboard_refused_without_the_stream_and_accepted_with_it(link):
+    vehicle, bridge, record = link
+    assert record.states[-1] == (True, False, "POSCTL")
+    assert bridge.set_mode("OFFBOARD") == TEMPORARILY_REJECTED
+    wait_for(lambda: any("OFFBOARD refused" in t for t in record.texts), 1.0, "the refusal text")
+    assert vehicle.vehicle.mode == "POSCTL"
+    stream(bridge, (0.0, 0.0, 2.0), 0.75)
+    assert bridge.set_mode("OFFBOARD") == ACCEPTED
+    wait_for(lambda: record.states[-1][2] == "OFFBOARD", 1.0, "OFFBOARD in the heartbeat")
+
+
+def test_stream_loss_switches_to_loiter_in_flight(link):
+    vehicle, bridge, record = link
+    take_off(bridge, record, 3.0)
+    stream(bridge, (4.0, -2.0, 3.0), 0.5)
+    assert record.states[-1] == (True, True, "OFFBOARD")
+    time.sleep(0.5)  # 1 s of emulator time without setpoints
+    wait_for(lambda: record.states[-1][2] == "AUTO.LOITER", 1.0, "AUTO.LOITER")
+    assert any("stream lost" in t for t in record.texts)
+    assert record.states[-1][1] and record.poses[-1][2] > 2.5  # still armed, still flying
+
+
+def test_auto_land_lands_and_disarms_where_it_was(link):
+    vehicle, bridge, record = link
+    take_off(bridge, record, 3.0)
+    stream(bridge, (3.0, 4.0, 3.0), 1.5)  # ENU: 3 m east, 4 m north
+    assert bridge.set_mode("AUTO.LAND") == ACCEPTED
+    wait_for(lambda: record.states[-1][1] is False, 6.0, "auto-disarm")
+    assert record.landed[-1] == ON_GROUND
+    x, y, z = record.poses[-1]
+    assert z == pytest.approx(0.0, abs=0.01)
+    assert math.hypot(x - 3.0, y - 4.0) < 0.5
+    np.testing.assert_allclose(vehicle.vehicle.position[:2], (y, x), atol=1e-3)  # NED on the vehicle
+
+
+def test_foreign_system_and_garbage_are_ignored_and_counted(link):
+    vehicle, bridge, record = link
+    intruder = mavlink.MAVLink(None, srcSystem=7, srcComponent=1)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:
+        bridge_port = bridge.endpoint.transport.socket.getsockname()[1]
+        armed_heartbeat = intruder.heartbeat_encode(
+            mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4,
+            mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_SAFETY_ARMED, 6 << 16, 4)
+        for _ in range(5):
+            sender.sendto(armed_heartbeat.pack(intruder), ("127.0.0.1", bridge_port))
+            sender.sendto(os.urandom(64).replace(b"\xfd", b"\x00").replace(b"\xfe", b"\x00"),
+                          ("127.0.0.1", bridge_port))
+        wait_for(lambda: bridge.endpoint.foreign >= 5 and bridge.endpoint.garbage >= 5, 2.0, "the counters")
+        time.sleep(0.2)
+    assert record.states[-1] == (True, False, "POSCTL")  # the intruder's armed OFFBOARD ignored
+    assert bridge.endpoint.transport.remote == ("127.0.0.1", vehicle.port)  # the peer was not hijacked
+    stream(bridge, (0.0, 0.0, 2.0), 0.75)
+    assert bridge.set_mode("OFFBOARD") == ACCEPTED  # and the link still works
+
+
+def test_link_loss_reported_within_two_seconds_and_vehicle_restart_recovers(link):
+    vehicle, bridge, record = link
+    port = vehicle.port
+    vehicle.close()
+    lost = time.monotonic()
+    wait_for(lambda: not bridge.state.connected, 2.0, "connected to go false")
+    assert time.monotonic() - lost < 2.0
+    assert record.states[-1][0] is False
+    assert bridge.set_mode("AUTO.LAND") is None  # nothing to command
+    restarted = RunningEmulator(port)
+    try:
+        wait_for(lambda: bridge.state.connected, 3.0, "the bridge to reconnect")
+        stream(bridge, (0.0, 0.0, 2.0), 0.75)
+        assert bridge.set_mode("OFFBOARD") == ACCEPTED
+    finally:
+        restarted.close()
+
+
+def test_bridge_over_a_serial_line():
+    """serial:// against the emulator on a pseudo-terminal (the emulator on the master side)."""
+    master, slave = os.openpty()
+    vehicle_side = MavlinkEndpoint(_FdTransport(master), 1, 1)
+    emulator = VehicleEmulator(Vehicle(), vehicle_side, log=lambda text: None)
+    record = Recorder()
+    url = parse_fcu_url(f"serial://{os.ttyname(slave)}:115200")
+    bridge = Bridge(MavlinkEndpoint(SerialTransport(url.device, url.baud), 1, 240, peer_system=1),
+                    **record.kwargs()).start()
+    stop = threading.Event()
+    start = time.monotonic()
+
+    def run():
+        while not stop.is_set():
+            emulator.step(time.monotonic() - start)
+            time.sleep(0.01)
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    try:
+        wait_for(lambda: bridge.state.connected and record.poses, 3.0, "a serial connection")
+        assert record.states[-1] == (True, False, "POSCTL")
+        assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+    finally:
+        stop.set()
+        thread.join()
+        bridge.close()
+        os.close(slave)
+        os.close(master)
+
+
+class _FdTransport:
+    """The master end of a pseudo-terminal as a transport (what a flight controller's UART is)."""
+
+    def __init__(self, fd):
+        self.fd = fd
+        os.set_blocking(fd, False)
+
+    def write(self, data):
+        os.write(self.fd, data)
+
+    def read(self, timeout):
+        try:
+            return os.read(self.fd, 4096), None
+        except BlockingIOError:
+            return b"", None
+
+    def learn_peer(self, source):
+        pass
+
+    def close(self):
+        pass
+
+
+def test_velocity_setpoints_are_not_flown_and_do_not_feed_the_stream(link):
+    vehicle, bridge, record = link
+    mav = bridge.endpoint.mav
+    for _ in range(15):  # 1.5 s of emulator time of velocity-only setpoints
+        bridge.endpoint.send(mav.set_position_target_local_ned_encode(
+            0, 1, 1, mavlink.MAV_FRAME_LOCAL_NED, 0b110111000111, 0, 0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0))
+        time.sleep(0.05)
+    wait_for(lambda: vehicle.emulator.unsupported_setpoints >= 15, 1.0, "the count")
+    assert bridge.set_mode("OFFBOARD") == TEMPORARILY_REJECTED
