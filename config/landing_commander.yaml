@@ -3,7 +3,7 @@
 safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell
 safety_mode: kernel           # kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)
 occupied_threshold: 50        # grid value from which a cell counts as occupied
-unknown_is_free: false        # true: unknown cells and the map border may be landed on (unsafe)
+unknown_is_free: false        # true: unknown cells may be landed on (unsafe); the border band never is
 selection: nearest            # nearest | score (distance weighed against clearance)
 land_to_base: false           # search from home (local origin) instead of the vehicle
 max_targets: 20               # targets published, best first

@@ -4,7 +4,7 @@
   <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied (and unknown) cell"/>
   <arg name="safety_mode" default="kernel" doc="kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)"/>
   <arg name="occupied_threshold" default="50" doc="grid value from which a cell counts as occupied"/>
-  <arg name="unknown_is_free" default="false" doc="true: unknown cells and the map border may be landed on (unsafe)"/>
+  <arg name="unknown_is_free" default="false" doc="true: unknown cells may be landed on (unsafe); the border band never is"/>
   <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
   <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
   <arg name="max_targets" default="20" doc="targets published, best first"/>

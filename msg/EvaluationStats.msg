@@ -7,3 +7,5 @@ float64 nearest_person_distance   # m, vehicle to nearest person now (horizontal
 float64 touchdown_distance        # m, at touchdown; NaN before
 bool landed
 bool success                      # landed and touchdown_distance >= safety radius
+float64 targets_valid_percentage  # % of Debug_Landing_Targets at least the safety radius from every person
+float64 min_descent_distance      # m, smallest nearest_person_distance during the descent; NaN before

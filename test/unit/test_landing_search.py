@@ -39,7 +39,7 @@ def brute_free(grid, resolution, safety, mode, threshold, unknown_is_free):
                     if 0 <= rr < height and 0 <= cc < width:
                         blocked |= obstacles[rr][cc]
                     else:
-                        blocked |= not unknown_is_free
+                        blocked = True
             free[r, c] = not blocked
     return free
 
@@ -48,7 +48,7 @@ def mean_kernel_g(grid, resolution, safety, threshold, unknown_is_free):
     """Eq. 1-2 literally: g = mean of the obstacle indicator over the (2k+1)^2 window."""
     k = math.ceil(safety / resolution - 1e-9)
     f = np.array(brute_obstacles(grid, threshold, unknown_is_free), float)
-    padded = np.pad(f, k, constant_values=0.0 if unknown_is_free else 1.0)
+    padded = np.pad(f, k, constant_values=1.0)   # beyond the border is unseen
     side = 2 * k + 1
     g = np.zeros(grid.shape)
     for r in range(grid.shape[0]):
@@ -91,7 +91,9 @@ def test_unknown_cells_and_border_band_are_never_candidates():
     assert not free[:2].any() and not free[-2:].any() and not free[:, :2].any() and not free[:, -2:].any()
     assert not free[4:9, 4:9].any()
     assert free[2, 2] and free[9, 9] and free[3, 6]
-    assert landing.free_mask(grid, 1.0, 2.0, unknown_is_free=True).all()
+    lenient = landing.free_mask(grid, 1.0, 2.0, unknown_is_free=True)
+    assert lenient[2:-2, 2:-2].all()                # the unknown cell no longer blocks ...
+    assert np.count_nonzero(lenient) == 8 * 8       # ... but the border band still does
 
 
 def test_kernel_radius_is_the_ceiling_of_safety_over_resolution():

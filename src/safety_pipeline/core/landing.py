@@ -12,8 +12,8 @@ Safety map (Eq. 1-2)
     uses the Euclidean distance instead: a cell is unsafe when its distance transform (distance
     from its centre to the nearest obstacle centre) is <= safety_dist, i.e. the dilation by the
     disc of that radius (thresholding the distance transform without computing all of it).
-    Obstacles are occupied cells (>= occupied_threshold) and, unless ``unknown_is_free``, unknown
-    cells and everything beyond the map border (unseen), so cells within the safety radius of an
+    Obstacles are occupied cells (>= occupied_threshold), unknown cells unless ``unknown_is_free``,
+    and always everything beyond the map border (unseen): cells within the safety radius of an
     unknown cell or of the border are never candidates.
 
 Candidates
@@ -80,10 +80,10 @@ def free_cells(passable, element, outside_blocked):
 
 
 def free_mask(grid, resolution, safety_dist, mode="kernel", occupied_threshold=50, unknown_is_free=False):
-    """bool (h, w): landing-safe cells (g = 0, known, away from the border unless unknown_is_free)."""
+    """bool (h, w): landing-safe cells (g = 0, known unless unknown_is_free, away from the border)."""
     passable = passable_mask(grid, occupied_threshold, unknown_is_free)
     element = safety_element(safety_dist, resolution, mode)
-    return free_cells(passable, element, outside_blocked=not unknown_is_free)
+    return free_cells(passable, element, outside_blocked=True)
 
 
 def sample_candidates(free, stride=1, offset=0):
@@ -157,12 +157,12 @@ def cell_centres(rows, cols, resolution, origin_x, origin_y):
     return np.column_stack([x, y])
 
 
-def clearance(passable, rows, cols, resolution, cap, outside_blocked=True):
+def clearance(passable, rows, cols, resolution, cap):
     """Distance (m) from each cell centre to the nearest obstacle centre, capped at ``cap``.
 
     A vectorised look-up of the disc of radius ``cap`` around the few given cells (the published
     targets, the score pool): O(n * cap^2), not a distance transform of the whole map. Beyond the
-    border counts as an obstacle when ``outside_blocked``.
+    border counts as an obstacle (unseen).
     """
     rows = np.asarray(rows, np.int64)
     cols = np.asarray(cols, np.int64)
@@ -177,10 +177,8 @@ def clearance(passable, rows, cols, resolution, cap, outside_blocked=True):
     c = cols[:, None] + dc[None, :]
     height, width = passable.shape
     inside = (r >= 0) & (r < height) & (c >= 0) & (c < width)
-    hit = np.zeros(r.shape, bool)
+    hit = ~inside
     hit[inside] = ~passable[r[inside], c[inside]]
-    if outside_blocked:
-        hit |= ~inside
     found = hit.any(axis=1)
     first = hit.argmax(axis=1)
     return np.where(found, dist[first], cap)
@@ -212,7 +210,7 @@ class CandidateIndex:
 
 
 def rank_targets(index, ref_x, ref_y, count, passable, resolution, selection="nearest",
-                 clearance_weight=2.0, clearance_goal=4.0, pool=64, outside_blocked=True):
+                 clearance_weight=2.0, clearance_goal=4.0, pool=64):
     """Best ``count`` targets as (indices into ``index``, distances, clearances), best first.
 
     Clearances are capped at ``clearance_goal`` (a capped value means "at least").
@@ -224,7 +222,7 @@ def rank_targets(index, ref_x, ref_y, count, passable, resolution, selection="ne
         raise ValueError(f"selection must be one of {', '.join(SELECTIONS)}, got {selection!r}")
     size = count if selection == "nearest" else max(pool, count)
     idx, dist = index.nearest(ref_x, ref_y, size)
-    clear = clearance(passable, index.rows[idx], index.cols[idx], resolution, clearance_goal, outside_blocked)
+    clear = clearance(passable, index.rows[idx], index.cols[idx], resolution, clearance_goal)
     if selection == "score":
         score = dist + clearance_weight * np.maximum(0.0, clearance_goal - clear)
         order = np.argsort(score, kind="stable")[:count]
@@ -294,7 +292,7 @@ class LandingSearch:
         t0 = time.perf_counter()
         passable = passable_mask(grid, cfg.occupied_threshold, cfg.unknown_is_free)
         element = safety_element(cfg.safety_dist, resolution, cfg.safety_mode)
-        free = free_cells(passable, element, outside_blocked=not cfg.unknown_is_free)
+        free = free_cells(passable, element, outside_blocked=True)
         t1 = time.perf_counter()
         k = element.shape[0] // 2
         if self.stride_controller:
@@ -308,8 +306,7 @@ class LandingSearch:
         t3 = time.perf_counter()
         idx, dist, clear = rank_targets(
             index, ref_x, ref_y, cfg.max_targets, passable, resolution, cfg.selection,
-            cfg.score_clearance_weight, cfg.score_clearance_goal, cfg.score_pool,
-            outside_blocked=not cfg.unknown_is_free)
+            cfg.score_clearance_weight, cfg.score_clearance_goal, cfg.score_pool)
         t4 = time.perf_counter()
         timings = {"safety_map_ms": (t1 - t0) * 1e3, "candidates_ms": (t2 - t1) * 1e3,
                    "kdtree_ms": (t3 - t2) * 1e3, "query_ms": (t4 - t3) * 1e3, "total_ms": (t4 - t0) * 1e3}
