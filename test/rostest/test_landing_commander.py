@@ -40,6 +40,7 @@ class FakeMavros:
         self.lock = threading.Lock()
         self.position = np.array([0.0, 0.0, 10.0])
         self.mode, self.armed, self.landed_state = "POSCTL", False, ExtendedState.LANDED_STATE_IN_AIR
+        self.nan_pose = False        # publish a broken (NaN) pose instead of the true one
         self.setpoints = []          # (receipt time, (x, y, z))
         self.mode_calls = []         # (time, custom_mode)
         self.state_pub = rospy.Publisher("/mavros/state", State, queue_size=10)
@@ -78,7 +79,8 @@ class FakeMavros:
             extended = ExtendedState(landed_state=self.landed_state)
             pose = PoseStamped()
             pose.header.frame_id = "map"
-            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = self.position
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (
+                (math.nan,) * 3 if self.nan_pose else self.position)
             pose.pose.orientation.w = 1.0
         self.state_pub.publish(state)
         self.ext_pub.publish(extended)
@@ -133,6 +135,12 @@ class TestLandingCommander(unittest.TestCase):
         cls.engage = rospy.ServiceProxy("/landing_commander/engage", Trigger)
         cls.maps = MapSource()
 
+    @classmethod
+    def tearDownClass(cls):
+        cls.fcu.timer.shutdown()      # no publish on topics rostest is closing
+        cls.maps.timer.shutdown()
+        rospy.sleep(0.1)
+
     def active(self):
         msg = self.targets[-1]
         return msg.targets[msg.active_index] if msg.active_index >= 0 else None
@@ -175,6 +183,14 @@ class TestLandingCommander(unittest.TestCase):
             self.fcu.armed = True                     # the pilot arms; the node never does
         wait_for(lambda: self.fcu.setpoints, 5.0, "the hold stream once armed")
         stream_start = self.fcu.setpoints[0][0]
+        self.fcu.nan_pose = True                      # broken poses are dropped: the stream goes on
+        nan_start = rospy.get_time()
+        rospy.sleep(0.5)
+        self.fcu.nan_pose = False
+        with self.fcu.lock:
+            held = [sp for t, sp in self.fcu.setpoints if nan_start + 0.05 < t <= nan_start + 0.5]
+        self.assertGreaterEqual(len(held), 8, "the stream stopped on NaN poses")
+        self.assertTrue(np.isfinite(held).all(), "a setpoint computed from a NaN pose")
         response = self.engage()
         self.assertTrue(response.success, response.message)
         wait_for(lambda: self.mode_calls("OFFBOARD"), 5.0, "the OFFBOARD request")
@@ -201,7 +217,9 @@ class TestLandingCommander(unittest.TestCase):
                          (target.x, target.y))
         radii = [math.hypot(p.x - target.x, p.y - target.y) for p in markers["safety_circle"].points]
         self.assertTrue(np.allclose(radii, 2.0))
-        self.assertEqual(len(markers["candidates"].points), len(self.targets[-1].targets))
+        self.assertEqual(len(markers["targets"].points), len(self.targets[-1].targets))
+        self.assertEqual(len(markers["candidates"].points), self.debug[-1].candidates)   # < 5000: all drawn
+        self.assertIn((target.x, target.y), {(p.x, p.y) for p in markers["candidates"].points})
         self.maps.occupy(target.x, target.y)
         wait_for(lambda: self.last_setpoint()[:2] != (target.x, target.y), 1.5, "the retarget")
         new = self.last_setpoint()

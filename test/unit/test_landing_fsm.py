@@ -72,6 +72,18 @@ def test_engage_refused_when_disarmed_on_ground_or_disconnected():
     assert h.fsm.state == IDLE
 
 
+def test_unknown_landed_state_engages_only_on_the_pilots_offboard():
+    for config in ({}, {"auto_engage": True}):
+        h = Harness(**config)
+        h.map()
+        h.tick(landed_state=0)                      # no extended_state: ground or air unknown
+        assert h.fsm.state == IDLE
+        assert h.fsm.engage() == (False, "landed state unknown (no extended_state): "
+                                         "only the pilot's switch to OFFBOARD engages")
+    h.tick(mode=OFFBOARD)                           # the pilot's own decision engages
+    assert h.fsm.state == APPROACH
+
+
 def test_engage_approach_offboard_only_after_one_second_of_stream():
     h = Harness()
     h.map()
@@ -273,6 +285,21 @@ def test_disarm_during_approach_disengages_and_during_descent_lands():
     h.tick(mode=AUTO_LAND)
     h.tick(armed=False)
     assert h.fsm.state == LANDED
+
+
+def test_landed_stays_until_the_pilot_arms_again():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.pose = (5.0, 0.0, 0.0)
+    h.tick(mode=AUTO_LAND, landed_state=1)
+    assert h.fsm.state == LANDED
+    assert h.tick(armed=False) == Command() and h.fsm.state == LANDED   # PX4 disarms after touchdown
+    assert h.fsm.engage() == (False, "already engaged (state LANDED)")
+    assert h.tick(armed=True) == Command(setpoint=(5.0, 0.0, 0.0))      # a new flight: IDLE again
+    assert h.fsm.state == IDLE and h.fsm.reason == "armed again after landing"
+    assert "never takes off" in h.fsm.engage()[1]                       # still on the ground
 
 
 def test_fcu_disconnected_commands_nothing_while_engaged():

@@ -13,11 +13,14 @@ States
               map; a target turned unsafe or a stale map -> ABORT.
     ABORT     OFFBOARD, climb back to ``approach_altitude`` over the current position, then
               APPROACH (which retargets).
-    LANDED    ``landed_state == ON_GROUND`` during DESCEND; commands nothing any more.
+    LANDED    ``landed_state == ON_GROUND`` during DESCEND; commands nothing until the pilot arms
+              again (a new flight), which returns to IDLE.
 
 Failsafes: FCU not connected -> command nothing; a pilot's mode change away from the mode the
 machine asked for (once the FCU had confirmed it) -> IDLE; disarmed -> IDLE (LANDED from DESCEND).
-The machine never arms and never takes off: it engages only when armed and not on the ground.
+The machine never arms and never takes off: it engages only when armed and not on the ground; with
+the landed state unknown (no extended_state, e.g. the authors' bags) only the pilot's own switch to
+OFFBOARD engages, not ``engage()`` nor ``auto_engage``.
 Time comes from the injected ``clock`` (seconds), so every transition is testable.
 """
 import math
@@ -26,7 +29,7 @@ from typing import Optional, Tuple
 
 IDLE, HOLD, APPROACH, DESCEND, ABORT, LANDED = "IDLE", "HOLD", "APPROACH", "DESCEND", "ABORT", "LANDED"
 OFFBOARD, AUTO_LAND = "OFFBOARD", "AUTO.LAND"
-LANDED_STATE_ON_GROUND = 1  # mavros_msgs/ExtendedState.LANDED_STATE_ON_GROUND
+LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND = 0, 1  # mavros_msgs/ExtendedState.LANDED_STATE_*
 DESCENTS = ("auto_land", "offboard")
 
 
@@ -91,7 +94,7 @@ class LandingStateMachine:
         """Start a landing (the ~engage service). Returns (success, message)."""
         if self.state != IDLE:
             return False, f"already engaged (state {self.state})"
-        refusal = self._engage_refusal()
+        refusal = self._engage_refusal(by_pilot=False)
         if refusal:
             return False, refusal
         self._enter(HOLD, "engaged")
@@ -103,6 +106,8 @@ class LandingStateMachine:
     # ------------------------------------------------------------------ the tick
     def step(self, fcu, pose):
         """One control tick: ``fcu`` status, vehicle ``pose`` (x, y, z) or None -> Command."""
+        if self.state == LANDED and fcu.armed and not self.fcu.armed:
+            self._enter(IDLE, "armed again after landing")
         self.fcu, self.pose = fcu, pose
         command = self._decide(fcu, pose)
         if command.setpoint is None:
@@ -227,18 +232,20 @@ class LandingStateMachine:
         elif self.mode_confirmed and fcu.mode != self.expected_mode:
             self._enter(IDLE, f"pilot switched to {fcu.mode}")
 
-    def _engage_refusal(self):
+    def _engage_refusal(self, by_pilot):
         if not self.fcu.connected:
             return "FCU not connected"
         if not self.fcu.armed:
             return "vehicle not armed (the landing commander never arms)"
         if self.fcu.landed_state == LANDED_STATE_ON_GROUND:
             return "vehicle on the ground (the landing commander never takes off)"
+        if self.fcu.landed_state == LANDED_STATE_UNDEFINED and not by_pilot:
+            return "landed state unknown (no extended_state): only the pilot's switch to OFFBOARD engages"
         return ""
 
     def _should_auto_engage(self, fcu):
-        wants = self.config.auto_engage or (self.config.engage_on_offboard and fcu.mode == OFFBOARD)
-        return wants and not self._engage_refusal()
+        by_pilot = self.config.engage_on_offboard and fcu.mode == OFFBOARD
+        return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
     def _target_valid(self):
         return self.target is not None and self.is_free is not None and self.is_free(*self.target)

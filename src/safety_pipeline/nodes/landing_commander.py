@@ -32,6 +32,9 @@ from safety_pipeline.nodes.params import get_param
 # -150 does not fit int8; their grids carry it wrapped (two's complement, 106) and so do ours.
 INFLATED, CANDIDATE, ACTIVE = 100, -120, np.int8(np.int16(-150).astype(np.uint8).view(np.int8))
 NumpyGrid = numpy_msg(OccupancyGrid)
+# Candidate cells drawn in ~markers at most (evenly thinned beyond), so that building and
+# serialising the marker stays a few ms on large maps.
+MARKER_CANDIDATES = 5000
 
 
 class _NumpyData(np.ndarray):
@@ -117,6 +120,10 @@ class LandingCommander:
             self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
 
     def on_pose(self, msg):
+        p, q = msg.pose.position, msg.pose.orientation
+        if not all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w)):
+            rospy.logerr_throttle(5.0, f"landing_commander: dropped pose: not finite, position ({p.x}, {p.y}, {p.z})")
+            return
         self.pose_msg = msg
 
     def on_engage(self, _request):
@@ -210,18 +217,22 @@ class LandingCommander:
                 targets.active_index = len(targets.targets) - 1
         self.occupancy_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=out.ravel().view(_NumpyData)))
         self.targets_pub.publish(targets)
-        self.markers_pub.publish(self.markers(msg.header.stamp, result.targets, active))
+        self.markers_pub.publish(self.markers(msg.header.stamp, result, active))
 
-    def markers(self, stamp, targets, active):
+    def markers(self, stamp, result, active):
         def marker(ns, kind, color):
             m = Marker(ns=ns, id=0, type=kind, action=Marker.ADD)
             m.header.frame_id, m.header.stamp = self.frame_id, stamp
             m.pose.orientation.w = 1.0
             m.color.r, m.color.g, m.color.b, m.color.a = color
             return m
-        candidates = marker("candidates", Marker.POINTS, (0.1, 0.9, 0.2, 1.0))
-        candidates.scale.x = candidates.scale.y = 0.5
-        candidates.points = [Point(x=x, y=y, z=0.05) for x, y in targets]
+        candidates = marker("candidates", Marker.POINTS, (0.1, 0.9, 0.2, 0.6))
+        candidates.scale.x = candidates.scale.y = 0.5 * result.resolution
+        step = max(1, math.ceil(result.candidates / MARKER_CANDIDATES))
+        candidates.points = [Point(x=x, y=y, z=0.05) for x, y in result.index.points[::step].tolist()]
+        ranked = marker("targets", Marker.POINTS, (1.0, 0.9, 0.1, 1.0))
+        ranked.scale.x = ranked.scale.y = max(0.5, result.resolution)
+        ranked.points = [Point(x=x, y=y, z=0.07) for x, y in result.targets.tolist()]
         target = marker("active_target", Marker.SPHERE, (1.0, 0.1, 0.1, 1.0))
         circle = marker("safety_circle", Marker.LINE_STRIP, (1.0, 0.6, 0.0, 1.0))
         circle.scale.x = 0.1
@@ -233,7 +244,7 @@ class LandingCommander:
             angles = np.linspace(0.0, 2.0 * math.pi, 49)
             r = self.search_config.safety_dist
             circle.points = [Point(x=active[0] + r * math.cos(a), y=active[1] + r * math.sin(a), z=0.05) for a in angles]
-        return MarkerArray(markers=[candidates, target, circle])
+        return MarkerArray(markers=[candidates, ranked, target, circle])
 
     # ------------------------------------------------------------------ control tick
     def on_tick(self, _event):

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from safety_pipeline.core import landing
+from safety_pipeline.core import evaluation, landing
 from safety_pipeline.tools import bags
 
 SAFETY_DIST = 2.0  # the authors' radius: their /occupancy_output inflation is reproduced exactly with 2 m at 1 m cells
@@ -31,21 +31,7 @@ TOPICS = ("/Ground_Truth_Debug", "/Landing_Commander_Debug", "/Ground_Truth_Occu
 
 def ground_truth_occupied(msg):
     grid, meta = bags.grid(msg)
-    return (grid == 100) | (grid == -128), meta
-
-
-def aligned(gt, gt_meta, meta, shape):
-    """The ground-truth occupancy on the cells of a grid with ``meta`` and ``shape`` (outside: free)."""
-    if abs(gt_meta.resolution - meta.resolution) > 1e-9:
-        raise ValueError(f"ground truth resolution {gt_meta.resolution} differs from {meta.resolution}")
-    r0 = int(round((meta.origin_y - gt_meta.origin_y) / meta.resolution))
-    c0 = int(round((meta.origin_x - gt_meta.origin_x) / meta.resolution))
-    out = np.zeros(shape, bool)
-    rows = slice(max(0, -r0), min(shape[0], gt.shape[0] - r0))
-    cols = slice(max(0, -c0), min(shape[1], gt.shape[1] - c0))
-    if rows.start < rows.stop and cols.start < cols.stop:
-        out[rows, cols] = gt[rows.start + r0:rows.stop + r0, cols.start + c0:cols.stop + c0]
-    return out
+    return evaluation.ground_truth_occupied(grid), meta
 
 
 def recomputed_iou(data):
@@ -53,9 +39,7 @@ def recomputed_iou(data):
         return None
     grid, meta = bags.grid(data["/occupancy_output"][-1][1])
     gt, gt_meta = ground_truth_occupied(data["/Ground_Truth_Occupancy_Grid"][-1][1])
-    ours, truth = grid == 100, aligned(gt, gt_meta, meta, grid.shape)
-    union = np.count_nonzero(ours | truth)
-    return float(np.count_nonzero(ours & truth)) / union if union else None
+    return evaluation.iou(evaluation.occupied(grid), evaluation.aligned(gt, gt_meta, meta, grid.shape))
 
 
 def replay(data):
@@ -79,7 +63,7 @@ def replay(data):
     valid = None
     if data["/Ground_Truth_Occupancy_Grid"] and result.candidates:
         gt, gt_meta = ground_truth_occupied(bags.latest_before(data["/Ground_Truth_Occupancy_Grid"], stamp))
-        truth = aligned(gt, gt_meta, meta, grid.shape).ravel()
+        truth = evaluation.aligned(gt, gt_meta, meta, grid.shape).ravel()
         valid = 100.0 * np.count_nonzero(~truth[result.index.flat]) / result.candidates
     return result.candidates, valid, statistics.median(times)
 

@@ -1,0 +1,7 @@
+# evaluator defaults (see README, section evaluator, for every parameter).
+safety_radius: 2.0                      # m, ground-truth inflation around each person and the success rule
+publish_rate: 10.0                      # Hz of ~stats (ROS time: follows /clock under use_sim_time)
+summary_path: evaluation_summary.json   # summary JSON written at touchdown and at shutdown; relative to ROS_HOME; "" = none
+frame_id: map                           # frame of people, pose, grids and targets
+sync_slop: 0.1                          # s, largest stamp difference of an occupancy_output and its targets
+gazebo_prefixes: [actor, Nurse]         # gazebo/model_states names that are people (when gazebo_msgs exists)

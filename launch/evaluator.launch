@@ -1,0 +1,34 @@
+<launch>
+  <!-- The evaluator: the mission against ground truth (IoU, valid landing points, distance to the
+       nearest person, touchdown, success) and the summary JSON; see README. Every tunable is an arg
+       (defaults = config/evaluator.yaml); topics are remappable. -->
+  <arg name="safety_radius" default="2.0" doc="m, ground-truth inflation around each person and the success rule"/>
+  <arg name="publish_rate" default="10.0" doc="Hz of ~stats (ROS time)"/>
+  <arg name="summary_path" default="evaluation_summary.json" doc="summary JSON (relative to ROS_HOME); empty: none"/>
+  <arg name="frame_id" default="map" doc="frame of people, pose, grids and targets"/>
+  <arg name="sync_slop" default="0.1" doc="s, largest stamp difference of an occupancy_output and its targets"/>
+  <arg name="gazebo_prefixes" default="[actor, Nurse]" doc="gazebo/model_states names that are people"/>
+  <arg name="people" default="/sim/people" doc="ground-truth people (safety_pipeline/People)"/>
+  <arg name="model_states" default="/gazebo/model_states" doc="Gazebo's model states (used when gazebo_msgs exists)"/>
+  <arg name="occupancy_output" default="/occupancy_output" doc="the landing commander's grid"/>
+  <arg name="targets" default="/Debug_Landing_Targets" doc="the landing commander's targets"/>
+  <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>
+  <arg name="name" default="evaluator"/>
+  <arg name="output" default="screen"/>
+  <node pkg="safety_pipeline" type="evaluator" name="$(arg name)" output="$(arg output)">
+    <rosparam command="load" file="$(find safety_pipeline)/config/evaluator.yaml"/>
+    <param name="safety_radius" value="$(arg safety_radius)"/>
+    <param name="publish_rate" value="$(arg publish_rate)"/>
+    <param name="summary_path" type="str" value="$(arg summary_path)"/>
+    <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="sync_slop" value="$(arg sync_slop)"/>
+    <rosparam param="gazebo_prefixes" subst_value="true">$(arg gazebo_prefixes)</rosparam>
+    <remap from="sim/people" to="$(arg people)"/>
+    <remap from="gazebo/model_states" to="$(arg model_states)"/>
+    <remap from="occupancy_output" to="$(arg occupancy_output)"/>
+    <remap from="Debug_Landing_Targets" to="$(arg targets)"/>
+    <remap from="mavros/local_position/pose" to="$(arg mavros)/local_position/pose"/>
+    <remap from="mavros/extended_state" to="$(arg mavros)/extended_state"/>
+    <remap from="mavros/state" to="$(arg mavros)/state"/>
+  </node>
+</launch>
