@@ -13,7 +13,7 @@ APT_PACKAGES=(
   python3-message-filters python3-dynamic-reconfigure libtf2-ros-dev libtf2-sensor-msgs-dev
   python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-visualization-msgs
   python3-diagnostic-msgs python3-std-srvs python3-rosgraph-msgs python3-yaml
-  libnav-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
+  libnav-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev rviz python3-rviz xvfb libgl1-mesa-dri
   rosbash liboctomap-dev catkin catkin-lint libgtest-dev python3-venv python3-dev build-essential cmake
 )
 
