@@ -1,5 +1,5 @@
-# A short mission for sim_vehicle_mission.test (world off): take-off to 4 m, a two-point survey,
-# then AUTO.LAND without a landing commander.
+# A short mission for sim_vehicle_mission.test (an empty world on sim time): take-off to 4 m, a
+# two-point survey, then AUTO.LAND without a landing commander.
 mission:
   home: [0.0, 0.0]
   takeoff_altitude: 4.0

@@ -6,6 +6,7 @@ import os
 import socket
 import threading
 import time
+import tty
 
 import numpy as np
 import pytest
@@ -237,34 +238,74 @@ def test_link_loss_reported_within_two_seconds_and_vehicle_restart_recovers(link
         restarted.close()
 
 
+class PtyVehicle:
+    """The emulator behind a pseudo-terminal (on the master side, as a flight controller's UART);
+    ``device`` is the slave's path for the bridge."""
+
+    def __init__(self):
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)  # a UART does not echo (a fresh pseudo-terminal would, until opened)
+        self.device = os.ttyname(self.slave)
+        self.emulator = VehicleEmulator(Vehicle(), MavlinkEndpoint(_FdTransport(self.master), 1, 1),
+                                        log=lambda text: None)
+        self.stop = threading.Event()
+        self.start = time.monotonic()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while not self.stop.is_set():
+            self.emulator.step(time.monotonic() - self.start)
+            time.sleep(0.01)
+
+    def close(self):  # unplugged: the pseudo-terminal goes away
+        self.stop.set()
+        self.thread.join()
+        os.close(self.slave)
+        os.close(self.master)
+
+
 def test_bridge_over_a_serial_line():
-    """serial:// against the emulator on a pseudo-terminal (the emulator on the master side)."""
-    master, slave = os.openpty()
-    vehicle_side = MavlinkEndpoint(_FdTransport(master), 1, 1)
-    emulator = VehicleEmulator(Vehicle(), vehicle_side, log=lambda text: None)
+    """serial:// against the emulator on a pseudo-terminal."""
+    vehicle = PtyVehicle()
     record = Recorder()
-    url = parse_fcu_url(f"serial://{os.ttyname(slave)}:115200")
+    url = parse_fcu_url(f"serial://{vehicle.device}:115200")
     bridge = Bridge(MavlinkEndpoint(SerialTransport(url.device, url.baud), 1, 240, peer_system=1),
                     **record.kwargs()).start()
-    stop = threading.Event()
-    start = time.monotonic()
-
-    def run():
-        while not stop.is_set():
-            emulator.step(time.monotonic() - start)
-            time.sleep(0.01)
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
     try:
         wait_for(lambda: bridge.state.connected and record.poses, 3.0, "a serial connection")
         assert record.states[-1] == (True, False, "POSCTL")
         assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
     finally:
-        stop.set()
-        thread.join()
         bridge.close()
-        os.close(slave)
-        os.close(master)
+        vehicle.close()
+
+
+def test_serial_device_unplugged_and_back_reconnects(tmp_path):
+    """A flight controller rebooting over USB: its device node goes away and comes back (here a
+    symlink, as /dev/serial/by-id/ holds, moved to a new pseudo-terminal). The bridge reports the
+    loss within 2 s, keeps running and reconnects when the device is back."""
+    device = tmp_path / "ttyFC"
+    vehicle = PtyVehicle()
+    device.symlink_to(vehicle.device)
+    record = Recorder()
+    transport = SerialTransport(str(device), 57600, reopen_period=0.5)
+    bridge = Bridge(MavlinkEndpoint(transport, 1, 240, peer_system=1), conn_timeout=1.0,
+                    **record.kwargs()).start()
+    try:
+        wait_for(lambda: bridge.state.connected, 3.0, "a serial connection")
+        vehicle.close()
+        device.unlink()
+        wait_for(lambda: not bridge.state.connected, 2.0, "connected to go false")
+        assert transport.losses >= 1
+        time.sleep(1.0)  # reopening fails while the device is missing, and the bridge goes on
+        vehicle = PtyVehicle()
+        device.symlink_to(vehicle.device)
+        wait_for(lambda: bridge.state.connected, 3.0, "the bridge to reconnect")
+        assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+    finally:
+        bridge.close()
+        vehicle.close()
 
 
 class _FdTransport:
@@ -299,3 +340,76 @@ def test_velocity_setpoints_are_not_flown_and_do_not_feed_the_stream(link):
         time.sleep(0.05)
     wait_for(lambda: vehicle.emulator.unsupported_setpoints >= 15, 1.0, "the count")
     assert bridge.set_mode("OFFBOARD") == TEMPORARILY_REJECTED
+
+
+def test_non_finite_setpoints_are_ignored_counted_and_do_not_feed_the_stream(link):
+    vehicle, bridge, record = link
+    mav = bridge.endpoint.mav
+    nan = float("nan")
+    for x, yaw in ((nan, 0.0), (0.0, math.inf)) * 8:  # 1.6 s of emulator time of unusable setpoints
+        bridge.endpoint.send(mav.set_position_target_local_ned_encode(
+            0, 1, 1, mavlink.MAV_FRAME_LOCAL_NED, 0b100111111000, x, 0.0, -2.0, 0, 0, 0, 0, 0, 0, yaw, 0))
+        time.sleep(0.05)
+    wait_for(lambda: vehicle.emulator.invalid_setpoints >= 16, 1.0, "the count")
+    assert bridge.set_mode("OFFBOARD") == TEMPORARILY_REJECTED
+    assert np.isfinite(vehicle.vehicle.target).all() and np.isfinite(vehicle.vehicle.target_yaw)
+
+
+def test_emulator_sends_one_pose_per_clock_advance():
+    """On a clock coarser than its rate (sim time) a repeated time moves nothing and sends no pose."""
+    receiver = MavlinkEndpoint(UdpTransport(("127.0.0.1", 0)), 255, 1)
+    port = receiver.transport.socket.getsockname()[1]
+    endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", 0), ("127.0.0.1", port)), 1, 1)
+    emulator = VehicleEmulator(Vehicle(), endpoint, log=lambda text: None)
+    try:
+        for now in (0.0, 0.05, 0.05, 0.05, 0.1, 0.1, 0.15):
+            emulator.step(now)
+        time.sleep(0.1)
+        kinds = [m.get_type() for m in receiver.receive(timeout=0.5)]
+        assert kinds.count("LOCAL_POSITION_NED") == 4 and kinds.count("ATTITUDE_QUATERNION") == 4
+        assert kinds.count("HEARTBEAT") == 1 and kinds.count("SYS_STATUS") == 1
+        assert kinds.count("EXTENDED_SYS_STATE") == 1
+    finally:
+        receiver.close()
+        endpoint.close()
+
+
+def test_gcs_heartbeat_and_only_the_command_ack_addressed_to_the_bridge():
+    """A scripted autopilot: the bridge's heartbeat arrives at its rate; an ACK for another system
+    (another GCS on the link) does not answer the bridge's command, one for the bridge does."""
+    autopilot = MavlinkEndpoint(UdpTransport(("127.0.0.1", 0)), 1, 1, peer_system=1)
+    port = autopilot.transport.socket.getsockname()[1]
+    bridge = Bridge(MavlinkEndpoint(UdpTransport(("127.0.0.1", 0), ("127.0.0.1", port)), 1, 240),
+                    command_timeout=0.5, heartbeat_period=0.2).start()
+    heartbeats, commands, ack_to = [], [], [9]
+    stop = threading.Event()
+
+    def run():
+        while not stop.is_set():
+            autopilot.send(autopilot.mav.heartbeat_encode(
+                mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                3 << 16, mavlink.MAV_STATE_STANDBY))
+            for message in autopilot.receive(timeout=0.05):
+                if message.get_type() == "HEARTBEAT":
+                    heartbeats.append((time.monotonic(), message.get_srcComponent(), message.type))
+                elif message.get_type() == "COMMAND_LONG":
+                    commands.append(message.command)
+                    autopilot.send(autopilot.mav.command_ack_encode(
+                        message.command, mavlink.MAV_RESULT_ACCEPTED, target_system=ack_to[0],
+                        target_component=message.get_srcComponent()))
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    try:
+        wait_for(lambda: bridge.state.connected and len(heartbeats) >= 6, 3.0, "the bridge's heartbeats")
+        times = [t for t, _, _ in heartbeats]
+        assert np.median(np.diff(times)) == pytest.approx(0.2, abs=0.05)
+        assert {(comp, kind) for _, comp, kind in heartbeats} == {(240, mavlink.MAV_TYPE_ONBOARD_CONTROLLER)}
+        assert bridge.set_mode("AUTO.LOITER") is None  # acked to system 9 only: no answer
+        ack_to[0] = 1
+        assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+        assert commands == [mavlink.MAV_CMD_DO_SET_MODE] * 2
+    finally:
+        stop.set()
+        thread.join()
+        bridge.close()
+        autopilot.close()

@@ -57,6 +57,7 @@ class MavrosBridge:
                              on_pose=self.on_pose, on_text=self.on_text)
         self.rejected_setpoints = 0
         self.dropped = (0, 0)
+        self.last_tf_stamp = rospy.Time(0)
         rospy.Subscriber("~setpoint_position/local", PoseStamped, self.on_setpoint, queue_size=10)
         rospy.Service("~set_mode", SetMode, self.on_set_mode)
         rospy.Service("~cmd/arming", CommandBool, self.on_arming)
@@ -88,7 +89,9 @@ class MavrosBridge:
         p.x, p.y, p.z = position
         q.x, q.y, q.z, q.w = attitude.as_quat()
         self.pose_pub.publish(msg)
-        if self.publish_tf:
+        # Stamped at receipt: on a coarse sim clock two poses can share a stamp, which tf2 rejects.
+        if self.publish_tf and stamp != self.last_tf_stamp:
+            self.last_tf_stamp = stamp
             transform = TransformStamped()
             transform.header = msg.header
             transform.child_frame_id = self.child_frame_id

@@ -69,6 +69,13 @@ class MissionDriver:
         self.pose = msg
 
     def on_tick(self, _event):
+        try:
+            self._tick()
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise  # a publish to a topic closed at shutdown is expected, nothing else
+
+    def _tick(self):
         pose, state = self.pose, self.state
         if pose is None:
             return

@@ -186,8 +186,9 @@ class Bridge:
             self.on_pose(position, attitude, velocity)
         elif kind == "EXTENDED_SYS_STATE":
             self.on_extended_state(message.vtol_state, message.landed_state)
-        elif kind == "COMMAND_ACK":
-            if message.command == self._ack_wanted and message.result != mavlink.MAV_RESULT_IN_PROGRESS:
+        elif kind == "COMMAND_ACK":  # ours: addressed to us (or to all, as older firmware does)
+            if message.command == self._ack_wanted and message.result != mavlink.MAV_RESULT_IN_PROGRESS \
+                    and message.target_system in (0, self.endpoint.mav.srcSystem):
                 self._ack_result = message.result
                 self._ack_event.set()
         elif kind == "STATUSTEXT":

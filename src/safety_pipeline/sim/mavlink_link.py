@@ -11,6 +11,7 @@ import re
 import select
 import socket
 import threading
+import time
 from dataclasses import dataclass
 from urllib.parse import parse_qs
 
@@ -133,28 +134,74 @@ class UdpTransport:
 
 
 class SerialTransport:
-    """A serial port (pyserial), raw 8N1, optional RTS/CTS flow control."""
+    """A serial port (pyserial), raw 8N1, optional RTS/CTS flow control.
 
-    def __init__(self, device, baud, flow_control=False):
+    A port that fails after the start (a flight controller rebooting over USB, its device node gone)
+    is closed and reopened every ``reopen_period`` s, so the link comes back with the device;
+    ``losses`` counts the failures. Only the reading thread reopens it."""
+
+    def __init__(self, device, baud, flow_control=False, reopen_period=1.0):
         import serial  # only serial links need pyserial
+        self._serial = serial
+        self.device, self.baud, self.flow_control = device, baud, flow_control
+        self.reopen_period = reopen_period
+        self.losses = 0
+        self.lost_at = None
+        self._lock = threading.Lock()
+        self.port = self._open()
+
+    def _open(self):
         try:
-            self.port = serial.Serial(device, baud, rtscts=flow_control, timeout=0)
-        except (serial.SerialException, ValueError) as error:
-            raise FcuUrlError(f"cannot open serial device {device} at {baud} baud: {error}") from error
+            return self._serial.Serial(self.device, self.baud, rtscts=self.flow_control, timeout=0)
+        except (self._serial.SerialException, ValueError) as error:
+            raise FcuUrlError(f"cannot open serial device {self.device} at {self.baud} baud: {error}") from error
+
+    def _lost(self, port):
+        with self._lock:
+            if self.port is port:  # not already handled by the other thread
+                self.port = None
+                self.lost_at = time.monotonic()
+                self.losses += 1
+                try:
+                    port.close()
+                except OSError:
+                    pass
 
     def write(self, data):
-        self.port.write(data)
+        port = self.port
+        if port is None:
+            return  # the device is gone: lost, as on a radio link
+        try:
+            port.write(data)
+        except OSError:  # serial.SerialException is one
+            self._lost(port)
 
     def read(self, timeout):
-        if timeout > 0 and not select.select([self.port.fileno()], [], [], timeout)[0]:
+        port = self.port
+        if port is None:
+            if self.lost_at is not None and time.monotonic() - self.lost_at >= self.reopen_period:
+                try:
+                    port = self.port = self._open()
+                except FcuUrlError:
+                    self.lost_at = time.monotonic()
+            if port is None:
+                time.sleep(timeout)
+                return b"", None
+        try:
+            if timeout > 0 and not select.select([port.fileno()], [], [], timeout)[0]:
+                return b"", None
+            return port.read(port.in_waiting or 1), None
+        except (OSError, ValueError):  # ValueError: closed under us by the writing thread
+            self._lost(port)
             return b"", None
-        return self.port.read(self.port.in_waiting or 1), None
 
     def learn_peer(self, source):
         pass
 
     def close(self):
-        self.port.close()
+        port, self.port, self.lost_at = self.port, None, None  # closed for good: no reopening
+        if port is not None:
+            port.close()
 
 
 def open_transport(fcu_url):

@@ -2,10 +2,12 @@
 
 ``VehicleEmulator.step(now)`` is one tick on the caller's clock: it handles what arrived
 (COMMAND_LONG DO_SET_MODE and COMPONENT_ARM_DISARM, SET_MODE, SET_POSITION_TARGET_LOCAL_NED),
-steps the vehicle and sends LOCAL_POSITION_NED, ATTITUDE_QUATERNION (every tick), HEARTBEAT,
-EXTENDED_SYS_STATE (on every change and once a second), SYS_STATUS (once a second), COMMAND_ACK
-and STATUSTEXT, the way PX4 talks to an onboard computer.
+steps the vehicle and sends LOCAL_POSITION_NED, ATTITUDE_QUATERNION (every tick on which the
+clock advanced), HEARTBEAT, EXTENDED_SYS_STATE (on every change and once a second), SYS_STATUS
+(once a second), COMMAND_ACK and STATUSTEXT, the way PX4 talks to an onboard computer.
 """
+import math
+
 from pymavlink.dialects.v20 import common as mavlink
 from scipy.spatial.transform import Rotation
 
@@ -28,7 +30,9 @@ class VehicleEmulator:
         self.start = None
         self.last_status = None
         self.last_reported = None
+        self.last_tick = None
         self.unsupported_setpoints = 0
+        self.invalid_setpoints = 0
 
     def step(self, now):
         """One tick at ``now`` seconds: receive and answer, step the vehicle, send telemetry."""
@@ -43,7 +47,10 @@ class VehicleEmulator:
                 mavlink.MAV_SEVERITY_WARNING if "Failsafe" in text else mavlink.MAV_SEVERITY_INFO,
                 text.encode()[:50]))
         self.vehicle.events.clear()
-        self._send_telemetry(now)
+        # A coarse clock (sim time ticks slower than the rate) repeats a time: nothing moved then.
+        advanced = self.last_tick is None or now > self.last_tick
+        self.last_tick = now
+        self._send_telemetry(now, advanced)
 
     # ---- incoming -----------------------------------------------------------------------------
     def _for_me(self, message):
@@ -58,7 +65,13 @@ class VehicleEmulator:
                 self.unsupported_setpoints += 1
                 return
             yaw = None if message.type_mask & mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE else message.yaw
-            self.vehicle.set_position_target(now, (message.x, message.y, message.z), yaw)
+            position = (message.x, message.y, message.z)
+            if not all(map(math.isfinite, position + (0.0 if yaw is None else yaw,))):
+                if not self.invalid_setpoints:
+                    self.log(f"position setpoint with a non-finite value ignored: {position}, yaw {yaw}")
+                self.invalid_setpoints += 1
+                return
+            self.vehicle.set_position_target(now, position, yaw)
         elif kind == "COMMAND_LONG" and self._for_me(message):
             if message.command == mavlink.MAV_CMD_DO_SET_MODE:
                 result = self._set_mode(now, int(message.param1), int(message.param2), int(message.param3))
@@ -96,15 +109,17 @@ class VehicleEmulator:
             target_component=message.get_srcComponent()))
 
     # ---- outgoing -----------------------------------------------------------------------------
-    def _send_telemetry(self, now):
+    def _send_telemetry(self, now, advanced):
         mav, vehicle = self.endpoint.mav, self.vehicle
-        boot_ms = int(round((now - self.start) * 1000.0)) & 0xFFFFFFFF
-        x, y, z = vehicle.position
-        vx, vy, vz = vehicle.velocity
-        self.endpoint.send(mav.local_position_ned_encode(boot_ms, x, y, z, vx, vy, vz))
-        w, qx, qy, qz = Rotation.from_euler("ZYX", (vehicle.yaw, vehicle.pitch, vehicle.roll)).as_quat(
-            scalar_first=True)
-        self.endpoint.send(mav.attitude_quaternion_encode(boot_ms, w, qx, qy, qz, 0.0, 0.0, vehicle.yaw_rate))
+        if advanced:
+            boot_ms = int(round((now - self.start) * 1000.0)) & 0xFFFFFFFF
+            x, y, z = vehicle.position
+            vx, vy, vz = vehicle.velocity
+            self.endpoint.send(mav.local_position_ned_encode(boot_ms, x, y, z, vx, vy, vz))
+            w, qx, qy, qz = Rotation.from_euler("ZYX", (vehicle.yaw, vehicle.pitch, vehicle.roll)).as_quat(
+                scalar_first=True)
+            self.endpoint.send(mav.attitude_quaternion_encode(boot_ms, w, qx, qy, qz, 0.0, 0.0,
+                                                              vehicle.yaw_rate))
         reported = (vehicle.mode, vehicle.armed, vehicle.landed_state)
         periodic = self.last_status is None or now - self.last_status >= self.status_period
         if reported != self.last_reported or periodic:
