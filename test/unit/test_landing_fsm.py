@@ -130,6 +130,17 @@ def test_pilot_switch_to_offboard_engages():
     assert h.fsm.state == APPROACH and h.fsm.reason == "target selected"
 
 
+def test_offboard_flown_by_another_controller_is_not_a_switch():
+    h = Harness()
+    h.map()
+    assert h.tick(mode=OFFBOARD) == Command()       # first status already OFFBOARD: a mission flies
+    h.tick(mode=OFFBOARD)
+    assert h.fsm.state == IDLE
+    h.tick(mode="AUTO.LOITER")
+    h.tick(mode=OFFBOARD)                           # now the pilot switches
+    assert h.fsm.state == APPROACH
+
+
 def test_pilot_switch_to_offboard_does_not_engage_when_disabled_and_idle_is_silent():
     h = Harness(engage_on_offboard=False)
     h.map()

@@ -75,6 +75,7 @@ class LandingStateMachine:
         self.is_free = None          # is_free(x, y) on the latest map
         self.last_map_time = None
         self.fcu = FcuStatus()
+        self.previous_fcu = self.fcu
         self.pose = None
         self.hold_point = None
         self.stream_since = None
@@ -108,7 +109,7 @@ class LandingStateMachine:
         """One control tick: ``fcu`` status, vehicle ``pose`` (x, y, z) or None -> Command."""
         if self.state == LANDED and fcu.armed and not self.fcu.armed:
             self._enter(IDLE, "armed again after landing")
-        self.fcu, self.pose = fcu, pose
+        self.previous_fcu, self.fcu, self.pose = self.fcu, fcu, pose
         command = self._decide(fcu, pose)
         if command.setpoint is None:
             self.stream_since = None
@@ -244,7 +245,10 @@ class LandingStateMachine:
         return ""
 
     def _should_auto_engage(self, fcu):
-        by_pilot = self.config.engage_on_offboard and fcu.mode == OFFBOARD
+        # The pilot's *switch* into OFFBOARD engages, seen from a connected non-OFFBOARD mode; a
+        # vehicle already flown in OFFBOARD by another controller (a mission's take-off) does not.
+        switched = self.previous_fcu.connected and self.previous_fcu.mode != OFFBOARD and fcu.mode == OFFBOARD
+        by_pilot = self.config.engage_on_offboard and switched
         return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
     def _target_valid(self):
