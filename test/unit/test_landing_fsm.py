@@ -21,15 +21,19 @@ class Harness:
     def __init__(self, **config):
         self.clock = Clock()
         self.fsm = LandingStateMachine(FsmConfig(**config), self.clock)
-        self.blocked = set()
+        self.blocked = set()          # cells with an observed obstacle nearby
+        self.unseen = set()           # cells not observed free within the radius (unknown nearby)
         self.fcu = AIR
         self.pose = (0.0, 0.0, 10.0)
 
     def is_free(self, x, y):
+        return (round(x), round(y)) not in self.blocked | self.unseen
+
+    def unobstructed(self, x, y):
         return (round(x), round(y)) not in self.blocked
 
     def map(self, targets=((5.0, 0.0), (0.0, 6.0), (-8.0, 0.0))):
-        self.fsm.on_map(targets, self.is_free)
+        self.fsm.on_map(targets, self.is_free, self.unobstructed)
 
     def tick(self, dt=0.05, **fcu):
         self.clock.now += dt
@@ -259,6 +263,28 @@ def test_target_unsafe_during_descent_aborts_then_retargets():
     h.pose = (5.0, 0.0, 9.5)
     command = h.tick()
     assert h.fsm.state == APPROACH and command.setpoint == (0.0, 6.0, 10.0)
+
+
+def test_descent_goes_on_when_the_radius_turns_unknown_but_not_occupied():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.tick(mode=AUTO_LAND)
+    h.pose = (5.0, 0.0, 0.5)
+    h.unseen.add((5, 0))                            # the shrinking footprint left the radius unknown
+    h.map()
+    h.tick()
+    assert h.fsm.state == DESCEND
+    h.tick(landed_state=1)
+    assert h.fsm.state == LANDED
+
+
+def test_unseen_target_is_never_chosen_for_approach():
+    h = Harness()
+    h.unseen.add((5, 0))
+    h.engaged_in_offboard()
+    assert h.fsm.target == (0.0, 6.0)
 
 
 def test_offboard_descent_ramps_the_setpoint_down():

@@ -244,3 +244,19 @@ def test_dynamic_stride_search_samples_a_lattice():
     assert result.stride > 1
     assert result.candidates < np.count_nonzero(result.free)
     assert np.all((result.index.rows - 2) % result.stride == 0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(GRIDS, RESOLUTIONS, SAFETY, st.sampled_from(["kernel", "clearance"]))
+def test_unobstructed_ignores_unknown_cells_and_the_border(grid, resolution, safety, mode):
+    """The descent's re-check: only observed obstacles within the safety element count."""
+    search = landing.LandingSearch(landing.SearchConfig(safety_dist=safety, safety_mode=mode))
+    result = search.update(grid, resolution, -3.0, 2.0, 0.0, 0.0)
+    k = math.ceil(safety / resolution - 1e-9)
+    # Free margin around the grid: the brute force's "beyond the border is unseen" no longer bites.
+    expected = brute_free(np.pad(grid, k, constant_values=0), resolution, safety, mode, 50, True)[
+        k:k + grid.shape[0], k:k + grid.shape[1]]
+    for r in range(grid.shape[0]):
+        for c in range(grid.shape[1]):
+            x, y = -3.0 + (c + 0.5) * resolution, 2.0 + (r + 0.5) * resolution
+            assert result.unobstructed(x, y) == expected[r, c], (r, c)

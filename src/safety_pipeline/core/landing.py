@@ -255,6 +255,8 @@ class SearchResult:
 
     free: np.ndarray
     passable: np.ndarray
+    obstacles: np.ndarray        # bool (h, w): observed occupied cells (unknown is not an obstacle)
+    element: np.ndarray          # the safety element of the search
     index: CandidateIndex
     stride: int
     targets: np.ndarray          # (n, 2) x, y in metres, best first
@@ -272,6 +274,23 @@ class SearchResult:
         row = int(math.floor((y - self.origin_y) / self.resolution))
         height, width = self.free.shape
         return 0 <= row < height and 0 <= col < width and bool(self.free[row, col])
+
+    def unobstructed(self, x, y):
+        """Whether no observed obstacle of this map lies within the safety element around (x, y).
+
+        Unknown cells and the map border do not count: the descent's re-check uses this, because a
+        sinking camera's footprint shrinks and the cells at the edge of the safety radius expire to
+        unknown without anything having been seen there."""
+        col = int(math.floor((x - self.origin_x) / self.resolution))
+        row = int(math.floor((y - self.origin_y) / self.resolution))
+        k = self.element.shape[0] // 2
+        height, width = self.obstacles.shape
+        r0, r1, c0, c1 = max(row - k, 0), min(row + k + 1, height), max(col - k, 0), min(col + k + 1, width)
+        if r0 >= r1 or c0 >= c1:
+            return True
+        window = self.obstacles[r0:r1, c0:c1]
+        element = self.element[r0 - row + k:r1 - row + k, c0 - col + k:c1 - col + k].astype(bool)
+        return not bool((window & element).any())
 
     @property
     def candidates(self):
@@ -312,6 +331,8 @@ class LandingSearch:
                    "kdtree_ms": (t3 - t2) * 1e3, "query_ms": (t4 - t3) * 1e3, "total_ms": (t4 - t0) * 1e3}
         if self.stride_controller:
             self.stride_controller.record(timings["total_ms"])
-        return SearchResult(free=free, passable=passable, index=index, stride=stride,
+        obstacles = ~passable_mask(grid, cfg.occupied_threshold, unknown_is_free=True)
+        return SearchResult(free=free, passable=passable, obstacles=obstacles, element=element, index=index,
+                            stride=stride,
                             targets=index.points[idx], distances=dist, clearances=clear, timings=timings,
                             resolution=resolution, origin_x=origin_x, origin_y=origin_y)

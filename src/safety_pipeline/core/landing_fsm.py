@@ -73,6 +73,7 @@ class LandingStateMachine:
         self.target = None           # (x, y) of the active target
         self.targets = []            # (x, y) of the latest map, best first
         self.is_free = None          # is_free(x, y) on the latest map
+        self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
         self.last_map_time = None
         self.fcu = FcuStatus()
         self.previous_fcu = self.fcu
@@ -85,11 +86,12 @@ class LandingStateMachine:
         self.descent_start = None
 
     # ------------------------------------------------------------------ inputs
-    def on_map(self, targets, is_free):
-        """A processed map: its ranked targets (x, y) and its safety test ``is_free(x, y)``."""
+    def on_map(self, targets, is_free, unobstructed):
+        """A processed map: its ranked targets (x, y), its safety test ``is_free(x, y)`` (observed
+        free within the safety radius) and ``unobstructed(x, y)`` (no observed obstacle within it)."""
         self.last_map_time = self.clock()
         self.targets = [tuple(map(float, t)) for t in targets]
-        self.is_free = is_free
+        self.is_free, self.unobstructed = is_free, unobstructed
 
     def engage(self):
         """Start a landing (the ~engage service). Returns (success, message)."""
@@ -166,7 +168,10 @@ class LandingStateMachine:
             return Command()
         if not self.map_fresh():
             return self._to_abort(pose, "map stale during descent")
-        if not self._target_valid():
+        # The target was observed free within the safety radius when the descent began; from
+        # then on only an observed obstacle within the radius aborts (the sinking camera sees
+        # less and less around the target, and what it no longer sees expires to unknown).
+        if not self.unobstructed(*self.target):
             return self._to_abort(pose, "target unsafe during descent")
         if self.config.descent == "offboard":
             z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (self.clock() - self.descent_start))
