@@ -1,0 +1,22 @@
+# point_cloud_generator defaults (see README, section point_cloud_generator).
+backend: builtin          # builtin | onnx | ultralytics
+confidence: 0.3           # detection score threshold, (0, 1)
+iou_thresh: 0.5           # NMS overlap, (0, 1]
+max_detections: 300       # boxes per image
+img_size: 640             # longest image side fed to the network (YOLOv8: letterbox square)
+device: cpu               # cpu | cuda
+half: false               # float16 (cuda only)
+classes: [0]              # class ids kept (YOLOv8 backends; COCO/Okutama person = 0); [] keeps all
+threads: 2                # torch CPU threads (0: torch's default)
+max_stereo_skew: 0.02     # s, left/right stamps further apart are not stereo-matched
+row_tolerance: 5.0        # px, epipolar row tolerance of box centres (also the disparity-range margin)
+min_range: 1.0            # m, nearest depth a match may have
+max_range: 60.0           # m, farthest depth a match may have
+size_weight: 1.0          # matching cost per unit of |log| box width and height ratio
+appearance_weight: 1.0    # matching cost of the mean-colour difference (0..1 scaled)
+refine_search: 6.0        # px, +- window of the sub-pixel disparity correlation around the box disparity
+ground_fallback: true     # unmatched or implausible detections placed on the ground plane through tf
+fallback_height: 0.85     # m above the ground plane where a box centre's ray is cut (a person's mid-height)
+ground_frame: map         # frame whose z = 0 plane is the ground
+publish_image: false      # annotated left image on ~image
+queue_size: 5             # images per side waiting for their partner

@@ -1,0 +1,60 @@
+<launch>
+  <!-- The point cloud generator: person detector on both stereo images, matching, triangulation (README).
+       Every tunable is an arg (defaults = config/point_cloud_generator.yaml); topics are remappable. -->
+  <arg name="backend" default="builtin" doc="builtin (trained here) | onnx (YOLOv8 ONNX export) | ultralytics (YOLOv8 .pt)"/>
+  <arg name="weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
+  <arg name="confidence" default="0.3" doc="detection score threshold"/>
+  <arg name="iou_thresh" default="0.5" doc="NMS IoU"/>
+  <arg name="max_detections" default="300" doc="boxes per image"/>
+  <arg name="img_size" default="640" doc="longest side fed to the network (multiple of 32)"/>
+  <arg name="device" default="cpu" doc="cpu | cuda"/>
+  <arg name="half" default="false" doc="float16 inference (cuda only)"/>
+  <arg name="classes" default="[0]" doc="class ids kept by the YOLOv8 backends; [] keeps all"/>
+  <arg name="threads" default="2" doc="torch CPU threads (0: torch's default)"/>
+  <arg name="max_stereo_skew" default="0.02" doc="s, left/right stamps further apart are not matched"/>
+  <arg name="row_tolerance" default="5.0" doc="px, epipolar tolerance"/>
+  <arg name="min_range" default="1.0" doc="m, nearest plausible depth"/>
+  <arg name="max_range" default="60.0" doc="m, farthest plausible depth"/>
+  <arg name="size_weight" default="1.0" doc="matching cost weight of the box size ratio"/>
+  <arg name="appearance_weight" default="1.0" doc="matching cost weight of the colour difference"/>
+  <arg name="refine_search" default="6.0" doc="px, sub-pixel disparity search window"/>
+  <arg name="ground_fallback" default="true" doc="place unmatched detections on the ground plane through tf"/>
+  <arg name="fallback_height" default="0.85" doc="m above the ground plane for fallback points"/>
+  <arg name="ground_frame" default="map" doc="frame whose z = 0 is the ground"/>
+  <arg name="publish_image" default="false" doc="annotated left image on ~image"/>
+  <arg name="queue_size" default="5" doc="images per side waiting for their partner"/>
+  <arg name="stereo" default="/stereo" doc="namespace of left/right image_raw and camera_info"/>
+  <arg name="cloud" default="/PointCloud" doc="output PointCloud2"/>
+  <arg name="name" default="point_cloud_generator"/>
+  <arg name="output" default="screen"/>
+  <node pkg="safety_pipeline" type="point_cloud_generator" name="$(arg name)" output="$(arg output)" required="true">
+    <rosparam command="load" file="$(find safety_pipeline)/config/point_cloud_generator.yaml"/>
+    <param name="backend" value="$(arg backend)"/>
+    <param name="weights" value="$(arg weights)"/>
+    <param name="confidence" value="$(arg confidence)"/>
+    <param name="iou_thresh" value="$(arg iou_thresh)"/>
+    <param name="max_detections" value="$(arg max_detections)"/>
+    <param name="img_size" value="$(arg img_size)"/>
+    <param name="device" value="$(arg device)"/>
+    <param name="half" value="$(arg half)"/>
+    <rosparam param="classes" subst_value="true">$(arg classes)</rosparam>
+    <param name="threads" value="$(arg threads)"/>
+    <param name="max_stereo_skew" value="$(arg max_stereo_skew)"/>
+    <param name="row_tolerance" value="$(arg row_tolerance)"/>
+    <param name="min_range" value="$(arg min_range)"/>
+    <param name="max_range" value="$(arg max_range)"/>
+    <param name="size_weight" value="$(arg size_weight)"/>
+    <param name="appearance_weight" value="$(arg appearance_weight)"/>
+    <param name="refine_search" value="$(arg refine_search)"/>
+    <param name="ground_fallback" value="$(arg ground_fallback)"/>
+    <param name="fallback_height" value="$(arg fallback_height)"/>
+    <param name="ground_frame" value="$(arg ground_frame)"/>
+    <param name="publish_image" value="$(arg publish_image)"/>
+    <param name="queue_size" value="$(arg queue_size)"/>
+    <remap from="stereo/left/image_raw" to="$(arg stereo)/left/image_raw"/>
+    <remap from="stereo/right/image_raw" to="$(arg stereo)/right/image_raw"/>
+    <remap from="stereo/left/camera_info" to="$(arg stereo)/left/camera_info"/>
+    <remap from="stereo/right/camera_info" to="$(arg stereo)/right/camera_info"/>
+    <remap from="PointCloud" to="$(arg cloud)"/>
+  </node>
+</launch>

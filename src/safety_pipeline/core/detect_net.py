@@ -1,0 +1,47 @@
+"""The builtin person detector's network: a small fully-convolutional centre-heatmap model.
+
+CenterNet-style (Zhou et al. 2019, "Objects as Points"), cut down for a CPU: a stride-4 feature
+map (plain 3x3 convolutions to stride 4, depthwise-separable blocks after) plus a stride-8 context
+branch added back to it, and five output maps at stride 4: the person-centre logit, the centre's
+sub-cell offset (x, y, in cells) and the log of the box width and height (in cells). People seen
+from 5-30 m are 4-100 px, so one stride-4 cell is at most about the size of the smallest person.
+"""
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+STRIDE = 4
+OUTPUTS = 5  # heat logit, offset x, offset y, log width, log height
+HEAT_PRIOR = 0.01
+
+
+def _conv(cin, cout, stride=1):
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, 1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+def _separable(channels, dilation=1):
+    return nn.Sequential(
+        nn.Conv2d(channels, channels, 3, 1, dilation, dilation=dilation, groups=channels, bias=False),
+        nn.BatchNorm2d(channels), nn.ReLU(inplace=True),
+        nn.Conv2d(channels, channels, 1, bias=False), nn.BatchNorm2d(channels), nn.ReLU(inplace=True))
+
+
+class CentreNet(nn.Module):
+    """(N, 3, H, W) BGR in [0, 1], H and W multiples of 8 -> (N, OUTPUTS, H / 4, W / 4)."""
+
+    def __init__(self, width=24):
+        super().__init__()
+        self.width = width
+        self.down4 = nn.Sequential(_conv(3, 12, 2), _conv(12, width, 2), _separable(width))
+        self.down8 = nn.Sequential(_conv(width, 2 * width, 2), _separable(2 * width),
+                                   _separable(2 * width, 2), _separable(2 * width, 4))
+        self.lateral = nn.Conv2d(2 * width, width, 1)
+        self.head = nn.Sequential(_separable(width), nn.Conv2d(width, OUTPUTS, 1))
+        with torch.no_grad():
+            self.head[-1].bias.zero_()
+            self.head[-1].bias[0] = -torch.log(torch.tensor((1 - HEAT_PRIOR) / HEAT_PRIOR))
+
+    def forward(self, x):
+        f4 = self.down4(x - 0.5)
+        f8 = self.lateral(self.down8(f4))
+        return self.head(f4 + F.interpolate(f8, size=f4.shape[-2:], mode="nearest"))

@@ -1,0 +1,260 @@
+"""Person detection backends behind one interface: BGR images in, per-image boxes out.
+
+``make_detector(backend, weights, ...)`` returns an object whose ``detect(images)`` takes a list of
+BGR uint8 images (both images of a stereo pair, run as one batch where the backend allows) and
+returns one :class:`Boxes` per image. Backends:
+
+- ``builtin``: :class:`~safety_pipeline.core.detect_net.CentreNet` trained by ``train_detector``
+  (torch), decoded CenterNet-style (3x3 max-pool peaks of the centre heatmap);
+- ``onnx``: a YOLOv8 detection model exported to ONNX (output ``[N, 4 + classes, anchors]``, boxes
+  as centre x, centre y, width, height in input pixels), run by onnxruntime with letterbox, class
+  filter and NMS; no ultralytics needed;
+- ``ultralytics``: a YOLOv8 ``.pt`` through the ultralytics package, when it is installed.
+
+Bad weights, a missing package or an unusable device raise :class:`DetectorError` naming the cause.
+"""
+import ast
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+BACKENDS = ("builtin", "onnx", "ultralytics")
+LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
+
+
+class DetectorError(RuntimeError):
+    """A detector that cannot be built (weights, package, device); the message names the cause."""
+
+
+@dataclass
+class Boxes:
+    """Detections of one image: ``xyxy`` (n, 4) pixels, ``scores`` (n,), ``classes`` (n,) int."""
+    xyxy: np.ndarray
+    scores: np.ndarray
+    classes: np.ndarray
+
+    @staticmethod
+    def empty():
+        return Boxes(np.zeros((0, 4), np.float32), np.zeros(0, np.float32), np.zeros(0, np.int64))
+
+    def __len__(self):
+        return len(self.scores)
+
+    def select(self, keep):
+        return Boxes(self.xyxy[keep], self.scores[keep], self.classes[keep])
+
+
+def nms(boxes, confidence, iou_thresh, max_detections):
+    """Per-class non-maximum suppression (OpenCV), best first, at most ``max_detections``."""
+    if len(boxes) == 0:
+        return boxes
+    xywh = np.column_stack([boxes.xyxy[:, :2], boxes.xyxy[:, 2:] - boxes.xyxy[:, :2]]).astype(np.float64)
+    keep = cv2.dnn.NMSBoxesBatched(xywh.tolist(), boxes.scores.astype(float).tolist(),
+                                   boxes.classes.astype(int).tolist(), confidence, iou_thresh)
+    keep = np.asarray(keep, dtype=np.int64).reshape(-1)
+    keep = keep[np.argsort(-boxes.scores[keep], kind="stable")][:max_detections]
+    return boxes.select(keep)
+
+
+def _check_weights(weights):
+    path = Path(weights)
+    if not path.is_file():
+        raise DetectorError(f"weights file {path} does not exist")
+    try:
+        with path.open("rb") as stream:
+            stream.read(1)
+    except OSError as error:
+        raise DetectorError(f"weights file {path} cannot be read: {error.strerror}") from None
+    return path
+
+
+class BuiltinDetector:
+    """The project's CentreNet person detector (torch)."""
+
+    def __init__(self, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
+                 device="cpu", half=False):
+        import torch
+        from safety_pipeline.core.detect_net import STRIDE, CentreNet
+        path = _check_weights(weights)
+        try:
+            checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+            model = CentreNet(checkpoint["width"])
+            model.load_state_dict(checkpoint["state_dict"])
+        except Exception as error:  # any unpickling / shape fault means unusable weights
+            raise DetectorError(f"weights file {path} is not a builtin detector checkpoint: {error}") from None
+        if device == "cuda" and not torch.cuda.is_available():
+            raise DetectorError("device cuda requested but torch sees no CUDA device")
+        if half and device != "cuda":
+            raise DetectorError("half precision needs device cuda")
+        self.torch, self.stride = torch, 2 * STRIDE  # the net needs sides divisible by 8
+        self.device = torch.device(device)
+        self.dtype = torch.float16 if half else torch.float32
+        self.model = model.eval().to(self.device, self.dtype)
+        self.names = list(checkpoint.get("classes", ["person"]))
+        self.confidence, self.iou_thresh = confidence, iou_thresh
+        self.max_detections, self.img_size = max_detections, img_size
+
+    def detect(self, images):
+        torch = self.torch
+        h, w = images[0].shape[:2]
+        if any(image.shape[:2] != (h, w) for image in images):
+            raise ValueError("all images of one batch must have the same size")
+        scale = self.img_size / max(h, w)
+        size = (max(int(round(w * scale)), 1), max(int(round(h * scale)), 1))
+        frames = [_as_bgr(image) for image in images]
+        if size != (w, h):
+            frames = [cv2.resize(f, size, interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR)
+                      for f in frames]
+        pad_h, pad_w = -size[1] % self.stride, -size[0] % self.stride
+        batch = np.stack([np.pad(f, ((0, pad_h), (0, pad_w), (0, 0)), mode="edge") for f in frames])
+        with torch.inference_mode():
+            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0
+            out = self.model(x).float()
+            heat = torch.sigmoid(out[:, 0])
+            peaks = heat * (torch.nn.functional.max_pool2d(heat[:, None], 3, 1, 1)[:, 0] == heat)
+            out, peaks = out.cpu().numpy(), peaks.cpu().numpy()
+        return [self._decode(o, p, scale, (w, h)) for o, p in zip(out, peaks)]
+
+    def _decode(self, out, peaks, scale, size):
+        from safety_pipeline.core.detect_net import STRIDE
+        flat = peaks.ravel()
+        candidates = np.flatnonzero(flat >= self.confidence)
+        candidates = candidates[np.argsort(-flat[candidates], kind="stable")][:self.max_detections]
+        iy, ix = np.unravel_index(candidates, peaks.shape)
+        cx, cy = (ix + out[1, iy, ix]) * STRIDE, (iy + out[2, iy, ix]) * STRIDE
+        bw, bh = np.exp(out[3, iy, ix]) * STRIDE, np.exp(out[4, iy, ix]) * STRIDE
+        xyxy = np.column_stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2]) / scale
+        xyxy = np.clip(xyxy, 0, [size[0], size[1], size[0], size[1]]).astype(np.float32)
+        boxes = Boxes(xyxy, flat[candidates].astype(np.float32), np.zeros(len(candidates), np.int64))
+        return nms(boxes, self.confidence, self.iou_thresh, self.max_detections)
+
+
+def letterbox(image, size):
+    """``(padded (size, size, 3), scale, (pad_x, pad_y))``: resized keeping the aspect, centred."""
+    h, w = image.shape[:2]
+    scale = min(size / h, size / w)
+    new_w, new_h = int(round(w * scale)), int(round(h * scale))
+    resized = cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_LINEAR) if (new_w, new_h) != (w, h) else image
+    pad_x, pad_y = (size - new_w) / 2.0, (size - new_h) / 2.0
+    top, left = int(round(pad_y - 0.1)), int(round(pad_x - 0.1))
+    out = cv2.copyMakeBorder(resized, top, size - new_h - top, left, size - new_w - left, cv2.BORDER_CONSTANT,
+                             value=(LETTERBOX_FILL,) * 3)
+    return out, scale, (left, top)
+
+
+def decode_yolov8(output, confidence, classes=None):
+    """One image's YOLOv8 head output ``(4 + C, anchors)`` -> :class:`Boxes` in input pixels."""
+    output = np.asarray(output, dtype=np.float32)
+    scores = output[4:]
+    if classes is not None:
+        mask = np.zeros(scores.shape[0], bool)
+        mask[[c for c in classes if c < scores.shape[0]]] = True
+        scores = np.where(mask[:, None], scores, 0.0)
+    best = scores.argmax(axis=0)
+    score = scores[best, np.arange(scores.shape[1])]
+    keep = score >= confidence
+    cx, cy, w, h = output[:4, keep]
+    xyxy = np.column_stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2]).astype(np.float32)
+    return Boxes(xyxy, score[keep].astype(np.float32), best[keep].astype(np.int64))
+
+
+class OnnxDetector:
+    """A YOLOv8 ONNX export through onnxruntime (letterbox, class filter, NMS)."""
+
+    def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
+                 device="cpu", half=False, classes=None):
+        import onnxruntime
+        path = _check_weights(weights)
+        providers = ["CPUExecutionProvider"]
+        if device == "cuda":
+            if "CUDAExecutionProvider" not in onnxruntime.get_available_providers():
+                raise DetectorError("device cuda requested but onnxruntime has no CUDAExecutionProvider "
+                                    "(install onnxruntime-gpu)")
+            providers.insert(0, "CUDAExecutionProvider")
+        try:
+            self.session = onnxruntime.InferenceSession(str(path), providers=providers)
+        except Exception as error:
+            raise DetectorError(f"weights file {path} is not a usable ONNX model: {error}") from None
+        entry = self.session.get_inputs()[0]
+        if len(entry.shape) != 4:
+            raise DetectorError(f"weights file {path}: input {entry.name} has shape {entry.shape}, expected [N, 3, H, W]")
+        self.input_name = entry.name
+        self.dtype = np.float16 if entry.type == "tensor(float16)" else np.float32
+        if half and self.dtype != np.float16:
+            raise DetectorError(f"half requested but {path} takes float32 input (export it with half=True)")
+        fixed = [s for s in entry.shape[2:] if isinstance(s, int)]
+        self.img_size = fixed[0] if fixed else img_size  # a static export dictates its size
+        self.batch = entry.shape[0] if isinstance(entry.shape[0], int) else None
+        metadata = self.session.get_modelmeta().custom_metadata_map
+        self.names = _names(metadata.get("names"))
+        self.confidence, self.iou_thresh, self.max_detections = confidence, iou_thresh, max_detections
+        self.classes = classes
+
+    def detect(self, images):
+        prepared = [letterbox(_as_bgr(image)[..., ::-1], self.img_size) for image in images]  # YOLO takes RGB
+        batch = np.stack([p[0] for p in prepared]).transpose(0, 3, 1, 2).astype(self.dtype) / self.dtype(255.0)
+        if self.batch is None:
+            outputs = self.session.run(None, {self.input_name: batch})[0]
+        else:
+            outputs = np.concatenate([self.session.run(None, {self.input_name: batch[i:i + self.batch]})[0]
+                                      for i in range(0, len(batch), self.batch)])
+        results = []
+        for output, image, (_, scale, (pad_x, pad_y)) in zip(outputs, images, prepared):
+            boxes = decode_yolov8(output, self.confidence, self.classes)
+            h, w = image.shape[:2]
+            boxes.xyxy = np.clip((boxes.xyxy - [pad_x, pad_y, pad_x, pad_y]) / scale, 0, [w, h, w, h]).astype(np.float32)
+            results.append(nms(boxes, self.confidence, self.iou_thresh, self.max_detections))
+        return results
+
+
+def _names(text):
+    """Class names from an ultralytics export's ``names`` metadata (a dict literal)."""
+    try:
+        names = ast.literal_eval(text) if text else {}
+    except (ValueError, SyntaxError):
+        return []
+    if isinstance(names, dict):
+        return [str(names[k]) for k in sorted(names)]
+    return [str(n) for n in names] if isinstance(names, (list, tuple)) else []
+
+
+class UltralyticsDetector:
+    """A YOLOv8 ``.pt`` through the ultralytics package (the paper's way)."""
+
+    def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
+                 device="cpu", half=False, classes=None):
+        try:
+            from ultralytics import YOLO
+        except ImportError:
+            raise DetectorError("backend ultralytics needs the ultralytics package, which is not installed: "
+                                "pip install ultralytics (or export the model to ONNX and use backend onnx)") from None
+        path = _check_weights(weights)
+        try:
+            self.model = YOLO(str(path))
+        except Exception as error:
+            raise DetectorError(f"weights file {path} cannot be loaded by ultralytics: {error}") from None
+        self.names = [str(self.model.names[k]) for k in sorted(self.model.names)]
+        self.options = dict(conf=confidence, iou=iou_thresh, max_det=max_detections, imgsz=img_size,
+                            device=device, half=half, classes=classes, verbose=False)
+
+    def detect(self, images):
+        results = self.model.predict([_as_bgr(image) for image in images], **self.options)
+        return [Boxes(r.boxes.xyxy.cpu().numpy().astype(np.float32), r.boxes.conf.cpu().numpy().astype(np.float32),
+                      r.boxes.cls.cpu().numpy().astype(np.int64)) for r in results]
+
+
+def _as_bgr(image):
+    return np.repeat(image[..., None], 3, axis=2) if image.ndim == 2 else image
+
+
+def make_detector(backend, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
+                  device="cpu", half=False, classes=None):
+    """The detector of ``backend`` (one of BACKENDS); ``classes`` filters the YOLOv8 backends' classes."""
+    if backend == "builtin":
+        return BuiltinDetector(weights, confidence, iou_thresh, max_detections, img_size, device, half)
+    kinds = {"onnx": OnnxDetector, "ultralytics": UltralyticsDetector}
+    if backend not in kinds:
+        raise DetectorError(f"unknown backend {backend!r} (one of {', '.join(BACKENDS)})")
+    return kinds[backend](weights, confidence, iou_thresh, max_detections, img_size, device, half, classes)

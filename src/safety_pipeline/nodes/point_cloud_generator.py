@@ -1,0 +1,207 @@
+"""point_cloud_generator: people detected in both stereo images, matched and triangulated (README).
+
+Each image is paired with the other side's image of the closest stamp within ``~max_stereo_skew``
+(images further apart are never matched: a warning says so); each must agree with the latest
+camera_info of its side. Both images go through the detector as one batch, the
+detections are matched (core ``StereoMatcher``) and triangulated into ``PointCloud`` (x, y, z,
+confidence; the left optical frame, the images' stamp). With ``~ground_fallback`` detections seen
+in one image only, or with an implausible disparity, are placed on a horizontal plane of
+``~ground_frame`` through tf.
+"""
+import collections
+import threading
+import time
+
+import cv2
+import numpy as np
+import rospkg
+import rospy
+import tf2_ros
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+
+from safety_pipeline import conversions
+from safety_pipeline.core.detection import BACKENDS, DetectorError, make_detector
+from safety_pipeline.core.stereo import GeometryError, StereoGeometry, StereoMatcher
+from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
+from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.sim.camera import transform
+
+FIELDS = ("x", "y", "z", "confidence")
+LOG_PERIOD = 10.0  # s between repeats of one identical error line
+
+
+class PointCloudGenerator:
+    def __init__(self):
+        positive = (lambda v: v > 0, "> 0")
+        backend = get_param("backend", "builtin", str, lambda v: v in BACKENDS, "one of " + ", ".join(BACKENDS))
+        default_weights = ""
+        if backend == "builtin":
+            default_weights = f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt"
+        weights = get_param("weights", default_weights, str, lambda v: v != "", "the path of a weights file")
+        confidence = get_param("confidence", 0.3, float, lambda v: 0.0 < v < 1.0, "in (0, 1)")
+        iou_thresh = get_param("iou_thresh", 0.5, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
+        max_detections = get_param("max_detections", 300, int, lambda v: v >= 1, ">= 1")
+        img_size = get_param("img_size", 640, int, lambda v: 32 <= v <= 4096 and v % 32 == 0,
+                             "a multiple of 32 in [32, 4096]")
+        device = get_param("device", "cpu", str, lambda v: v in ("cpu", "cuda"), "cpu or cuda")
+        half = get_param("half", False, bool)
+        classes = get_param("classes", [0], list, lambda v: all(isinstance(c, int) and c >= 0 for c in v),
+                            "a list of class ids >= 0 (empty: all classes)")
+        threads = get_param("threads", 2, int, lambda v: v >= 0, ">= 0 (0: torch's default)")
+        self.max_skew = get_param("max_stereo_skew", 0.02, float, lambda v: v >= 0, ">= 0 s")
+        min_range = get_param("min_range", 1.0, float, *positive)
+        max_range = get_param("max_range", 60.0, float, lambda v: v > min_range, "> ~min_range")
+        self.ground_fallback = get_param("ground_fallback", True, bool)
+        fallback_height = get_param("fallback_height", 0.85, float, lambda v: 0.0 <= v <= 3.0, "in [0, 3] m")
+        self.ground_frame = get_param("ground_frame", "map", str, lambda v: v != "", "a non-empty frame name")
+        self.publish_image = get_param("publish_image", False, bool)
+        self.matcher = StereoMatcher(
+            row_tolerance=get_param("row_tolerance", 5.0, float, *positive),
+            min_range=min_range, max_range=max_range,
+            size_weight=get_param("size_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
+            appearance_weight=get_param("appearance_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
+            refine_search=get_param("refine_search", 6.0, float, lambda v: 0 <= v <= 20, "in [0, 20] px"),
+            fallback_height=fallback_height if self.ground_fallback else None)
+        queue_size = get_param("queue_size", 5, int, lambda v: v >= 1, ">= 1")
+        if threads:
+            import torch
+            torch.set_num_threads(threads)
+        try:
+            self.detector = make_detector(backend, weights, confidence, iou_thresh, max_detections, img_size,
+                                          device, half, classes or None)
+        except DetectorError as error:
+            raise ParameterError(f"parameter ~weights / ~backend: {error}") from None
+        self.names = self.detector.names or ["person"]
+        self.info = {"left": None, "right": None}
+
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.cloud_pub = rospy.Publisher("PointCloud", PointCloud2, queue_size=2)
+        self.detection_pubs = {side: rospy.Publisher(f"~detections/{side}", Detections, queue_size=2)
+                               for side in ("left", "right")}
+        self.image_pub = rospy.Publisher("~image", Image, queue_size=1) if self.publish_image else None
+        self.debug_pub = rospy.Publisher("~debug", PointCloudGeneratorDebug, queue_size=5)
+        self.info_subs = [rospy.Subscriber(f"stereo/{side}/camera_info", CameraInfo, self.on_info, side, queue_size=2)
+                          for side in ("left", "right")]
+        self.pending = {"left": collections.deque(maxlen=queue_size), "right": collections.deque(maxlen=queue_size)}
+        self.pending_lock, self.work_lock = threading.Lock(), threading.Lock()
+        self.image_subs = [rospy.Subscriber(f"stereo/{side}/image_raw", Image, self.on_image, side, queue_size=2,
+                                            buff_size=1 << 24) for side in ("left", "right")]
+        rospy.loginfo("point_cloud_generator: backend %s, weights %s, classes %s", backend, weights, self.names)
+
+    def _reject(self, what, reason):
+        rospy.logerr_throttle_identical(LOG_PERIOD, f"point_cloud_generator: dropped {what}: {reason}")
+
+    def on_info(self, msg, side):
+        self.info[side] = msg
+
+    def _image(self, msg, side):
+        """BGR array of one image, or None (with one error line) when it cannot be used."""
+        topic = self.image_subs[side == "right"].name
+        try:
+            array = conversions.image_to_array(msg, "bgr8")
+        except conversions.ConversionError as error:
+            self._reject(f"image on {topic}", str(error))
+            return None
+        info = self.info[side]
+        if info is None:
+            self._reject(f"image on {topic}", f"no camera_info received yet on {self.info_subs[side == 'right'].name}")
+            return None
+        if (info.width, info.height) != (msg.width, msg.height):
+            self._reject(f"image on {topic}", f"image is {msg.width}x{msg.height} but its camera_info says "
+                                              f"{info.width}x{info.height}")
+            return None
+        return array
+
+    def on_image(self, msg, side):
+        """Pair each image with the other side's image of the closest stamp within ~max_stereo_skew."""
+        other = "right" if side == "left" else "left"
+        stamp = msg.header.stamp.to_sec()
+        with self.pending_lock:
+            waiting = self.pending[other]
+            partner = None
+            if waiting:
+                skews = [abs(m.header.stamp.to_sec() - stamp) for m in waiting]
+                k = int(np.argmin(skews))
+                if skews[k] <= self.max_skew:
+                    partner = waiting[k]
+                    for _ in range(k + 1):
+                        waiting.popleft()
+                else:
+                    rospy.logwarn_throttle(LOG_PERIOD, f"point_cloud_generator: stereo pair not matched: {side} "
+                                                       f"image at {stamp:.3f} s, closest {other} image {skews[k]:.3f} s "
+                                                       f"apart > ~max_stereo_skew {self.max_skew:.3f} s")
+                    while waiting and waiting[0].header.stamp.to_sec() < stamp - self.max_skew:
+                        waiting.popleft()  # older than this image: no later image can pair with them
+            if partner is None:
+                self.pending[side].append(msg)
+                return
+        with self.work_lock:
+            self.on_pair(*((msg, partner) if side == "left" else (partner, msg)))
+
+    def on_pair(self, left_msg, right_msg):
+        start = time.perf_counter()
+        left, right = self._image(left_msg, "left"), self._image(right_msg, "right")
+        if left is None or right is None:
+            return
+        if left.shape != right.shape:
+            self._reject("stereo pair", f"left image is {left.shape[1]}x{left.shape[0]}, right "
+                                        f"{right.shape[1]}x{right.shape[0]}")
+            return
+        try:
+            geometry = StereoGeometry.from_P(self.info["left"].P, self.info["right"].P)
+        except GeometryError as error:
+            self._reject("stereo pair", f"camera_info without a usable P: {error}")
+            return
+        header = left_msg.header
+        t0 = time.perf_counter()
+        boxes_left, boxes_right = self.detector.detect([left, right])
+        t1 = time.perf_counter()
+        pairs, lone_l, lone_r, disparities = self.matcher.match(geometry, left, right, boxes_left, boxes_right)
+        t2 = time.perf_counter()
+        T_ground_camera = self._ground_pose(header) if self.ground_fallback else None
+        result = self.matcher.points(geometry, boxes_left, boxes_right, pairs, lone_l, lone_r, disparities,
+                                     T_ground_camera)
+        t3 = time.perf_counter()
+        points = np.column_stack([result.points, result.confidence]) if len(result.points) else np.zeros((0, 4))
+        self.cloud_pub.publish(conversions.array_to_cloud(points, FIELDS, header))
+        for side, msg, boxes in (("left", left_msg, boxes_left), ("right", right_msg, boxes_right)):
+            self.detection_pubs[side].publish(self._detections(msg.header, boxes))
+        if self.image_pub is not None and self.image_pub.get_num_connections():
+            self.image_pub.publish(conversions.array_to_image(self._annotate(left, boxes_left, result), "bgr8", header))
+        self.debug_pub.publish(PointCloudGeneratorDebug(
+            header=header, detect_ms=1000 * (t1 - t0), match_ms=1000 * (t2 - t1), triangulate_ms=1000 * (t3 - t2),
+            total_ms=1000 * (time.perf_counter() - start), detections_left=len(boxes_left),
+            detections_right=len(boxes_right), matched=result.matched, ground_fallback=result.fallback,
+            points=len(result.points)))
+
+    def _ground_pose(self, header):
+        """4x4 left optical frame -> ~ground_frame at the images' stamp, or None (a warning)."""
+        try:
+            tf = self.tf_buffer.lookup_transform(self.ground_frame, header.frame_id, header.stamp, rospy.Duration(0.05))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
+            rospy.logwarn_throttle(LOG_PERIOD, f"point_cloud_generator: no ground fallback: no transform "
+                                               f"{self.ground_frame} -> {header.frame_id}: {error}")
+            return None
+        t, q = tf.transform.translation, tf.transform.rotation
+        return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
+
+    def _detections(self, header, boxes):
+        msg = Detections(header=header)
+        for (x0, y0, x1, y1), score, cls in zip(boxes.xyxy, boxes.scores, boxes.classes):
+            name = self.names[cls] if cls < len(self.names) else str(cls)
+            msg.detections.append(Detection(class_name=name, class_id=int(cls), confidence=float(score),
+                                            x_min=float(x0), y_min=float(y0), x_max=float(x1), y_max=float(y1)))
+        return msg
+
+    @staticmethod
+    def _annotate(image, boxes, result):
+        """Left image with every box: green triangulated, orange ground fallback, red no point."""
+        out = image.copy()
+        triangulated = set(result.left_index[:result.matched].tolist())
+        fallback = set(result.left_index[result.matched:].tolist())
+        for i, ((x0, y0, x1, y1), score) in enumerate(zip(boxes.xyxy.astype(int), boxes.scores)):
+            colour = (0, 200, 0) if i in triangulated else (0, 140, 255) if i in fallback else (0, 0, 255)
+            cv2.rectangle(out, (x0, y0), (x1, y1), colour, 1)
+            cv2.putText(out, f"{score:.2f}", (x0, max(y0 - 2, 8)), cv2.FONT_HERSHEY_SIMPLEX, 0.3, colour, 1)
+        return out

@@ -1,0 +1,151 @@
+"""train_detector: trains the builtin person detector on seeded renders of the embedded simulator.
+
+Renders ``--scenes`` training scenes (:mod:`.detector_data`, scene seeds from ``--seed``, ground
+seeds 1000-1039; the evaluation uses others), then trains :class:`CentreNet` on random 256 x 256
+crops (half of them centred on a person, random flips) with the CenterNet losses: a focal loss
+on the centre heatmap (Gaussian targets, no loss inside "ignore" boxes) and an L1 loss on the
+centre offset and log box size around each person's centre cell. AdamW with a one-cycle schedule, a
+fixed number of iterations (reproducible for a seed on a given thread count), then the weights
+(state dict plus the recipe) are written to ``--output``.
+"""
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from safety_pipeline.core.detect_net import STRIDE, CentreNet
+from safety_pipeline.tools.detector_data import SceneMaker
+
+TRAIN_GROUND_SEEDS = range(1000, 1040)
+CROP = 256
+
+
+def targets(boxes, ignore, size):
+    """Heatmap (1, s, s), its weight (1, s, s), regression (4, s, s) and its mask (1, s, s).
+
+    Cell (i, j) of the stride-4 output is centred on pixel (4 i, 4 j) (the network's receptive
+    field centres), so a person belongs to the cell nearest to its centre. Its offset and log size
+    are learnt at that cell and its 8 neighbours (each cell's own offset to the centre, the nearest
+    person winning a shared cell), so a peak one cell off still decodes to the right box.
+    """
+    s = size // STRIDE
+    heat, weight = np.zeros((s, s), np.float32), np.ones((s, s), np.float32)
+    reg, mask = np.zeros((4, s, s), np.float32), np.zeros((s, s), np.float32)
+    nearest = np.full((s, s), np.inf, np.float32)
+    ys, xs = np.mgrid[0:s, 0:s].astype(np.float32)
+    for (x0, y0, x1, y1), skip in zip(boxes / STRIDE, ignore):
+        if skip:
+            weight[max(int(np.floor(y0)), 0):int(np.ceil(y1)) + 1, max(int(np.floor(x0)), 0):int(np.ceil(x1)) + 1] = 0.0
+            continue
+        cx, cy, w, h = (x0 + x1) / 2, (y0 + y1) / 2, max(x1 - x0, 0.25), max(y1 - y0, 0.25)
+        ix, iy = int(round(cx)), int(round(cy))
+        if not (0 <= ix < s and 0 <= iy < s):
+            continue
+        sigma = max(0.6, np.sqrt(w * h) / 6.0)
+        heat = np.maximum(heat, np.exp(-((xs - cx) ** 2 + (ys - cy) ** 2) / (2 * sigma ** 2)))
+        heat[iy, ix] = 1.0
+        for jy in range(max(iy - 1, 0), min(iy + 2, s)):
+            for jx in range(max(ix - 1, 0), min(ix + 2, s)):
+                distance = (cx - jx) ** 2 + (cy - jy) ** 2
+                if distance < nearest[jy, jx]:
+                    nearest[jy, jx] = distance
+                    reg[:, jy, jx] = (cx - jx, cy - jy, np.log(w), np.log(h))
+                    mask[jy, jx] = 1.0 if (jx, jy) == (ix, iy) else 0.5
+    return heat[None], weight[None], reg, mask[None]
+
+
+def losses(output, heat, weight, reg, mask):
+    """CenterNet focal loss on the heatmap + L1 on offsets and log sizes, per positive."""
+    p = torch.sigmoid(output[:, :1]).clamp(1e-4, 1 - 1e-4)
+    positive = heat.eq(1.0).float()
+    pos = -torch.log(p) * (1 - p) ** 2 * positive
+    neg = -torch.log(1 - p) * p ** 2 * (1 - heat) ** 4 * (1 - positive) * weight
+    count = positive.sum().clamp(min=1.0)
+    focal = (pos.sum() + neg.sum()) / count
+    l1 = (F.l1_loss(output[:, 1:], reg, reduction="none") * mask).sum() / count
+    return focal, l1
+
+
+def crop(rng, scene):
+    """A random CROP x CROP window of the left image (centred on a person half of the time)."""
+    h, w = scene.left.shape[:2]
+    real = np.flatnonzero(~scene.ignore)
+    if real.size and rng.random() < 0.5:
+        b = scene.boxes[rng.choice(real)]
+        cx, cy = (b[0] + b[2]) / 2 + rng.uniform(-100, 100), (b[1] + b[3]) / 2 + rng.uniform(-100, 100)
+        x0, y0 = int(np.clip(cx - CROP / 2, 0, w - CROP)), int(np.clip(cy - CROP / 2, 0, h - CROP))
+    else:
+        x0, y0 = int(rng.integers(0, w - CROP + 1)), int(rng.integers(0, h - CROP + 1))
+    image = scene.left[y0:y0 + CROP, x0:x0 + CROP]
+    boxes = np.clip(scene.boxes - [x0, y0, x0, y0], 0, CROP)
+    inside = (boxes[:, 2] > boxes[:, 0]) & (boxes[:, 3] > boxes[:, 1])
+    full = np.prod(scene.boxes[:, 2:] - scene.boxes[:, :2], axis=1)
+    ignore = scene.ignore | (np.prod(boxes[:, 2:] - boxes[:, :2], axis=1) < 0.5 * full)
+    boxes, ignore = boxes[inside], ignore[inside]
+    # Flips: box coordinates put pixel centres on integers (the renderer's K), so pixel p -> CROP - 1 - p.
+    last = CROP - 1
+    if rng.random() < 0.5:
+        image, boxes = image[:, ::-1], np.column_stack([last - boxes[:, 2], boxes[:, 1], last - boxes[:, 0], boxes[:, 3]])
+    if rng.random() < 0.5:
+        image, boxes = image[::-1], np.column_stack([boxes[:, 0], last - boxes[:, 3], boxes[:, 2], last - boxes[:, 1]])
+    return np.ascontiguousarray(image), boxes, ignore
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", type=Path, required=True, help="weights file to write (.pt)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scenes", type=int, default=1000)
+    parser.add_argument("--iterations", type=int, default=5000)
+    parser.add_argument("--batch", type=int, default=8)
+    parser.add_argument("--lr", type=float, default=3e-3)
+    parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    rng = np.random.default_rng(args.seed)
+    start = time.monotonic()
+
+    maker = SceneMaker(TRAIN_GROUND_SEEDS)
+    scenes = [maker.make(args.seed * 1_000_003 + i) for i in range(args.scenes)]
+    people = sum(int((~s.ignore).sum()) for s in scenes)
+    print(f"rendered {len(scenes)} scenes ({people} people) in {time.monotonic() - start:.0f} s", flush=True)
+    del maker
+
+    model = CentreNet()
+    optimiser = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
+    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, args.lr, total_steps=args.iterations, pct_start=0.05)
+    model.train()
+    running = None
+    for step in range(1, args.iterations + 1):
+        batch = [crop(rng, scenes[rng.integers(len(scenes))]) for _ in range(args.batch)]
+        images = torch.from_numpy(np.stack([b[0] for b in batch])).permute(0, 3, 1, 2).float() / 255.0
+        maps = [torch.from_numpy(np.stack(t)) for t in zip(*(targets(b[1], b[2], CROP) for b in batch))]
+        focal, l1 = losses(model(images), *maps)
+        optimiser.zero_grad()
+        (focal + l1).backward()
+        optimiser.step()
+        schedule.step()
+        value = np.array([focal.item(), l1.item()])
+        running = value if running is None else 0.98 * running + 0.02 * value
+        if step % 100 == 0 or step == args.iterations:
+            print(f"step {step}/{args.iterations}  focal {running[0]:.3f}  l1 {running[1]:.3f}  "
+                  f"{time.monotonic() - start:.0f} s", flush=True)
+        if step % 1000 == 0 or step == args.iterations:  # a checkpoint survives an interrupted run
+            recipe = save(args, model, people, start, running, step)
+    print(f"wrote {args.output}: {json.dumps(recipe)}", flush=True)
+
+
+def save(args, model, people, start, running, step):
+    recipe = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
+    recipe.update(train_ground_seeds=[TRAIN_GROUND_SEEDS.start, TRAIN_GROUND_SEEDS.stop - 1], people=people,
+                  steps_done=step, seconds=round(time.monotonic() - start), final_focal=float(running[0]),
+                  final_l1=float(running[1]), torch=str(torch.__version__))
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"state_dict": model.state_dict(), "width": model.width, "classes": ["person"], "recipe": recipe},
+               args.output)
+    return recipe

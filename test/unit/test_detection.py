@@ -1,0 +1,135 @@
+"""Detection backends: YOLOv8 ONNX decoding on a model built here, the builtin detector on fresh
+renders, and the start-up errors (missing weights, missing ultralytics)."""
+import importlib.util
+
+import numpy as np
+import onnx
+import pytest
+from onnx import TensorProto, helper, numpy_helper
+
+from safety_pipeline.core.detection import DetectorError, OnnxDetector, decode_yolov8, letterbox, make_detector
+from safety_pipeline.tools.detector_data import SceneMaker
+from safety_pipeline.tools.eval_detector import iou_matrix
+
+from conftest import REPO
+
+WEIGHTS = REPO / "models" / "person_detector.pt"
+SIZE = 64  # the tiny model's square input
+
+
+def yolo_model(path, predictions, names="{0: 'person', 1: 'car', 2: 'bike'}", dtype=TensorProto.FLOAT):
+    """A YOLOv8-layout ONNX model: input [1, 3, 64, 64], output [1, 4 + C, anchors] = ``predictions``
+    plus 0 x the mean of the input (so the output depends on the graph's input)."""
+    const = numpy_helper.from_array(np.asarray(predictions, np.float32)[None], "predictions")
+    zero = numpy_helper.from_array(np.zeros(1, np.float32), "zero")
+    nodes = [helper.make_node("Cast", ["images"], ["x"], to=TensorProto.FLOAT),
+             helper.make_node("ReduceMean", ["x"], ["mean"], keepdims=0),
+             helper.make_node("Mul", ["mean", "zero"], ["nothing"]),
+             helper.make_node("Add", ["predictions", "nothing"], ["output0"])]
+    graph = helper.make_graph(nodes, "tiny_yolov8", [helper.make_tensor_value_info("images", dtype, [1, 3, SIZE, SIZE])],
+                              [helper.make_tensor_value_info("output0", TensorProto.FLOAT, list(const.dims))],
+                              initializer=[const, zero])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8
+    helper.set_model_props(model, {"names": names})
+    onnx.checker.check_model(model)
+    onnx.save(model, path)
+    return path
+
+
+def column(cx, cy, w, h, scores):
+    return [cx, cy, w, h] + list(scores)
+
+
+# Input pixels of a 128 x 96 image letterboxed into 64 x 64: scale 0.5, 8 rows of padding on top.
+PREDICTIONS = np.array([
+    column(32, 18, 8, 6, [0.9, 0.1, 0.0]),    # person -> (56, 14, 72, 26) in the image
+    column(33, 18, 8, 6, [0.6, 0.0, 0.0]),    # the same person again, weaker: NMS removes it
+    column(10, 40, 4, 8, [0.05, 0.8, 0.0]),   # a car: filtered by classes=[0]
+    column(50, 30, 6, 6, [0.1, 0.0, 0.0]),    # a weak person: below the confidence
+    column(12, 20, 6, 10, [0.0, 0.0, 0.7]),   # a bike
+    column(48, 50, 10, 4, [0.4, 0.3, 0.0]),   # person -> (86, 80, 106, 88)
+]).T
+
+
+def test_letterbox_keeps_the_aspect_and_centres():
+    image = np.full((96, 128, 3), 7, np.uint8)
+    out, scale, (pad_x, pad_y) = letterbox(image, SIZE)
+    assert out.shape == (SIZE, SIZE, 3) and scale == 0.5 and (pad_x, pad_y) == (0, 8)
+    assert np.all(out[:8] == 114) and np.all(out[56:] == 114) and np.all(out[8:56] == 7)
+
+
+def test_decode_yolov8_layout_and_class_filter():
+    boxes = decode_yolov8(PREDICTIONS, 0.25)
+    assert len(boxes) == 5 and boxes.classes.tolist() == [0, 0, 1, 2, 0]
+    np.testing.assert_allclose(boxes.xyxy[0], [28, 15, 36, 21])
+    people = decode_yolov8(PREDICTIONS, 0.25, classes=[0])
+    assert people.classes.tolist() == [0, 0, 0]  # the car's best allowed class (person, 0.05) is below 0.25
+    np.testing.assert_allclose(people.scores, [0.9, 0.6, 0.4])
+
+
+def test_onnx_backend_letterbox_nms_and_batch(tmp_path):
+    path = yolo_model(tmp_path / "tiny.onnx", PREDICTIONS)
+    detector = make_detector("onnx", str(path), confidence=0.25, iou_thresh=0.45, classes=[0])
+    assert detector.names == ["person", "car", "bike"] and detector.img_size == SIZE
+    images = [np.zeros((96, 128, 3), np.uint8), np.zeros((96, 128), np.uint8)]  # colour and mono
+    results = detector.detect(images)  # a batch-1 export runs image by image
+    assert len(results) == 2
+    for boxes in results:
+        assert boxes.classes.tolist() == [0, 0]
+        np.testing.assert_allclose(boxes.xyxy, [[56, 14, 72, 26], [86, 80, 106, 88]], atol=1e-4)
+        np.testing.assert_allclose(boxes.scores, [0.9, 0.4], atol=1e-6)
+    every = make_detector("onnx", str(path), confidence=0.25, iou_thresh=0.45, classes=None).detect(images[:1])[0]
+    assert sorted(every.classes.tolist()) == [0, 0, 1, 2]
+    capped = make_detector("onnx", str(path), confidence=0.25, max_detections=1, classes=None).detect(images[:1])[0]
+    assert capped.scores.tolist() == pytest.approx([0.9])
+
+
+def test_onnx_half_needs_a_float16_export(tmp_path):
+    path = yolo_model(tmp_path / "tiny.onnx", PREDICTIONS)
+    with pytest.raises(DetectorError, match="half requested"):
+        OnnxDetector(str(path), half=True)
+    half = yolo_model(tmp_path / "half.onnx", PREDICTIONS, dtype=TensorProto.FLOAT16)
+    boxes = OnnxDetector(str(half), half=True, classes=[0]).detect([np.zeros((96, 128, 3), np.uint8)])[0]
+    assert len(boxes) == 2
+
+
+def test_missing_or_unreadable_weights_name_the_path(tmp_path):
+    missing = tmp_path / "nowhere" / "model.onnx"
+    for backend in ("builtin", "onnx"):
+        with pytest.raises(DetectorError, match=str(missing)):
+            make_detector(backend, str(missing))
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"not a model")
+    for backend in ("builtin", "onnx"):
+        with pytest.raises(DetectorError, match=str(garbage)):
+            make_detector(backend, str(garbage))
+    with pytest.raises(DetectorError, match="unknown backend"):
+        make_detector("yolo9000", str(garbage))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ultralytics") is not None, reason="ultralytics is installed here")
+def test_ultralytics_backend_without_the_package_says_what_to_install(tmp_path):
+    with pytest.raises(DetectorError, match="pip install ultralytics"):
+        make_detector("ultralytics", str(WEIGHTS))
+
+
+def test_builtin_detector_finds_people_on_fresh_renders():
+    """Scene and ground seeds used neither by training nor by eval_detector."""
+    detector = make_detector("builtin", str(WEIGHTS), confidence=0.3)
+    maker = SceneMaker(range(3000, 3003))
+    hits = people = false = 0
+    for seed in range(6):
+        scene = maker.make(7_000_000_000 + seed, altitude=(6.0, 22.0))
+        boxes = detector.detect([scene.left, scene.right])[0]  # both images of the pair in one batch
+        truth = scene.boxes[~scene.ignore]
+        iou = iou_matrix(boxes.xyxy, truth)
+        near_ignored = iou_matrix(boxes.xyxy, scene.boxes[scene.ignore]).max(axis=1, initial=0) >= 0.3
+        people += len(truth)
+        hits += int((iou.max(axis=0, initial=0) >= 0.5).sum())
+        false += int(((iou.max(axis=1, initial=0) < 0.5) & ~near_ignored).sum())
+    assert people >= 20
+    # The shipped model's held-out figures (models/MODEL_CARD.md): recall 0.81, precision 0.73 at
+    # IoU 0.5; below these bounds it is broken, not just a little worse.
+    assert hits >= 0.7 * people, (hits, people)
+    assert false <= 0.35 * people, (false, people)

@@ -1,0 +1,199 @@
+"""Stereo matching on synthetic boxes, sub-pixel disparity on renders, triangulation, ground plane."""
+import cv2
+import numpy as np
+import pytest
+
+from safety_pipeline.core.detection import Boxes
+from safety_pipeline.core.stereo import (GeometryError, StereoGeometry, StereoMatcher, centres, intersect_plane,
+                                         match_boxes, refine_disparity, triangulate)
+from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
+from safety_pipeline.sim.renderer import StereoRenderer
+
+CAMERA = StereoCamera(baseline=0.12)
+GEOMETRY = StereoGeometry.from_P(CAMERA.P(), CAMERA.P(right=True))
+FB = GEOMETRY.fx_baseline  # px m
+
+
+def box(u, v, w=12.0, h=18.0):
+    return [u - w / 2, v - h / 2, u + w / 2, v + h / 2]
+
+
+def right_of(b, depth):
+    d = FB / depth
+    return [b[0] - d, b[1], b[2] - d, b[3]]
+
+
+def match(left, right, **kw):
+    return match_boxes(GEOMETRY, np.array(left).reshape(-1, 4), np.array(right).reshape(-1, 4),
+                       kw.pop("row_tolerance", 3.0), kw.pop("min_range", 2.0), kw.pop("max_range", 40.0), **kw)
+
+
+def as_set(pairs):
+    return {tuple(p) for p in pairs.tolist()}
+
+
+def test_geometry_from_camera_info_P():
+    assert FB == pytest.approx(CAMERA.fx * 0.12)
+    assert GEOMETRY.depth(np.array([FB / 10.0]))[0] == pytest.approx(10.0)
+    with pytest.raises(GeometryError, match="12 finite"):
+        StereoGeometry.from_P(np.zeros(11), CAMERA.P(True))
+    with pytest.raises(GeometryError, match="not a rectified projection"):
+        StereoGeometry.from_P(np.zeros(12), CAMERA.P(True))
+    with pytest.raises(GeometryError, match="must be below"):
+        StereoGeometry.from_P(CAMERA.P(True), CAMERA.P())  # left and right swapped
+    bad = CAMERA.P(True).copy()
+    bad[1, 2] += 5  # another principal row: not rectified
+    with pytest.raises(GeometryError, match="cy"):
+        StereoGeometry.from_P(CAMERA.P(), bad)
+
+
+def test_empty_images():
+    for left, right in (([], []), ([box(100, 100)], []), ([], [box(100, 100)])):
+        pairs, lone_l, lone_r = match(left, right)
+        assert len(pairs) == 0 and len(lone_l) == len(left) and len(lone_r) == len(right)
+
+
+def test_one_to_one_with_unequal_counts_and_occlusion():
+    left = [box(100, 100), box(300, 200), box(500, 300), box(320, 400)]
+    right = [right_of(left[2], 10.0), right_of(left[0], 10.0), right_of(left[3], 8.0)]  # left[1] occluded on the right
+    pairs, lone_l, lone_r = match(left, right)
+    assert as_set(pairs) == {(2, 0), (0, 1), (3, 2)}
+    assert lone_l.tolist() == [1] and lone_r.tolist() == []
+    # more on the right than on the left: the extra one stays unmatched (never truncated to the left count)
+    pairs, lone_l, lone_r = match(left[:1], right)
+    assert as_set(pairs) == {(0, 1)} and lone_r.tolist() == [0, 2]
+
+
+def test_crossing_people_on_one_row_resolved_by_size_and_colour():
+    """Two people a few pixels apart on the same row: either right box satisfies the epipolar and
+    disparity constraints for either left box; the globally cheapest assignment uses size and colour."""
+    a, b = box(200, 150, 10, 16), box(206, 151, 16, 24)
+    ra, rb = right_of(a, 6.0), right_of(b, 6.0)
+    colours_l, colours_r = np.array([[200, 0, 0], [0, 200, 0]]), np.array([[0, 200, 0], [200, 0, 0]])
+    pairs, _, _ = match([a, b], [rb, ra], colours_left=colours_l, colours_right=colours_r)
+    assert as_set(pairs) == {(0, 1), (1, 0)}
+    # a greedy nearest-centre choice would take the wrong one for `a` here; the assignment does not
+    rb_near = [rb[0] - 1.5, rb[1], rb[2] - 1.5, rb[3]]
+    pairs, _, _ = match([a, b], [rb_near, ra], colours_left=colours_l, colours_right=colours_r)
+    assert as_set(pairs) == {(0, 1), (1, 0)}
+
+
+def test_epipolar_and_disparity_range_reject():
+    left = [box(300, 200)]
+    off_row = [np.add(right_of(left[0], 10.0), [0, 5, 0, 5])]
+    assert len(match(left, off_row)[0]) == 0
+    assert len(match(left, off_row, row_tolerance=6.0)[0]) == 1
+    too_near = [right_of(left[0], 0.5)]            # disparity of 0.5 m, below min_range
+    negative = [np.add(left[0], [8, 0, 8, 0])]       # right box to the right: behind the camera
+    assert len(match(left, too_near)[0]) == 0 and len(match(left, negative)[0]) == 0
+
+
+def test_triangulation_of_exact_projections():
+    rng = np.random.default_rng(3)
+    points = np.column_stack([rng.uniform(-8, 8, 50), rng.uniform(-6, 6, 50), rng.uniform(3, 35, 50)])
+    def project(P):
+        h = np.column_stack([points, np.ones(len(points))]) @ P.T
+        return h[:, :2] / h[:, 2:]
+    estimate = triangulate(GEOMETRY, project(GEOMETRY.P_left), project(GEOMETRY.P_right))
+    np.testing.assert_allclose(estimate, points, atol=1e-6 * 35)
+
+
+def test_ground_plane_intersection():
+    T = optical_pose(vehicle_pose(2.0, -1.0, 10.0, 0.4), (0.0, 0.0, 0.0))
+    target = np.array([3.0, 1.5, 0.85])  # a person's mid-height in map
+    local = np.linalg.solve(T, np.append(target, 1.0))[:3]
+    pixel = (CAMERA.K @ local)[:2] / local[2]
+    p = intersect_plane(GEOMETRY.P_left, [pixel], T, 0.85)[0]
+    np.testing.assert_allclose(p, local, atol=1e-9)
+    low = T.copy()
+    low[2, 3] = 0.5  # a camera below the plane, looking down, never meets it
+    assert np.all(np.isnan(intersect_plane(GEOMETRY.P_left, [pixel], low, 0.85)))
+
+
+def _scene(seed=5, depth_m=10.0):
+    renderer = StereoRenderer(CAMERA, seed)
+    T = optical_pose(vehicle_pose(0.0, 0.0, depth_m, 0.0), (0.0, 0.0, 0.0))
+    positions = np.array([[2.0, 1.0], [-1.5, 2.5], [0.5, -3.0]])
+    left, right = renderer.render(T, positions, np.array([0.3, 1.2, -2.0]), np.array([7, 8, 9]))
+    return T, positions, left, right
+
+
+def test_subpixel_disparity_and_stereo_points_on_a_render():
+    """Rendered people at 10 m: the correlation-refined disparity puts each person within 0.3 m."""
+    T, positions, left_image, right_image = _scene()
+    R_cw = T[:3, :3].T
+    truth = np.column_stack([positions, np.full(3, 0.85)])
+    local = (truth - T[:3, 3]) @ R_cw.T
+    pl = (CAMERA.K @ local.T).T
+    uv = pl[:, :2] / pl[:, 2:]
+    boxes = Boxes(np.array([box(u, v, 14, 14) for u, v in uv], np.float32), np.full(3, 0.9, np.float32), np.zeros(3, int))
+    right = Boxes(np.array([right_of(b, 10.0) for b in boxes.xyxy], np.float32), boxes.scores, boxes.classes)
+    matcher = StereoMatcher(min_range=2.0, max_range=40.0)
+    pairs, lone_l, lone_r, disparities = matcher.match(GEOMETRY, left_image, right_image, boxes, right)
+    assert as_set(pairs) == {(0, 0), (1, 1), (2, 2)}
+    truth_disparity = FB / local[pairs[:, 0], 2]
+    assert np.max(np.abs(disparities - truth_disparity)) < 0.35  # the box-centre guess was 10 m (0.3-0.4 px off)
+    result = matcher.points(GEOMETRY, boxes, right, pairs, lone_l, lone_r, disparities)
+    world = result.points @ T[:3, :3].T + T[:3, 3]
+    assert result.matched == 3 and result.fallback == 0
+    assert np.max(np.linalg.norm(world[:, :2] - positions[pairs[:, 0]], axis=1)) < 0.3
+    np.testing.assert_allclose(result.confidence, 0.9)
+
+
+def test_unmeasurable_disparity_is_nan():
+    _, _, left_image, right_image = _scene()
+    gray_l, gray_r = left_image[..., 1], right_image[..., 1]
+    d, score = refine_disparity(GEOMETRY, gray_l, gray_r, np.array([0.0, 10.0, 8.0, 30.0]), 3.0, 2.0)
+    assert np.isnan(d) and score == 0.0  # the search window leaves the image
+    flat = np.full_like(gray_l, 90)
+    assert np.isnan(refine_disparity(GEOMETRY, flat, flat, np.array([300.0, 200.0, 312.0, 218.0]), 3.0, 2.0)[0])
+    noise = np.random.default_rng(0).integers(0, 255, gray_l.shape, dtype=np.uint8)
+    d, score = refine_disparity(GEOMETRY, gray_l, noise, np.array([300.0, 200.0, 312.0, 218.0]), 3.0, 2.0)
+    assert np.isnan(d) and score < 0.5  # no counterpart on the right: nothing correlates
+
+
+def test_ground_fallback_for_lone_and_implausible_detections():
+    T = optical_pose(vehicle_pose(0.0, 0.0, 10.0, 0.0), (0.0, 0.0, 0.0))
+    left = Boxes(np.array([box(200, 150), box(400, 300)], np.float32), np.array([0.8, 0.7], np.float32), np.zeros(2, int))
+    right = Boxes(np.array([right_of(left.xyxy[0], 9.0), box(100, 100)], np.float32), np.array([0.6, 0.9], np.float32),
+                  np.zeros(2, int))
+    matcher = StereoMatcher(min_range=2.0, max_range=40.0, fallback_height=0.85)
+    pairs = np.array([[0, 0]])
+    # an implausible refined disparity (depth 100 m) or none measured sends left[0] to the fallback too
+    for disparity in (FB / 100.0, np.nan):
+        result = matcher.points(GEOMETRY, left, right, pairs, np.array([1]), np.array([1]), np.array([disparity]), T)
+        assert result.matched == 0 and result.fallback == 3
+    world = result.points @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_allclose(world[:, 2], 0.85, atol=1e-9)
+    assert sorted(result.left_index.tolist()) == [-1, 0, 1]
+    # without a pose (no tf) or with the fallback off, they are left out
+    assert len(matcher.points(GEOMETRY, left, right, pairs, np.array([1]), np.array([1]), np.array([FB / 100.0])).points) == 0
+    plausible = matcher.points(GEOMETRY, left, right, pairs, np.array([1]), np.array([1]), np.array([FB / 9.0]), T)
+    assert plausible.matched == 1 and plausible.fallback == 2
+    assert plausible.points[0, 2] == pytest.approx(9.0)
+    np.testing.assert_allclose(centres(left.xyxy[:1]), [[200, 150]])
+
+
+def test_subpixel_disparity_of_a_known_fractional_shift():
+    """A smooth colour texture shifted by a known fraction of a pixel, the guess off by up to half a
+    pixel: the refined disparity is within a few hundredths of a pixel."""
+    rng = np.random.default_rng(1)
+    texture = cv2.GaussianBlur(rng.uniform(0, 255, (120, 200, 3)).astype(np.float32), (0, 0), 2.0)
+    texture = cv2.normalize(texture, None, 0, 255, cv2.NORM_MINMAX)
+    for true_shift in (2.37, 3.5, 4.81):
+        moved = cv2.warpAffine(texture, np.float32([[1, 0, -true_shift], [0, 1, 0]]), (200, 120),
+                               flags=cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+        left, right = texture.astype(np.uint8), moved.astype(np.uint8)
+        d, score = refine_disparity(GEOMETRY, left, right, np.array([90.0, 50.0, 106.0, 70.0]), round(true_shift), 2.0)
+        assert score > 0.9
+        assert d == pytest.approx(true_shift, abs=0.05)
+
+
+def test_a_person_unmatched_in_both_images_gets_one_fallback_point():
+    T = optical_pose(vehicle_pose(0.0, 0.0, 10.0, 0.0), (0.0, 0.0, 0.0))
+    left = Boxes(np.array([box(200, 150), box(203, 151)], np.float32), np.array([0.8, 0.5], np.float32), np.zeros(2, int))
+    right = Boxes(np.array([right_of(left.xyxy[0], 9.0)], np.float32), np.array([0.9], np.float32), np.zeros(1, int))
+    matcher = StereoMatcher(fallback_height=0.85)
+    none = np.zeros((0, 2), np.int64)
+    result = matcher.points(GEOMETRY, left, right, none, np.array([0, 1]), np.array([0]), np.zeros(0), T)
+    assert result.fallback == 1 and result.left_index.tolist() == [0]  # the best left box; its twin and the right one dropped
