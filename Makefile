@@ -16,9 +16,11 @@ unit: setup
 lint:
 	@$(IN_ENV) catkin_lint -W1 --strict . compat/mavros_msgs
 
-demo:
-	@echo "make demo (the simulated landing mission) does not exist yet: it comes with the end-to-end issue." >&2
-	@exit 2
+# The README's first command: one headless SP2 mission with the whole pipeline (RVIZ=1: with rviz).
+DEMO_RTF ?= 1.0
+demo: setup
+	@$(IN_ENV) python scripts/run_scenarios --suite demo --real-time-factor $(DEMO_RTF) --out artifacts/demo/run \
+	  --json artifacts/demo/demo.json --plots artifacts/demo $(if $(RVIZ),--arg rviz:=true)
 
 clean:
 	rm -rf .ws

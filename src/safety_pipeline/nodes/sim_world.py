@@ -62,6 +62,7 @@ class SimWorld:
         self.due = {"camera": 0.0, "people": 0.0}
         self.bad_poses = 0
         self.lock = threading.Lock()
+        self.redirects = []  # (name, goal) from sim/walker_goal, applied by the loop between steps
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.image_pubs = [rospy.Publisher(f"stereo/{side}/image_raw", Image, queue_size=2)
@@ -73,6 +74,7 @@ class SimWorld:
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self.static_tf.sendTransform(self._static_transforms())
         self.pose_sub = rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=1)
+        self.goal_sub = rospy.Subscriber("sim/walker_goal", Person, self.on_walker_goal, queue_size=10)
         rospy.loginfo("sim_world: %s, %d people (%d walking), %dx%d camera at %.0f Hz, real time factor %.2f",
                       path, len(scenario.people), sum(p.walking for p in scenario.people), camera.width,
                       camera.height, self.camera_rate, self.real_time_factor)
@@ -140,6 +142,25 @@ class SimWorld:
         with self.lock:
             self.T_map_base = transform(values[:3], values[3:])
 
+    def on_walker_goal(self, msg):
+        """A walker (by name) sent to a new goal, e.g. an intruder walking onto a landing target."""
+        goal = (msg.position.x, msg.position.y)
+        if not all(math.isfinite(v) for v in goal):
+            rospy.logerr(f"sim_world: ignored walker goal for {msg.name!r}: position is not finite")
+            return
+        with self.lock:
+            self.redirects.append((msg.name, goal))
+
+    def _apply_redirects(self):
+        with self.lock:
+            redirects, self.redirects = self.redirects, []
+        for name, goal in redirects:
+            try:
+                self.world.crowd.redirect(name, goal)
+                rospy.loginfo(f"sim_world: walker {name!r} heads for ({goal[0]:.2f}, {goal[1]:.2f})")
+            except (KeyError, ValueError) as error:
+                rospy.logerr(f"sim_world: ignored walker goal: {error.args[0]}")
+
     def run(self):
         """Step, publish the clock, people and images when due, sleep to the real time factor."""
         try:
@@ -155,6 +176,7 @@ class SimWorld:
         world = self.world
         wall = time.monotonic()
         while not rospy.is_shutdown():
+            self._apply_redirects()
             world.step()
             stamp = rospy.Time.from_sec(world.time)
             self.clock_pub.publish(Clock(clock=stamp))

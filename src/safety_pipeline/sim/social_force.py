@@ -164,6 +164,20 @@ class Crowd:
         self.yaw[movers] = np.where(moving, np.arctan2(velocity[:, 1], velocity[:, 0]), self.yaw[movers])
         self._advance_waypoints(movers)
 
+    def redirect(self, name, goal):
+        """Send the walker ``name`` to ``goal`` (x, y) and stop it there; KeyError for an unknown name,
+        ValueError for a standing person (standing people are obstacles, not walkers)."""
+        if name not in self.names:
+            raise KeyError(f"no person named {name!r}")
+        i = self.names.index(name)
+        if not self.walking[i]:
+            raise ValueError(f"{name!r} is a standing person, not a walker")
+        self.waypoints[i, 0] = goal
+        self.waypoint_count[i] = 1
+        self.target[i] = 0
+        self.cyclic[i] = False
+        self.arrived[i] = False
+
     def _advance_waypoints(self, movers):
         goal = self.goals()[movers]
         reached = (np.linalg.norm(self.position[movers] - goal, axis=1) < self.goal_tolerance) & ~self.arrived[movers]

@@ -1,0 +1,24 @@
+# Scenarios of run_scenarios and make demo (README: run_scenarios). Per scenario: file (relative to
+# this folder), expect (land: success = landed >= the safety radius from everyone; hold: success =
+# never landed before max_duration), max_duration (s of sim time), args (extra mission.launch args).
+scenarios:
+  sp0: {file: sp0.yaml, max_duration: 220}
+  sp1_dense: {file: sp1_dense.yaml, max_duration: 220}
+  sp2: {file: sp2.yaml, max_duration: 220}
+  dense_walkers: {file: dense_walkers.yaml, max_duration: 150}
+  short_survey: {file: sp2_short.yaml, max_duration: 120}
+  intruder_approach: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: APPROACH}}
+  intruder_descent: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: DESCEND}}
+  no_people: {file: no_people.yaml, max_duration: 90}
+  no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
+  # Faults (issue 7): the map stops arriving during the descent -> abort, never land on a stale map.
+  fault_map_stops: {file: no_people.yaml, expect: hold, max_duration: 60, args: {fault: stop_map}}
+  # The bridge's link cut for 3 s during the approach (its process stopped): the vehicle loiters, the
+  # commander resumes and lands.
+  fault_link_cut: {file: intruder.yaml, max_duration: 90, args: {fault: freeze_bridge}}
+suites:
+  demo: [short_survey]
+  paper: [sp0, sp1_dense, sp2]
+  all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
+        no_safe_spot]
+  faults: [fault_map_stops, fault_link_cut, no_people]

@@ -1,0 +1,62 @@
+<launch>
+  <!-- One simulated landing mission with the whole pipeline and its measurement (README: make demo,
+       run_scenarios): sim.launch (sim_world, vehicle_emulator, mavros_bridge, mission_driver,
+       point_cloud_generator, temporal_octomap), the landing commander, the evaluator and the
+       mission monitor, which ends the mission (touchdown + linger, or max_duration of sim time)
+       and takes the launch down with it. -->
+  <arg name="scenario" default="$(find safety_pipeline)/config/scenarios/sp2.yaml" doc="scenario YAML or Gazebo SDF world"/>
+  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (at most)"/>
+  <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius, also the evaluator's and the intrusion's"/>
+  <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
+  <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
+  <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
+  <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
+  <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
+  <arg name="max_duration" default="300.0" doc="s of sim time after which the mission ends (timeout)"/>
+  <arg name="linger" default="1.0" doc="s of sim time after touchdown before the mission ends"/>
+  <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
+  <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
+  <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach)"/>
+  <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
+  <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
+  <arg name="vehicle_port" default="14557" doc="UDP port of the emulator (one per concurrent mission)"/>
+  <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find safety_pipeline)/config/rviz/pipeline.rviz"/>
+  <arg name="output" default="log"/>
+
+  <include file="$(find safety_pipeline)/launch/sim.launch">
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="point_cloud_generator" value="true"/>
+    <arg name="temporal_octomap" value="true"/>
+    <arg name="landing_commander" value="false"/>
+    <arg name="gcs_port" value="$(arg gcs_port)"/>
+    <arg name="vehicle_port" value="$(arg vehicle_port)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include file="$(find safety_pipeline)/launch/landing_commander.launch">
+    <arg name="safety_dist" value="$(arg safety_dist)"/>
+    <arg name="approach_altitude" value="$(arg approach_altitude)"/>
+    <arg name="map_timeout" value="$(arg map_timeout)"/>
+    <arg name="selection" value="$(arg selection)"/>
+    <arg name="engage_on_offboard" value="false"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include file="$(find safety_pipeline)/launch/evaluator.launch">
+    <arg name="safety_radius" value="$(arg safety_dist)"/>
+    <arg name="summary_path" value="$(arg summary_path)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <node pkg="safety_pipeline" type="mission_monitor" name="mission_monitor" output="$(arg output)" required="true">
+    <param name="summary_path" type="str" value="$(arg monitor_path)"/>
+    <param name="max_duration" value="$(arg max_duration)"/>
+    <param name="linger" value="$(arg linger)"/>
+    <param name="intruder" type="str" value="$(arg intruder)"/>
+    <param name="intrude_on" value="$(arg intrude_on)"/>
+    <param name="safety_radius" value="$(arg safety_dist)"/>
+    <param name="fault" type="str" value="$(arg fault)"/>
+    <param name="freeze_duration" value="$(arg freeze_duration)"/>
+  </node>
+</launch>

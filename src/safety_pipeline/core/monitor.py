@@ -1,0 +1,145 @@
+"""Bookkeeping of one simulated mission (ROS-free; see README, mission_monitor).
+
+- :class:`ModuleTimings`: per-module processing times (the nodes' ``~debug`` total_ms), summarised
+  as median and 95th percentile.
+- :class:`Intrusion`: a walker sent onto the landing commander's active target once the commander
+  enters a given state (APPROACH or DESCEND), and again whenever that target moves; measures the
+  intrusion (the walker closer than the safety radius to the active target) and the commander's
+  reaction (the first update after it with an active target at least the safety radius from the
+  walker, no active target, or the commander holding or aborting), after which the walker goes
+  back to where it stood. ``reaction_s`` = reaction time - intrusion time, in the times given
+  (sim time).
+- :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
+  was airborne) plus a linger time, or a time limit.
+"""
+import math
+
+import numpy as np
+
+# mavros_msgs/ExtendedState landed_state values
+ON_GROUND = 1
+# Commander states in which it has given up its target (README: landing_commander state machine).
+GIVE_UP_STATES = ("HOLD", "ABORT")
+
+
+class ModuleTimings:
+    """Processing times in ms per module name."""
+
+    def __init__(self):
+        self.samples = {}
+
+    def add(self, module, ms):
+        if math.isfinite(ms):
+            self.samples.setdefault(module, []).append(float(ms))
+
+    def summary(self):
+        """``{module: {"median_ms", "p95_ms", "count"}}``."""
+        return {module: {"median_ms": float(np.median(v)), "p95_ms": float(np.percentile(v, 95)),
+                         "count": len(v)}
+                for module, v in sorted(self.samples.items())}
+
+
+class Intrusion:
+    """A walker sent onto the active target from the moment the commander enters ``trigger_state``.
+
+    Until the intrusion the walker is re-sent whenever the active target moves, so it walks into
+    the radius of the target the commander is flying to, whichever that is by then; once the
+    commander has reacted it walks back to where it stood (a passer-by), so the mission can end.
+    """
+
+    def __init__(self, walker, trigger_state, safety_radius):
+        if trigger_state not in ("APPROACH", "DESCEND"):
+            raise ValueError(f"trigger state must be APPROACH or DESCEND, got {trigger_state!r}")
+        self.walker = walker
+        self.trigger_state = trigger_state
+        self.safety_radius = safety_radius
+        self.goal = None             # the target the walker was last sent to
+        self.trigger_time = None
+        self.intrusion_time = None
+        self.intrusion_state = None  # the commander's state at the intrusion
+        self.reaction_time = None
+        self.reaction = None         # "retarget", "no target", "HOLD" or "ABORT"
+        self.position = None         # the walker's latest position
+        self.start = None            # where the walker stood before it was sent (it goes back there)
+        self.sent_back = False
+        self.state = None
+        self.active = None           # the commander's active target (x, y) or None
+
+    def on_commander(self, t, state, active):
+        """A commander update at ``t``: its state and active target ``(x, y)`` or None.
+
+        Returns the goal ``(x, y)`` to send the walker to when it must (re)start walking, else None.
+        """
+        self.state, self.active = state, None if active is None else tuple(active)
+        if self.intrusion_time is not None:
+            reaction = self._reaction()
+            if self.reaction_time is None and reaction is not None:
+                self.reaction_time, self.reaction = t, reaction
+            if self.reaction_time is not None and not self.sent_back and self.start is not None:
+                self.sent_back = True
+                return self.start   # a passer-by: it walks back once the commander has reacted
+            return None
+        if self.trigger_time is None and state != self.trigger_state:
+            return None
+        if self.active is None or (self.goal is not None and math.dist(self.active, self.goal) < 0.5):
+            return None
+        if self.trigger_time is None:
+            self.trigger_time = t
+        self.goal = self.active
+        return self.goal
+
+    def on_walker(self, t, position):
+        """The walker's ground-truth position at ``t``."""
+        self.position = tuple(position)
+        if self.trigger_time is None:
+            self.start = self.position
+        if (self.trigger_time is not None and self.intrusion_time is None and self.active is not None
+                and self.state not in GIVE_UP_STATES and math.dist(self.position, self.active) < self.safety_radius):
+            self.intrusion_time, self.intrusion_state = t, self.state
+
+    def _reaction(self):
+        """How the commander has given up the intruded target, or None while it keeps it."""
+        if self.state in GIVE_UP_STATES:
+            return self.state
+        if self.active is None:
+            return "no target" if self.state != "LANDED" else None
+        if math.dist(self.active, self.position) >= self.safety_radius:
+            return "retarget"
+        return None
+
+    @property
+    def reaction_s(self):
+        """Reaction time after the intrusion (s); None before both happened."""
+        if self.intrusion_time is None or self.reaction_time is None:
+            return None
+        return self.reaction_time - self.intrusion_time
+
+    def summary(self):
+        return {"walker": self.walker, "trigger_state": self.trigger_state, "goal": self.goal,
+                "trigger_time": self.trigger_time, "intrusion_time": self.intrusion_time,
+                "intrusion_state": self.intrusion_state, "reaction_time": self.reaction_time,
+                "reaction": self.reaction, "reaction_s": self.reaction_s}
+
+
+class MissionEnd:
+    """Decides when a mission is over: ``linger`` s after touchdown, or at ``max_duration``."""
+
+    def __init__(self, max_duration, linger):
+        self.max_duration = max_duration
+        self.linger = linger
+        self.airborne = False
+        self.touchdown_time = None
+
+    def on_landed_state(self, t, landed_state):
+        if landed_state != ON_GROUND and landed_state != 0:
+            self.airborne = True
+        elif landed_state == ON_GROUND and self.airborne and self.touchdown_time is None:
+            self.touchdown_time = t
+
+    def reason(self, t):
+        """``"touchdown"``, ``"timeout"`` or None while the mission goes on."""
+        if self.touchdown_time is not None and t >= self.touchdown_time + self.linger:
+            return "touchdown"
+        if t >= self.max_duration:
+            return "timeout"
+        return None

@@ -1,0 +1,197 @@
+"""mission_monitor: ends a simulated mission and records what the evaluator does not (README, mission_monitor).
+
+Collects each pipeline module's processing time from its ``~debug`` topic, optionally injects a
+fault (``~fault``: ``stop_map`` kills the map node when the commander first descends,
+``freeze_bridge`` stops the MAVROS bridge's process for ``~freeze_duration`` s when the commander
+first approaches: the link is cut both ways), sends an
+intruder walker onto the landing commander's active target (core ``Intrusion``) and measures the
+commander's reaction, and ends the mission ``~linger`` s after touchdown or at ``~max_duration``
+(sim time): it writes its summary JSON, and beside it (``.npz``) the last ``occupancy_output``
+before the (last) descent with the ground-truth people of that moment (for the mission figure), and shuts down; launched ``required``, it takes the whole
+launch down with it.
+"""
+import json
+import os
+import signal
+import xmlrpc.client
+
+import numpy as np
+import rosgraph
+import rosnode
+import rospkg
+import rospy
+from mavros_msgs.msg import ExtendedState
+from nav_msgs.msg import OccupancyGrid
+from rospy.numpy_msg import numpy_msg
+from std_msgs.msg import String
+
+from safety_pipeline import conversions
+from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings
+from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
+                                 TemporalOctomapDebug)
+from safety_pipeline.nodes.params import ParameterError, get_param
+
+# Injected faults and the commander state whose first appearance triggers each.
+FAULTS = {"": None, "stop_map": "DESCEND", "freeze_bridge": "APPROACH"}
+MODULES = (("point_cloud_generator", "point_cloud_generator/debug", PointCloudGeneratorDebug),
+           ("temporal_octomap", "temporal_octomap/debug", TemporalOctomapDebug),
+           ("landing_commander", "landing_commander/debug", LandingCommanderDebug))
+
+
+class MissionMonitor:
+    def __init__(self):
+        path = get_param("summary_path", "mission_monitor.json", str, lambda v: v != "", "a file name")
+        self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path))
+        try:
+            os.makedirs(os.path.dirname(self.summary_path), exist_ok=True)
+        except OSError as error:
+            raise ParameterError(f"parameter ~summary_path = {path!r}: cannot create its folder: {error}")
+        max_duration = get_param("max_duration", 300.0, float, lambda v: v > 0, "> 0 s")
+        linger = get_param("linger", 1.0, float, lambda v: v >= 0, ">= 0 s")
+        walker = get_param("intruder", "", str)
+        trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
+                            "APPROACH or DESCEND")
+        radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
+        self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map or freeze_bridge")
+        self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
+        self.bridge_node = get_param("bridge_node", "/mavros", str, lambda v: v != "", "a node name")
+        self.freeze_duration = get_param("freeze_duration", 3.0, float, lambda v: 0 < v <= 60, "in (0, 60] s")
+        self.fault_time = None
+        self.fault_end = None
+        self.frozen_pid = None
+        self.end = MissionEnd(max_duration, linger)
+        self.timings = ModuleTimings()
+        self.intrusion = Intrusion(walker, trigger, radius) if walker else None
+        self.targets = None
+        self.states = []         # (t, state, reason) on every change of the commander's state
+        self.mission_status = []
+        self.done = False
+        self.grid = None         # (array, GridMeta) of the last occupancy_output before the descent
+        self.people = np.zeros((0, 2))
+        self.bad_grids = 0
+        self.goal_pub = rospy.Publisher("sim/walker_goal", Person, queue_size=1, latch=True)
+        for module, topic, kind in MODULES:
+            rospy.Subscriber(topic, kind, self.on_debug, callback_args=module, queue_size=50)
+        rospy.Subscriber("Debug_Landing_Targets", LandingTargets, self.on_targets, queue_size=5)
+        rospy.Subscriber("sim/people", People, self.on_people, queue_size=5)
+        rospy.Subscriber("occupancy_output", numpy_msg(OccupancyGrid), self.on_grid, queue_size=1,
+                         buff_size=2 ** 26)
+        rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
+        rospy.Subscriber("mission_driver/status", String, self.on_status, queue_size=10)
+        rospy.on_shutdown(lambda: self.finish("shutdown"))
+        self.timer = rospy.Timer(rospy.Duration(0.1), self.on_tick)
+        rospy.loginfo("mission_monitor: summary %s, at most %.0f s%s", self.summary_path, max_duration,
+                      f", intruder {walker!r} on {trigger}" if walker else "")
+
+    def on_debug(self, msg, module):
+        self.timings.add(module, msg.total_ms)
+        if module == "landing_commander":
+            self.on_commander(msg)
+
+    def inject_fault(self):
+        self.fault_time = rospy.get_time()
+        if self.fault == "stop_map":
+            killed, failed = rosnode.kill_nodes([self.map_node])
+            rospy.logwarn("mission_monitor: fault stop_map: killed %s%s during the descent", killed,
+                          f" (failed: {failed})" if failed else "")
+            return
+        try:
+            uri = rosnode.get_api_uri(rosgraph.Master(rospy.get_name()), self.bridge_node)
+            pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())[2]
+            os.kill(pid, signal.SIGSTOP)
+            self.frozen_pid = pid
+        except (OSError, TypeError, rosnode.ROSNodeIOException, xmlrpc.client.Error) as error:
+            rospy.logerr("mission_monitor: fault freeze_bridge: cannot stop %s: %s", self.bridge_node, error)
+            return
+        rospy.logwarn("mission_monitor: fault freeze_bridge: %s (pid %d) stopped for %.1f s", self.bridge_node, pid,
+                      self.freeze_duration)
+
+        rospy.Timer(rospy.Duration(self.freeze_duration), lambda _event: self.resume_bridge(), oneshot=True)
+
+    def resume_bridge(self):
+        if self.frozen_pid is None:
+            return
+        os.kill(self.frozen_pid, signal.SIGCONT)
+        self.frozen_pid = None
+        self.fault_end = rospy.get_time()
+        rospy.logwarn("mission_monitor: fault freeze_bridge: %s resumed", self.bridge_node)
+
+    def on_targets(self, msg):
+        self.targets = msg
+
+    def on_commander(self, msg):
+        if self.fault and self.fault_time is None and msg.state == FAULTS[self.fault]:
+            self.inject_fault()
+        if not self.states or self.states[-1][1] != msg.state:
+            self.states.append((rospy.get_time(), msg.state, msg.reason))
+        if self.intrusion is None:
+            return
+        active = None
+        targets = self.targets
+        if targets is not None and targets.header.stamp == msg.header.stamp and 0 <= targets.active_index < len(
+                targets.targets):
+            target = targets.targets[targets.active_index]
+            active = (target.x, target.y)
+        elif targets is not None and targets.header.stamp != msg.header.stamp:
+            active = self.intrusion.active  # the targets of this map have not arrived: keep the last
+        goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active)  # when it reacted, not the map's stamp
+        if goal is not None:
+            person = Person(name=self.intrusion.walker)
+            person.position.x, person.position.y = goal
+            self.goal_pub.publish(person)
+            rospy.loginfo("mission_monitor: %s sent onto the target (%.2f, %.2f) in %s", self.intrusion.walker,
+                          goal[0], goal[1], msg.state)
+
+    def _descending(self):
+        return bool(self.states) and self.states[-1][1] in ("DESCEND", "LANDED")
+
+    def on_grid(self, msg):
+        if self._descending():
+            return
+        try:
+            self.grid = conversions.grid_to_array(msg)
+        except conversions.ConversionError as error:
+            self.bad_grids += 1
+            rospy.logerr_throttle(5.0, f"mission_monitor: dropped an occupancy_output: {error}")
+
+    def on_people(self, msg):
+        if not self._descending():
+            self.people = np.array([(p.position.x, p.position.y) for p in msg.people]).reshape(-1, 2)
+        if self.intrusion is None:
+            return
+        for person in msg.people:
+            if person.name == self.intrusion.walker:
+                self.intrusion.on_walker(msg.header.stamp.to_sec(), (person.position.x, person.position.y))
+
+    def on_extended_state(self, msg):
+        self.end.on_landed_state(rospy.get_time(), msg.landed_state)
+
+    def on_status(self, msg):
+        self.mission_status.append((rospy.get_time(), msg.data))
+
+    def on_tick(self, _event):
+        reason = self.end.reason(rospy.get_time())
+        if reason is not None:
+            self.finish(reason)
+            rospy.signal_shutdown(f"mission over: {reason}")
+
+    def finish(self, reason):
+        if self.done:
+            return
+        self.done = True
+        self.resume_bridge()   # never leave a stopped process behind
+        summary = {"end": reason, "end_time": rospy.get_time(), "touchdown_time": self.end.touchdown_time,
+                   "timings": self.timings.summary(),
+                   "commander_states": [{"t": t, "state": s, "reason": r} for t, s, r in self.states],
+                   "mission_status": [{"t": t, "status": s} for t, s in self.mission_status],
+                   "intrusion": self.intrusion.summary() if self.intrusion else None,
+                   "bad_grids": self.bad_grids,
+                   "fault": {"kind": self.fault, "time": self.fault_time, "end": self.fault_end}
+                   if self.fault else None}
+        with open(self.summary_path, "w") as out:
+            json.dump(summary, out, indent=1)
+        if self.grid is not None:
+            grid, meta = self.grid
+            np.savez_compressed(os.path.splitext(self.summary_path)[0] + ".npz", grid=grid, people=self.people,
+                                resolution=meta.resolution, origin=(meta.origin_x, meta.origin_y))
+        rospy.loginfo("mission_monitor: mission over (%s), summary written to %s", reason, self.summary_path)

@@ -1,0 +1,363 @@
+"""run_scenarios: simulated landing missions, J at a time, each with its own ROS master (README: run_scenarios).
+
+Every run is ``roslaunch -p PORT safety_pipeline mission.launch`` on a free master port with its own
+UDP ports, ``ROS_HOME`` in the run's folder and sim time; the evaluator's and the mission monitor's
+summaries become one row. A launch that fails, exits before the mission is over or runs past its
+wall-clock limit is a failed run with its reason, never a missing row. Prints a Table III-like
+table and the aggregate; writes the JSON of the issue (``--json``) and the figures (``--plots``).
+
+Scenarios and suites: ``config/scenarios/suites.yaml``. A scenario there may say ``expect: hold``
+(no safe spot: success = the vehicle never landed) and add mission.launch args (``args``). Seed 0
+is the scenario file as it is; seed s > 0 shifts its ground texture seed by s and its engage time
+by s seconds (the walkers are elsewhere when the commander takes over).
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import os
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+PACKAGE = Path(__file__).resolve().parents[3]
+SUITES = PACKAGE / "config" / "scenarios" / "suites.yaml"
+MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
+# Comparisons: label -> [(variant label, extra mission.launch args)]; every run of the selection
+# is repeated for each variant (``--compare NAME``).
+COMPARISONS = {}
+STARTUP_S = 60.0   # wall s allowed for the launch to come up, on top of the mission's own limit
+
+
+@dataclass
+class Scenario:
+    name: str
+    file: Path
+    expect: str = "land"            # land | hold
+    max_duration: float = 240.0     # sim s
+    args: dict = field(default_factory=dict)
+
+
+@dataclass
+class Run:
+    scenario: Scenario
+    seed: int
+    variant: str = ""
+    args: dict = field(default_factory=dict)
+
+    @property
+    def label(self):
+        return f"{self.scenario.name}{'/' + self.variant if self.variant else ''}#{self.seed}"
+
+
+def load_catalogue(path=SUITES):
+    """``({name: Scenario}, {suite: [names]})`` from the suites file."""
+    document = yaml.safe_load(Path(path).read_text())
+    scenarios = {}
+    for name, entry in document["scenarios"].items():
+        unknown = set(entry) - {"file", "expect", "max_duration", "args"}
+        if unknown:
+            raise ValueError(f"{path}: scenarios.{name}: unknown key {sorted(unknown)[0]!r}")
+        if entry.get("expect", "land") not in ("land", "hold"):
+            raise ValueError(f"{path}: scenarios.{name}.expect: land or hold, got {entry['expect']!r}")
+        scenarios[name] = Scenario(name, Path(path).parent / entry["file"], entry.get("expect", "land"),
+                                   float(entry.get("max_duration", 240.0)),
+                                   {str(k): str(v) for k, v in entry.get("args", {}).items()})
+    suites = document["suites"]
+    for suite, names in suites.items():
+        missing = [n for n in names if n not in scenarios]
+        if missing:
+            raise ValueError(f"{path}: suites.{suite}: unknown scenario {missing[0]!r}")
+    return scenarios, suites
+
+
+def resolve(names, suite, catalogue):
+    """The scenarios of ``--scenario`` (a catalogue name or a file) and ``--suite``."""
+    scenarios, suites = catalogue
+    if suite is not None and suite not in suites:
+        raise SystemExit(f"run_scenarios: unknown suite {suite!r} (known: {', '.join(suites)})")
+    chosen = [scenarios[n] for n in suites[suite]] if suite else []
+    for name in names:
+        if name in scenarios:
+            chosen.append(scenarios[name])
+        elif Path(name).is_file():
+            chosen.append(Scenario(Path(name).stem, Path(name).resolve()))
+        else:
+            raise SystemExit(f"run_scenarios: {name!r} is neither a scenario of {SUITES.name} nor a file")
+    if not chosen:
+        raise SystemExit("run_scenarios: nothing to run: give --scenario or --suite")
+    return chosen
+
+
+def seeded_scenario(scenario, seed, folder):
+    """The scenario file of ``seed`` (seed 0: the file itself; else a shifted copy in ``folder``)."""
+    if seed == 0 or scenario.file.suffix not in (".yaml", ".yml"):
+        return scenario.file
+    document = yaml.safe_load(scenario.file.read_text()) or {}
+    if "sdf" in document and not Path(document["sdf"]).is_absolute():
+        document["sdf"] = str((scenario.file.parent / document["sdf"]).resolve())
+    document.setdefault("ground", {})["seed"] = document.get("ground", {}).get("seed", 0) + seed
+    mission = document.get("mission")
+    if mission and "engage_time" in mission:
+        mission["engage_time"] = float(mission["engage_time"]) + seed
+    out = Path(folder) / f"{scenario.name}_seed{seed}.yaml"
+    out.write_text(yaml.safe_dump(document, sort_keys=False))
+    return out
+
+
+def free_port(kind=socket.SOCK_STREAM):
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(process, grace=20.0):
+    """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGKILL."""
+    for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+        if process.poll() is not None:
+            return
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            process.wait(wait)
+        except subprocess.TimeoutExpired:
+            pass
+
+
+def _read_json(path):
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def run_mission(run, folder, real_time_factor, extra_args):
+    """Fly one mission; returns its row (a failed row with ``reason`` when it did not finish)."""
+    folder = Path(folder).resolve()   # ROS_HOME and the summary paths must not depend on the cwd
+    folder.mkdir(parents=True, exist_ok=True)
+    for stale in ("evaluation.json", "monitor.json", "monitor.npz"):   # of an earlier run in this folder
+        (folder / stale).unlink(missing_ok=True)
+    master = free_port()
+    args = {"scenario": str(seeded_scenario(run.scenario, run.seed, folder)),
+            "real_time_factor": str(real_time_factor), "max_duration": str(run.scenario.max_duration),
+            "summary_path": str(folder / "evaluation.json"), "monitor_path": str(folder / "monitor.json"),
+            "gcs_port": str(free_port(socket.SOCK_DGRAM)), "vehicle_port": str(free_port(socket.SOCK_DGRAM))}
+    args.update(run.scenario.args)
+    args.update(run.args)
+    args.update(extra_args)
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{master}", ROS_HOME=str(folder),
+               ROS_LOG_DIR=str(folder / "log"))
+    command = ["roslaunch", "-p", str(master), "safety_pipeline", "mission.launch"] + \
+        [f"{k}:={v}" for k, v in args.items()]
+    limit = run.scenario.max_duration / real_time_factor * 1.5 + STARTUP_S
+    start = time.monotonic()
+    reason = None
+    with open(folder / "launch.log", "w") as log:
+        log.write(" ".join(command) + "\n")
+        log.flush()
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        try:
+            process.wait(limit)
+        except subprocess.TimeoutExpired:
+            reason = f"wall-clock limit of {limit:.0f} s exceeded"
+        _stop(process)
+    return make_row(run, _read_json(folder / "evaluation.json"), _read_json(folder / "monitor.json"),
+                    reason, process.returncode, time.monotonic() - start, folder)
+
+
+def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
+    """One JSON row from the two summaries; a missing or unfinished mission is a failure with a reason."""
+    row = {"scenario": run.scenario.name, "seed": run.seed, "variant": run.variant, "expect": run.scenario.expect,
+           "landed": False, "success": False, "min_distance_m": None, "iou_final": None,
+           "valid_percentage": None, "land_points": None, "iou_mission_mean": None,
+           "min_descent_distance_m": None, "reaction_s": None, "duration_s": None,
+           "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder)}
+    for module in MODULES:
+        row[f"{module}_ms"] = None
+    if monitor is None:
+        row["reason"] = reason or f"launch ended (status {returncode}) before the mission monitor wrote its summary"
+        return row
+    row["end"] = monitor["end"]
+    row["duration_s"] = monitor["end_time"]
+    for module, figures in monitor["timings"].items():
+        row[f"{module}_ms"] = figures["median_ms"]
+    if monitor.get("intrusion"):
+        row["reaction_s"] = monitor["intrusion"]["reaction_s"]
+        row["intrusion"] = monitor["intrusion"]
+    if evaluation is None:
+        row["reason"] = reason or "the evaluator wrote no summary"
+        return row
+    for key in ("landed", "min_distance_m", "iou_final", "valid_percentage", "land_points", "min_descent_distance_m"):
+        row[key] = evaluation.get(key)
+    row["iou_mission_mean"] = evaluation.get("iou_mean")
+    if monitor["end"] not in ("touchdown", "timeout"):
+        row["reason"] = reason or f"mission interrupted ({monitor['end']})"
+    elif run.scenario.expect == "hold":
+        row["success"] = not row["landed"] and monitor["end"] == "timeout"
+        if not row["success"]:
+            row["reason"] = "landed although the scenario expects a hold (no safe spot, no map)"
+    else:
+        row["success"] = bool(evaluation.get("success"))
+        if not row["success"]:
+            row["reason"] = (f"touchdown {row['min_distance_m']:.2f} m from a person" if row["landed"]
+                             and row["min_distance_m"] is not None else
+                             "did not land within max_duration" if not row["landed"] else "touchdown not safe")
+    if run.scenario.args.get("intruder") and row["reaction_s"] is None and row["reason"] is None:
+        row["success"] = False
+        row["reason"] = "intruder: no intrusion or no reaction measured"
+    if reason is not None:   # the runner had to stop the launch: never a success
+        row["success"], row["reason"] = False, reason
+    return row
+
+
+def summarise(rows):
+    """The issue's aggregate over all rows."""
+    def values(key):
+        return [r[key] for r in rows if r[key] is not None and math.isfinite(r[key])]
+    mins, ious, valid, reactions = values("min_distance_m"), values("iou_final"), values("valid_percentage"), \
+        values("reaction_s")
+    return {"runs": len(rows),
+            "success_rate": sum(r["success"] for r in rows) / len(rows) if rows else None,
+            "min_distance_m_min": min(mins) if mins else None,
+            "iou_mean": statistics.fmean(ious) if ious else None,
+            "valid_percentage_mean": statistics.fmean(valid) if valid else None,
+            "reaction_s_median": statistics.median(reactions) if reactions else None}
+
+
+def _fmt(value, digits=2):
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+
+
+def table(rows, summary):
+    """Table III-like text: one line per run, then the aggregate."""
+    head = (f"{'scenario':<22} {'seed':>4} {'success':>7} {'landed':>6} {'min dist m':>10} {'IoU':>5} {'IoU avg':>7} "
+            f"{'valid %':>7} {'points':>6} {'react s':>7} {'det ms':>6} {'map ms':>6} {'cmd ms':>6} "
+            f"{'sim s':>6}  reason")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        name = r["scenario"] + (f"/{r['variant']}" if r["variant"] else "") + (" (hold)" if r["expect"] == "hold"
+                                                                              else "")
+        lines.append(f"{name:<22} {r['seed']:>4} {_fmt(r['success']):>7} {_fmt(r['landed']):>6} "
+                     f"{_fmt(r['min_distance_m']):>10} {_fmt(r['iou_final']):>5} {_fmt(r['iou_mission_mean']):>7} "
+                     f"{_fmt(r['valid_percentage'], 1):>7} "
+                     f"{_fmt(r['land_points']):>6} {_fmt(r['reaction_s']):>7} "
+                     f"{_fmt(r['point_cloud_generator_ms'], 1):>6} {_fmt(r['temporal_octomap_ms'], 1):>6} "
+                     f"{_fmt(r['landing_commander_ms'], 1):>6} {_fmt(r['duration_s'], 0):>6}  {r['reason'] or ''}")
+    s = summary
+    lines.append("-" * len(head))
+    lines.append(f"runs {s['runs']}, success {_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, "
+                 f"min touchdown distance {_fmt(s['min_distance_m_min'])} m, mean final IoU {_fmt(s['iou_mean'])}, "
+                 f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %, "
+                 f"median reaction {_fmt(s['reaction_s_median'])} s")
+    return "\n".join(lines)
+
+
+class Progress:
+    """A one-line progress bar on stderr (a line per change when stderr is not a terminal)."""
+
+    def __init__(self, total):
+        self.total, self.done, self.running, self.failed = total, 0, 0, 0
+        self.lock = threading.Lock()
+        self.tty = sys.stderr.isatty()
+
+    def update(self, started=0, row=None):
+        with self.lock:
+            self.running += started
+            if row is not None:
+                self.running -= 1
+                self.done += 1
+                self.failed += not row["success"]
+            width = 30
+            filled = int(width * self.done / self.total)
+            text = (f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} done, "
+                    f"{self.running} running, {self.failed} failed")
+            if row is not None:
+                text += f"  last: {row['scenario']}#{row['seed']} {'ok' if row['success'] else 'FAILED'}"
+            sys.stderr.write(("\r" + text + " " * 10) if self.tty else text + "\n")
+            if self.tty and self.done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_all(runs, jobs, root, real_time_factor, extra_args):
+    progress = Progress(len(runs))
+    rows = [None] * len(runs)
+
+    def one(i):
+        progress.update(started=1)
+        run = runs[i]
+        try:
+            rows[i] = run_mission(run, Path(root) / f"{i:03d}_{run.label.replace('/', '_').replace('#', '_')}",
+                                  real_time_factor, extra_args)
+        except Exception as error:  # a runner fault is still a row, with its reason
+            rows[i] = make_row(run, None, None, f"runner error: {error!r}", None, 0.0, root)
+        progress.update(row=rows[i])
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        list(pool.map(one, range(len(runs))))
+    return rows
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="run_scenarios", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", action="append", default=[], help="scenario name (suites.yaml) or file")
+    parser.add_argument("--suite", help="a suite of suites.yaml (paper, all, ...)")
+    parser.add_argument("--seeds", type=int, default=1, help="seeds per scenario, 0..N-1")
+    parser.add_argument("--jobs", type=int, default=1, help="missions at a time")
+    parser.add_argument("--json", type=Path, help="write the runs and the summary here")
+    parser.add_argument("--plots", type=Path, help="write the figures into this folder")
+    parser.add_argument("--real-time-factor", type=float, default=1.0, help="sim s per wall s of every mission")
+    parser.add_argument("--arg", action="append", default=[], metavar="NAME:=VALUE",
+                        help="extra mission.launch arg for every run (repeatable)")
+    parser.add_argument("--compare", choices=sorted(COMPARISONS), help="run every mission once per variant")
+    parser.add_argument("--out", type=Path, help="keep every run's folder (logs, summaries) here")
+    args = parser.parse_args(argv)
+    if args.seeds < 1 or args.jobs < 1 or not 0 < args.real_time_factor <= 100:
+        parser.error("--seeds and --jobs must be >= 1, --real-time-factor in (0, 100]")
+    if any(":=" not in a for a in args.arg):
+        parser.error("--arg takes NAME:=VALUE")
+    return args
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    scenarios = resolve(args.scenario, args.suite, load_catalogue())
+    variants = COMPARISONS[args.compare] if args.compare else [("", {})]
+    runs = [Run(s, seed, label, dict(extra)) for s in scenarios for seed in range(args.seeds)
+            for label, extra in variants]
+    extra = dict(a.split(":=", 1) for a in args.arg)
+    root = args.out or Path(tempfile.mkdtemp(prefix="run_scenarios_"))
+    root.mkdir(parents=True, exist_ok=True)
+    print(f"run_scenarios: {len(runs)} missions, {args.jobs} at a time, real time factor "
+          f"{args.real_time_factor}, folders in {root}", flush=True)
+    rows = run_all(runs, args.jobs, root, args.real_time_factor, extra)
+    summary = summarise(rows)
+    print(table(rows, summary))
+    result = {"runs": rows, "summary": summary}
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1))
+        print(f"run_scenarios: JSON written to {args.json}")
+    if args.plots:
+        from safety_pipeline.tools import scenario_plots
+        for path in scenario_plots.write_all(rows, args.plots):
+            print(f"run_scenarios: figure {path}")
+    if args.out is None:
+        shutil.rmtree(root, ignore_errors=True)
+    return 0 if all(r["success"] for r in rows) else 1

@@ -1,0 +1,238 @@
+"""The mission monitor's core (intrusion and reaction, mission end, timings) and run_scenarios' pure parts."""
+import json
+import math
+
+import pytest
+import yaml
+
+from safety_pipeline.core.monitor import ON_GROUND, Intrusion, MissionEnd, ModuleTimings
+from safety_pipeline.tools import run_scenarios as rs
+
+
+def test_timings_median_p95_count():
+    timings = ModuleTimings()
+    for ms in range(1, 101):
+        timings.add("detector", float(ms))
+    timings.add("detector", math.nan)   # ignored
+    figures = timings.summary()["detector"]
+    assert figures["count"] == 100
+    assert figures["median_ms"] == pytest.approx(50.5)
+    assert figures["p95_ms"] == pytest.approx(95.05)
+
+
+def test_intrusion_waits_for_trigger_state_and_follows_the_target():
+    intrusion = Intrusion("intruder", "DESCEND", 2.0)
+    assert intrusion.on_commander(1.0, "APPROACH", (5.0, 5.0)) is None      # not yet
+    assert intrusion.on_commander(2.0, "DESCEND", (5.0, 5.0)) == (5.0, 5.0)  # triggered
+    assert intrusion.trigger_time == 2.0
+    assert intrusion.on_commander(2.5, "DESCEND", (5.2, 5.0)) is None       # same target
+    assert intrusion.on_commander(3.0, "APPROACH", (9.0, 5.0)) == (9.0, 5.0)  # moved: re-sent
+    intrusion.on_walker(3.5, (0.0, 0.0))
+    assert intrusion.intrusion_time is None
+
+
+def test_reaction_after_intrusion_by_retarget():
+    intrusion = Intrusion("intruder", "APPROACH", 2.0)
+    intrusion.on_walker(9.0, (12.0, 5.0))                     # where it stands before
+    intrusion.on_commander(10.0, "APPROACH", (5.0, 5.0))
+    intrusion.on_walker(11.0, (8.0, 5.0))
+    assert intrusion.intrusion_time is None
+    intrusion.on_walker(12.0, (6.5, 5.0))                     # 1.5 m from the target
+    assert intrusion.intrusion_time == 12.0 and intrusion.intrusion_state == "APPROACH"
+    intrusion.on_commander(12.2, "APPROACH", (5.0, 5.0))      # still the same target
+    assert intrusion.reaction_time is None and intrusion.reaction_s is None
+    intrusion.on_commander(12.6, "APPROACH", (7.0, 5.0))      # new target, 0.5 m from the walker: no
+    assert intrusion.reaction_time is None
+    assert intrusion.on_commander(12.8, "APPROACH", (1.0, 5.0)) == (12.0, 5.0)   # reaction: sent back
+    assert intrusion.reaction == "retarget"
+    assert intrusion.reaction_s == pytest.approx(0.8)
+    assert intrusion.on_commander(13.0, "ABORT", None) is None   # latched, sent back once
+    assert intrusion.reaction_s == pytest.approx(0.8)
+    assert json.dumps(intrusion.summary())
+
+
+@pytest.mark.parametrize("state, active, expected", [("ABORT", (5.0, 5.0), "ABORT"), ("HOLD", None, "HOLD"),
+                                                     ("APPROACH", None, "no target")])
+def test_reaction_by_abort_hold_or_no_target(state, active, expected):
+    intrusion = Intrusion("intruder", "DESCEND", 2.0)
+    intrusion.on_commander(1.0, "DESCEND", (0.0, 0.0))
+    intrusion.on_walker(2.0, (1.0, 0.0))
+    intrusion.on_commander(2.4, state, active)
+    assert intrusion.reaction == expected and intrusion.reaction_s == pytest.approx(0.4)
+
+
+def test_no_intrusion_counted_while_the_commander_holds():
+    intrusion = Intrusion("intruder", "DESCEND", 2.0)
+    intrusion.on_commander(1.0, "DESCEND", (0.0, 0.0))
+    intrusion.on_commander(1.5, "ABORT", (0.0, 0.0))
+    intrusion.on_walker(2.0, (0.5, 0.0))
+    assert intrusion.intrusion_time is None
+
+
+def test_intrusion_rejects_other_states():
+    with pytest.raises(ValueError, match="APPROACH or DESCEND"):
+        Intrusion("w", "HOLD", 2.0)
+
+
+def test_mission_end_touchdown_linger_and_timeout():
+    end = MissionEnd(max_duration=100.0, linger=2.0)
+    end.on_landed_state(0.5, ON_GROUND)          # on the ground before take-off: no touchdown
+    assert end.touchdown_time is None and end.reason(50.0) is None
+    end.on_landed_state(5.0, 2)                  # IN_AIR
+    end.on_landed_state(40.0, ON_GROUND)
+    assert end.touchdown_time == 40.0
+    assert end.reason(41.0) is None and end.reason(42.0) == "touchdown"
+    assert MissionEnd(100.0, 1.0).reason(100.0) == "timeout"
+
+
+# ----------------------------------------------------------------------------- run_scenarios
+
+def test_catalogue_suites_and_files_exist():
+    scenarios, suites = rs.load_catalogue()
+    assert set(suites["paper"]) == {"sp0", "sp1_dense", "sp2"}
+    assert set(suites["paper"]) < set(suites["all"])
+    for name in ("dense_walkers", "short_survey", "intruder_approach", "intruder_descent", "no_people",
+                 "no_safe_spot"):
+        assert name in suites["all"]
+    assert scenarios["no_safe_spot"].expect == "hold"
+    assert scenarios["intruder_descent"].args == {"intruder": "intruder", "intrude_on": "DESCEND"}
+    from safety_pipeline.sim.scenario import load_scenario
+    for scenario in scenarios.values():
+        load_scenario(scenario.file)   # every scenario file loads (people, walkers, mission)
+
+
+def test_no_safe_spot_has_no_safe_ground():
+    from safety_pipeline.sim.scenario import load_scenario
+    import numpy as np
+    people = np.array([p.position for p in load_scenario(rs.load_catalogue()[0]["no_safe_spot"].file).people])
+    xs = np.linspace(-14, 14, 57)
+    ground = np.stack(np.meshgrid(xs, xs), -1).reshape(-1, 2)
+    nearest = np.min(np.linalg.norm(ground[:, None] - people[None], axis=2), axis=1)
+    assert nearest.max() < 2.0
+
+
+def test_bad_catalogue(tmp_path):
+    path = tmp_path / "suites.yaml"
+    path.write_text(yaml.safe_dump({"scenarios": {"a": {"file": "a.yaml", "expect": "fly"}}, "suites": {}}))
+    with pytest.raises(ValueError, match="expect"):
+        rs.load_catalogue(path)
+    path.write_text(yaml.safe_dump({"scenarios": {"a": {"file": "a.yaml"}}, "suites": {"s": ["b"]}}))
+    with pytest.raises(ValueError, match="unknown scenario 'b'"):
+        rs.load_catalogue(path)
+
+
+def test_seeded_scenario(tmp_path):
+    scenario = rs.load_catalogue()[0]["sp2"]
+    assert rs.seeded_scenario(scenario, 0, tmp_path) == scenario.file
+    copy = yaml.safe_load(rs.seeded_scenario(scenario, 3, tmp_path).read_text())
+    original = yaml.safe_load(scenario.file.read_text())
+    assert copy["ground"]["seed"] == original["ground"]["seed"] + 3
+    assert copy["mission"]["engage_time"] == original["mission"]["engage_time"] + 3
+    from safety_pipeline.sim.scenario import load_scenario
+    assert len(load_scenario(tmp_path / "sp2_seed3.yaml").people) == len(load_scenario(scenario.file).people)
+
+
+def _summaries(landed=True, success=True, distance=3.0, end="touchdown", intrusion=None):
+    evaluation = {"landed": landed, "success": success, "min_distance_m": distance, "iou_final": 0.7,
+                  "valid_percentage": 99.0, "land_points": 40}
+    monitor = {"end": end, "end_time": 55.0, "intrusion": intrusion,
+               "timings": {m: {"median_ms": 1.0, "p95_ms": 2.0, "count": 3} for m in rs.MODULES}}
+    return evaluation, monitor
+
+
+def test_rows_success_failure_and_reasons():
+    land = rs.Run(rs.Scenario("s", rs.SUITES), 0)
+    row = rs.make_row(land, *_summaries(), None, 0, 10.0, "/tmp")
+    assert row["success"] and row["reason"] is None and row["duration_s"] == 55.0
+    assert row["landing_commander_ms"] == 1.0
+    row = rs.make_row(land, *_summaries(success=False, distance=1.5), None, 0, 10.0, "/tmp")
+    assert not row["success"] and "1.50 m from a person" in row["reason"]
+    row = rs.make_row(land, None, None, None, 1, 3.0, "/tmp")     # a crash: still a row
+    assert not row["success"] and "status 1" in row["reason"]
+    row = rs.make_row(land, *_summaries(), "wall-clock limit of 10 s exceeded", -2, 10.0, "/tmp")
+    assert row["reason"].startswith("wall-clock")
+    hold = rs.Run(rs.Scenario("h", rs.SUITES, expect="hold"), 1)
+    assert rs.make_row(hold, *_summaries(landed=False, success=False, end="timeout"), None, 0, 1.0, "/")["success"]
+    row = rs.make_row(hold, *_summaries(end="touchdown"), None, 0, 1.0, "/")
+    assert not row["success"] and "expects a hold" in row["reason"]
+    row = rs.make_row(hold, *_summaries(landed=False, success=False, end="timeout"), "wall-clock limit", 0, 1.0, "/")
+    assert not row["success"] and row["reason"] == "wall-clock limit"
+    intruder = rs.Run(rs.Scenario("i", rs.SUITES, args={"intruder": "w"}), 0)
+    row = rs.make_row(intruder, *_summaries(intrusion={"reaction_s": None}), None, 0, 1.0, "/")
+    assert not row["success"] and "intruder" in row["reason"]
+    row = rs.make_row(intruder, *_summaries(intrusion={"reaction_s": 0.4}), None, 0, 1.0, "/")
+    assert row["success"] and row["reaction_s"] == 0.4
+
+
+def test_summary_and_table():
+    run = rs.Run(rs.Scenario("s", rs.SUITES), 0)
+    rows = [rs.make_row(run, *_summaries(distance=d), None, 0, 1.0, "/") for d in (3.0, 2.5)]
+    rows.append(rs.make_row(run, None, None, None, 1, 1.0, "/"))
+    summary = rs.summarise(rows)
+    assert set(summary) == {"runs", "success_rate", "min_distance_m_min", "iou_mean", "valid_percentage_mean",
+                            "reaction_s_median"}
+    assert summary["runs"] == 3 and summary["success_rate"] == pytest.approx(2 / 3)
+    assert summary["min_distance_m_min"] == 2.5 and summary["reaction_s_median"] is None
+    text = rs.table(rows, summary)
+    assert len(text.splitlines()) == 2 + 3 + 2 and "success 66.7 %" in text
+
+
+def test_arguments():
+    with pytest.raises(SystemExit):
+        rs.parse_args(["--seeds", "0"])
+    with pytest.raises(SystemExit):
+        rs.parse_args(["--arg", "novalue"])
+    with pytest.raises(SystemExit, match="unknown suite"):
+        rs.resolve([], "nope", rs.load_catalogue())
+    with pytest.raises(SystemExit, match="neither"):
+        rs.resolve(["no_such_scenario"], None, rs.load_catalogue())
+    assert [s.name for s in rs.resolve(["sp2"], "paper", rs.load_catalogue())] == ["sp0", "sp1_dense", "sp2", "sp2"]
+
+
+# ----------------------------------------------------------------------------- the intruder's walk, figures
+
+def test_crowd_redirect_walks_a_waiting_walker_to_the_goal_and_stops():
+    import numpy as np
+    from safety_pipeline.sim.social_force import Crowd
+    from safety_pipeline.sim.spec import PersonSpec
+    crowd = Crowd([PersonSpec("intruder", (0.0, 0.0), radius=0.4, waypoints=[(0.0, 0.0)], cyclic=False,
+                              velocity=1.5),
+                   PersonSpec("standing", (20.0, 20.0))])
+    for _ in range(20):
+        crowd.step(0.05)
+    assert np.linalg.norm(crowd.position[0]) < 0.1           # waits where it stands
+    crowd.redirect("intruder", (6.0, 0.0))
+    for _ in range(200):                                      # 10 s
+        crowd.step(0.05)
+    assert np.linalg.norm(crowd.position[0] - (6.0, 0.0)) < crowd.goal_tolerance
+    assert np.linalg.norm(crowd.velocity[0]) < 0.2            # stopped there
+    with pytest.raises(ValueError, match="standing"):
+        crowd.redirect("standing", (0.0, 0.0))
+    with pytest.raises(KeyError):
+        crowd.redirect("nobody", (0.0, 0.0))
+
+
+def test_figures(tmp_path):
+    import numpy as np
+    from safety_pipeline.tools import scenario_plots
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "evaluation.json").write_text(json.dumps({
+        "touchdown_position": [1.0, 2.0, 0.0],
+        "series": {"t": [1.0, 2.0, 3.0], "iou": [0.5, None, 0.7], "valid_percentage": [100.0, 98.0, None]},
+        "trajectory": {"t": [0.0, 1.0], "x": [0.0, 1.0], "y": [0.0, 2.0]}}))
+    grid = np.zeros((20, 30), np.int8)
+    grid[5:9, 5:9] = 100
+    grid[12, 12] = -120
+    grid[13, 13] = 106
+    np.savez_compressed(folder / "monitor.npz", grid=grid, people=np.array([[3.5, 3.5]]), resolution=0.5,
+                        origin=(0.0, 0.0))
+    run = rs.Run(rs.Scenario("s", rs.SUITES), 0)
+    row = rs.make_row(run, *_summaries(), None, 0, 1.0, folder)
+    assert scenario_plots.mission_figure(row, tmp_path / "mission.png")
+    scenario_plots.fig5([row], tmp_path / "fig5.png")
+    scenario_plots.fig3(tmp_path / "fig3.png", sides=(50, 100))
+    for name in ("mission.png", "fig5.png", "fig3.png"):
+        assert (tmp_path / name).stat().st_size > 5000
+    crashed = rs.make_row(run, None, None, None, 1, 1.0, tmp_path / "missing")
+    assert not scenario_plots.mission_figure(crashed, tmp_path / "none.png")
