@@ -18,6 +18,8 @@ add_message_files(FILES
   Person.msg
   PointCloudGeneratorDebug.msg
   TemporalOctomapDebug.msg
+  Track.msg
+  Tracks.msg
 )
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
@@ -33,9 +35,23 @@ catkin_install_python(PROGRAMS scripts/message_validator DESTINATION ${CATKIN_PA
 # == landing commander (Python) ==
 catkin_install_python(PROGRAMS scripts/landing_commander scripts/bench_landing scripts/evaluate_bag
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# == rviz views ==
+catkin_install_python(PROGRAMS scripts/rviz_check DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == simulator (Python) ==
 catkin_install_python(PROGRAMS scripts/sim_world scripts/bench_sim DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/vehicle_emulator scripts/mavros_bridge scripts/mission_driver
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# == evaluator (Python) ==
+catkin_install_python(PROGRAMS scripts/evaluator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# == end to end (Python) ==
+catkin_install_python(PROGRAMS scripts/mission_monitor scripts/run_scenarios
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# == point cloud generator (Python) ==
+catkin_install_python(PROGRAMS scripts/point_cloud_generator scripts/train_detector scripts/eval_detector
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# == people tracker (Python) ==
+catkin_install_python(PROGRAMS scripts/people_tracker scripts/bench_tracking
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == temporal octomap (C++) ==
 set(CMAKE_CXX_STANDARD 17)
@@ -69,10 +85,21 @@ if(CATKIN_ENABLE_TESTING)
   get_filename_component(_landing_repo "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
   get_filename_component(_landing_repo "${_landing_repo}" DIRECTORY)
   add_rostest(test/rostest/landing_commander_bag.test ARGS bag:=${_landing_repo}/../shared/data/bags/Test4.bag)
+  # == rviz views tests ==
+  add_rostest(test/rostest/rviz_views.test)
   # == simulator tests ==
   add_rostest(test/rostest/sim_world.test)
   add_rostest(test/rostest/sim_vehicle.test)
   add_rostest(test/rostest/sim_vehicle_mission.test)
+  # == evaluator tests ==
+  add_rostest(test/rostest/evaluator.test)
+  # == end to end tests ==
+  add_rostest(test/rostest/missions.test)
+  # == point cloud generator tests ==
+  add_rostest(test/rostest/point_cloud_generator.test)
+  # == people tracker tests ==
+  add_rostest(test/rostest/people_tracker.test)
+  add_rostest(test/rostest/landing_commander_predict.test)
   # == temporal octomap tests ==
   catkin_add_gtest(test_temporal_octomap test/gtest/test_temporal_octomap.cpp test/gtest/test_temporal_octomap_conversions.cpp)
   target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)

@@ -27,16 +27,23 @@
   <depend>visualization_msgs</depend>
 
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>message_filters</exec_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>mavros_msgs</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>   <!-- run_scenarios figures -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph</exec_depend>     <!-- mission_monitor: the freeze_bridge fault -->
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>roslaunch</exec_depend>   <!-- run_scenarios: one roslaunch per mission -->
+  <exec_depend>rosnode</exec_depend>     <!-- mission_monitor: the stop_map fault -->
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>std_srvs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

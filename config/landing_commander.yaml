@@ -5,6 +5,7 @@ safety_mode: kernel           # kernel (the paper's mean kernel, a square of sid
 occupied_threshold: 50        # grid value from which a cell counts as occupied
 unknown_is_free: false        # true: unknown cells may be landed on (unsafe); the border band never is
 selection: nearest            # nearest | score (distance weighed against clearance)
+fcu_timeout: 1.5               # s without FCU messages (state, extended_state, pose) -> link lost, command nothing
 land_to_base: false           # search from home (local origin) instead of the vehicle
 max_targets: 20               # targets published, best first
 score_clearance_weight: 2.0   # m of extra flight per m of clearance below the goal (selection: score)
@@ -17,7 +18,7 @@ target_proc_time: 20.0        # ms, T of Eq. 4
 minimum_stride: 1
 # State machine
 approach_altitude: 10.0       # m (local frame z)
-arrival_tolerance: 1.0        # m, 3-D distance to the approach setpoint that counts as arrived
+arrival_tolerance: 0.3        # m, 3-D distance to the approach setpoint that counts as arrived
 map_timeout: 3.0              # s without a valid map -> hold, never descend
 descent: auto_land            # auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)
 descent_rate: 1.0             # m/s, descent: offboard
@@ -30,3 +31,8 @@ setpoint_rate: 30.0           # Hz (20..200)
 frame_id: map                 # setpoint and target frame (MAVROS local frame)
 pose_source: topic            # topic (mavros/local_position/pose) | tf (frame_id -> base_frame)
 base_frame: base_link
+# Predicted occupancy of tracked people (beyond the paper; README: people_tracker)
+predict: false                # true: the cells the tracked people may reach are obstacles too
+prediction_horizon: 3.0       # s of each track's path marked
+prediction_sigma: 2.0         # standard deviations of position uncertainty widening the path
+person_radius: 0.4            # m, body radius around the predicted path

@@ -6,6 +6,7 @@
   <arg name="occupied_threshold" default="50" doc="grid value from which a cell counts as occupied"/>
   <arg name="unknown_is_free" default="false" doc="true: unknown cells may be landed on (unsafe); the border band never is"/>
   <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
+  <arg name="fcu_timeout" default="1.5" doc="s without FCU messages (state, extended_state, pose): the link counts as lost"/>
   <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
   <arg name="max_targets" default="20" doc="targets published, best first"/>
   <arg name="score_clearance_weight" default="2.0" doc="m of extra flight per m of clearance below the goal (selection: score)"/>
@@ -16,7 +17,7 @@
   <arg name="target_proc_time" default="20.0" doc="ms, T of Eq. 4"/>
   <arg name="minimum_stride" default="1"/>
   <arg name="approach_altitude" default="10.0" doc="m (local frame z)"/>
-  <arg name="arrival_tolerance" default="1.0" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
+  <arg name="arrival_tolerance" default="0.3" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
   <arg name="map_timeout" default="3.0" doc="s without a valid map -> hold, never descend"/>
   <arg name="descent" default="auto_land" doc="auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)"/>
   <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>
@@ -28,6 +29,11 @@
   <arg name="frame_id" default="map" doc="setpoint and target frame (MAVROS local frame)"/>
   <arg name="pose_source" default="topic" doc="topic (mavros/local_position/pose) | tf (frame_id -> base_frame)"/>
   <arg name="base_frame" default="base_link"/>
+  <arg name="predict" default="false" doc="true: the cells the tracked people may reach are obstacles too (beyond the paper)"/>
+  <arg name="prediction_horizon" default="3.0" doc="s of each track's path marked (predict)"/>
+  <arg name="prediction_sigma" default="2.0" doc="standard deviations of position uncertainty widening the path (predict)"/>
+  <arg name="person_radius" default="0.4" doc="m, body radius around the predicted path (predict)"/>
+  <arg name="tracks" default="/people_tracker/tracks" doc="input safety_pipeline/Tracks (predict)"/>
   <arg name="map" default="/projected_map" doc="input OccupancyGrid"/>
   <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>
   <arg name="setpoint_topic" default="$(arg mavros)/setpoint_position/local" doc="where the setpoints go"/>
@@ -41,6 +47,7 @@
     <param name="occupied_threshold" value="$(arg occupied_threshold)"/>
     <param name="unknown_is_free" value="$(arg unknown_is_free)"/>
     <param name="selection" value="$(arg selection)"/>
+    <param name="fcu_timeout" value="$(arg fcu_timeout)"/>
     <param name="land_to_base" value="$(arg land_to_base)"/>
     <param name="max_targets" value="$(arg max_targets)"/>
     <param name="score_clearance_weight" value="$(arg score_clearance_weight)"/>
@@ -63,7 +70,12 @@
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="pose_source" value="$(arg pose_source)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="predict" value="$(arg predict)"/>
+    <param name="prediction_horizon" value="$(arg prediction_horizon)"/>
+    <param name="prediction_sigma" value="$(arg prediction_sigma)"/>
+    <param name="person_radius" value="$(arg person_radius)"/>
     <remap from="projected_map" to="$(arg map)"/>
+    <remap from="tracks" to="$(arg tracks)"/>
     <remap from="mavros/state" to="$(arg mavros)/state"/>
     <remap from="mavros/extended_state" to="$(arg mavros)/extended_state"/>
     <remap from="mavros/local_position/pose" to="$(arg mavros)/local_position/pose"/>

@@ -10,6 +10,7 @@
   <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
+  <arg name="predict" default="false" doc="true: people_tracker runs and the commander avoids the people's predicted paths"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
   <arg name="max_duration" default="300.0" doc="s of sim time after which the mission ends (timeout)"/>
@@ -41,7 +42,11 @@
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
+    <arg name="predict" value="$(arg predict)"/>
     <arg name="engage_on_offboard" value="false"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(arg predict)" file="$(find safety_pipeline)/launch/people_tracker.launch">
     <arg name="output" value="$(arg output)"/>
   </include>
   <include file="$(find safety_pipeline)/launch/evaluator.launch">

@@ -256,3 +256,37 @@ def array_to_image(array, encoding, header=None):
     msg.step = msg.width * channels
     msg.data = np.ascontiguousarray(array).tobytes()
     return msg
+
+
+# --------------------------------------------------------------------------- people tracks
+
+def tracks_to_msg(ids, state, covariance, hits, unseen, header):
+    """Arrays of the tracker (ids (n,), state (n, 4) x y vx vy, covariance (n, 4, 4), hits,
+    unseen s) -> safety_pipeline/Tracks."""
+    # Imported here, not at the top: modules that only need the standard conversions keep working
+    # in a workspace built before these messages existed.
+    from safety_pipeline.msg import Track, Tracks
+    msg = Tracks(header=header)
+    for i, (x, y, vx, vy), P, h, u in zip(ids, np.asarray(state, float), np.asarray(covariance, float), hits, unseen):
+        track = Track(id=int(i), hits=int(h), last_seen=float(u), covariance=P.ravel().tolist())
+        track.position.x, track.position.y = float(x), float(y)
+        track.velocity.x, track.velocity.y = float(vx), float(vy)
+        msg.tracks.append(track)
+    return msg
+
+
+def msg_to_tracks(msg):
+    """safety_pipeline/Tracks -> (ids (n,), state (n, 4) x y vx vy, covariance (n, 4, 4)); a
+    non-finite value or a covariance that is not 16 numbers raises ConversionError."""
+    n = len(msg.tracks)
+    ids = np.array([t.id for t in msg.tracks], dtype=np.int64)
+    state = np.array([(t.position.x, t.position.y, t.velocity.x, t.velocity.y) for t in msg.tracks],
+                     dtype=float).reshape(n, 4)
+    bad = [t.id for t in msg.tracks if len(t.covariance) != 16]
+    if bad:
+        raise ConversionError(f"track {bad[0]}: covariance must have 16 values")
+    covariance = np.array([t.covariance for t in msg.tracks], dtype=float).reshape(n, 4, 4)
+    finite = np.isfinite(state).all(axis=1) & np.isfinite(covariance).all(axis=(1, 2))
+    if not finite.all():
+        raise ConversionError(f"track {ids[~finite][0]}: position, velocity or covariance is not finite")
+    return ids, state, covariance

@@ -26,6 +26,7 @@ from rosgraph_msgs.msg import Log
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import EvaluationStats, LandingTarget, LandingTargets, People, Person
+from rostest_helpers import wait_for
 
 META = GridMeta(1.0, -5.0, -5.0, "map")
 PERSON = (2.5, 2.5)   # centre of cell (7, 7)
@@ -104,14 +105,6 @@ class World:
         self.state_pub.publish(State(connected=True, armed=True, mode=mode))
         self.ext_pub.publish(ExtendedState(landed_state=landed))
         self.pose_pub.publish(pose)
-
-
-def wait_for(condition, timeout, what):
-    deadline = rospy.get_time() + timeout
-    while not condition():
-        if rospy.get_time() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        rospy.sleep(0.02)
 
 
 class TestEvaluator(unittest.TestCase):

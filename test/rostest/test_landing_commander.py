@@ -24,6 +24,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import LandingCommanderDebug, LandingTargets
+from rostest_helpers import wait_for
 
 # The grids come in frame "grid", which this node places at (5, -3) in map by a static tf: the same
 # cells as GridMeta(1.0, -20.0, -20.0, "map"), so positions in map are what the node must work with.
@@ -111,14 +112,6 @@ class MapSource:
         """Occupy the cells around map point (x, y)."""
         row, col = META_IN_MAP.world_to_cell(x, y)
         self.grid[max(0, row - half):row + half + 1, max(0, col - half):col + half + 1] = 100
-
-
-def wait_for(condition, timeout, what):
-    deadline = rospy.get_time() + timeout
-    while not condition():
-        if rospy.get_time() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        rospy.sleep(0.02)
 
 
 class TestLandingCommander(unittest.TestCase):

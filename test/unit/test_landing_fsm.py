@@ -20,7 +20,8 @@ class Harness:
 
     def __init__(self, **config):
         self.clock = Clock()
-        self.fsm = LandingStateMachine(FsmConfig(**config), self.clock)
+        # The geometry of these tests was drawn with 1 m arrival tolerance.
+        self.fsm = LandingStateMachine(FsmConfig(**{"arrival_tolerance": 1.0, **config}), self.clock)
         self.blocked = set()          # cells with an observed obstacle nearby
         self.unseen = set()           # cells not observed free within the radius (unknown nearby)
         self.fcu = AIR
@@ -132,6 +133,24 @@ def test_pilot_switch_to_offboard_engages():
     h.tick()
     h.tick(mode=OFFBOARD)
     assert h.fsm.state == APPROACH and h.fsm.reason == "target selected"
+
+
+def test_failsafe_loiter_after_a_link_loss_resumes_but_a_pilots_loiter_hands_over():
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (2.0, 0.0, 10.0)
+    assert h.fsm.state == APPROACH
+    assert h.run(3.0, connected=False)[-1] == Command()   # link lost: command nothing
+    h.map()
+    h.tick(connected=True, mode="AUTO.LOITER")             # back, in PX4's stream-loss failsafe
+    assert h.fsm.state == APPROACH                         # resumed (held, then the target again)
+    commands = h.run(1.2)
+    assert all(c.setpoint is not None for c in commands)
+    assert any(c.mode == OFFBOARD for c in commands)       # OFFBOARD again after a second of stream
+    h.tick(mode=OFFBOARD)
+    assert h.fsm.state == APPROACH
+    h.tick(mode="AUTO.LOITER")                             # the link was fine: the pilot's choice
+    assert h.fsm.state == IDLE and h.fsm.reason == "pilot switched to AUTO.LOITER"
 
 
 def test_offboard_flown_by_another_controller_is_not_a_switch():
@@ -308,6 +327,26 @@ def test_pilot_mode_change_disengages():
     h.tick(mode="POSCTL")
     assert h.fsm.state == IDLE and h.fsm.reason == "pilot switched to POSCTL"
     assert h.tick().mode is None
+
+
+def test_own_late_mode_request_after_an_abort_is_not_a_pilot_switch():
+    """DESCEND asks for AUTO.LAND, the next map aborts at once (still in OFFBOARD); the AUTO.LAND
+    request, already on its way, takes effect afterwards: the machine asks for OFFBOARD again
+    instead of disengaging (and landing by someone it saw). A later switch is the pilot's."""
+    h = Harness()
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    assert h.tick().mode == AUTO_LAND and h.fsm.state == DESCEND
+    h.blocked.add((5, 0))
+    h.map()
+    h.tick()
+    assert h.fsm.state == ABORT
+    command = h.tick(mode=AUTO_LAND)
+    assert h.fsm.state == ABORT and command.mode == OFFBOARD
+    h.tick(mode=OFFBOARD)
+    h.run(1.1)
+    h.tick(mode=AUTO_LAND)
+    assert h.fsm.state == IDLE and h.fsm.reason == "pilot switched to AUTO.LAND"
 
 
 def test_disarm_during_approach_disengages_and_during_descent_lands():

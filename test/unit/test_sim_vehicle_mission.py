@@ -10,13 +10,14 @@ from safety_pipeline.sim.mission import (DONE, ENGAGE, HANDED_OVER, MissionError
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.vehicle import ON_GROUND, Vehicle as Multirotor
 
-SCENARIOS = sorted((REPO / "config" / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted(p for p in (REPO / "config" / "scenarios").glob("*.yaml") if p.name != "suites.yaml")
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_every_scenario_mission_parses(path):
     mission = parse_mission(load_scenario(path).mission, f"{path}: mission")
-    assert mission.altitude > 0 and mission.waypoints and mission.engage_time >= mission.survey_duration
+    # No survey waypoints is a hover over home (no_safe_spot).
+    assert mission.altitude > 0 and mission.engage_time >= mission.survey_duration
 
 
 def test_scenario_fields_are_read():

@@ -29,6 +29,7 @@ from typing import Optional, Tuple
 
 IDLE, HOLD, APPROACH, DESCEND, ABORT, LANDED = "IDLE", "HOLD", "APPROACH", "DESCEND", "ABORT", "LANDED"
 OFFBOARD, AUTO_LAND = "OFFBOARD", "AUTO.LAND"
+FAILSAFE_LOITER = "AUTO.LOITER"  # PX4 (and the emulator) on a lost OFFBOARD stream, no RC
 LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND = 0, 1  # mavros_msgs/ExtendedState.LANDED_STATE_*
 DESCENTS = ("auto_land", "offboard")
 
@@ -36,7 +37,7 @@ DESCENTS = ("auto_land", "offboard")
 @dataclass(frozen=True)
 class FsmConfig:
     approach_altitude: float = 10.0
-    arrival_tolerance: float = 1.0
+    arrival_tolerance: float = 0.3
     map_timeout: float = 3.0
     descent: str = "auto_land"
     descent_rate: float = 1.0
@@ -83,6 +84,8 @@ class LandingStateMachine:
         self.expected_mode = None
         self.mode_confirmed = False
         self.last_request = -math.inf
+        self.requested_at = {}       # mode -> clock time of the machine's latest request for it
+        self.link_interrupted = False  # the FCU link was lost while engaged, since the last confirmed mode
         self.descent_start = None
 
     # ------------------------------------------------------------------ inputs
@@ -121,6 +124,8 @@ class LandingStateMachine:
 
     def _decide(self, fcu, pose):
         if not fcu.connected or pose is None:
+            if not fcu.connected and self.state not in (IDLE, LANDED):
+                self.link_interrupted = True
             return Command()
         self._watch_pilot_and_arming(fcu)
         if self.state == LANDED:
@@ -216,11 +221,11 @@ class LandingStateMachine:
         self._expect(mode)
         now = self.clock()
         if self.fcu.mode == mode:
-            self.mode_confirmed = True
+            self.mode_confirmed, self.link_interrupted = True, False
             return Command(setpoint=setpoint)
         streamed = self.stream_since is not None and now - self.stream_since >= self.config.offboard_warmup
         if (streamed or not wait_for_stream) and now - self.last_request >= self.config.request_interval:
-            self.last_request = now
+            self.last_request = self.requested_at[mode] = now
             return Command(setpoint=setpoint, mode=mode)
         return Command(setpoint=setpoint)
 
@@ -236,7 +241,18 @@ class LandingStateMachine:
         if not fcu.armed:
             self._enter(LANDED if self.state == DESCEND else IDLE, "disarmed")
         elif self.mode_confirmed and fcu.mode != self.expected_mode:
-            self._enter(IDLE, f"pilot switched to {fcu.mode}")
+            if self.clock() - self.requested_at.get(fcu.mode, -math.inf) <= self.config.request_interval:
+                # The machine's own request for that mode, already on its way when the machine
+                # changed its mind (a descent aborted in the tick after it began), took effect late:
+                # not the pilot. Ask for the expected mode again at once.
+                self.mode_confirmed, self.last_request = False, -math.inf
+            elif self.link_interrupted and fcu.mode == FAILSAFE_LOITER:
+                # PX4's own failsafe for the setpoint stream lost with the link, not the pilot:
+                # hold where the vehicle is and resume (OFFBOARD again after a second of stream).
+                self.link_interrupted, self.mode_confirmed, self.last_request = False, False, -math.inf
+                self._to_hold(self.pose, f"FCU link back, vehicle in failsafe {fcu.mode}: resuming")
+            else:
+                self._enter(IDLE, f"pilot switched to {fcu.mode}")
 
     def _engage_refusal(self, by_pilot):
         if not self.fcu.connected:

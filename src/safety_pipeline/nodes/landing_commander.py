@@ -23,9 +23,9 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core import landing
+from safety_pipeline.core import landing, tracking
 from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine
-from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets
+from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
 from safety_pipeline.nodes.params import get_param
 
 # The authors' /occupancy_output convention: inflation 100, candidates -120, active target -150.
@@ -66,7 +66,7 @@ class LandingCommander:
             minimum_stride=get_param("minimum_stride", 1, int, lambda v: v >= 1, ">= 1"))
         fsm_config = FsmConfig(
             approach_altitude=get_param("approach_altitude", 10.0, float, *positive),
-            arrival_tolerance=get_param("arrival_tolerance", 1.0, float, *positive),
+            arrival_tolerance=get_param("arrival_tolerance", 0.3, float, *positive),
             map_timeout=get_param("map_timeout", 3.0, float, *positive),
             descent=get_param("descent", "auto_land", str, lambda v: v in DESCENTS, "one of " + ", ".join(DESCENTS)),
             descent_rate=get_param("descent_rate", 1.0, float, *positive),
@@ -76,15 +76,24 @@ class LandingCommander:
             engage_on_offboard=get_param("engage_on_offboard", True, bool),
             auto_engage=get_param("auto_engage", False, bool))
         self.land_to_base = get_param("land_to_base", False, bool)
+        self.fcu_timeout = get_param("fcu_timeout", 1.5, float, *positive)
         rate = get_param("setpoint_rate", 30.0, float, lambda v: 20.0 <= v <= 200.0, "in 20..200 Hz")
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.pose_source = get_param("pose_source", "topic", str, lambda v: v in ("topic", "tf"), "topic or tf")
         self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name")
+        # Predicted occupancy of the people tracks (beyond the paper; README: people_tracker).
+        self.predict = get_param("predict", False, bool)
+        self.prediction_horizon = get_param("prediction_horizon", 3.0, float, *positive)
+        self.prediction_sigma = get_param("prediction_sigma", 2.0, float, *nonneg)
+        self.person_radius = get_param("person_radius", 0.4, float, *nonneg)
+        self.map_timeout = fsm_config.map_timeout
+        self.tracks_msg = None
 
         self.search = landing.LandingSearch(self.search_config)
         self.lock = threading.Lock()
         self.fsm = LandingStateMachine(fsm_config, clock=rospy.get_time)
         self.fcu = FcuStatus()
+        self.last_fcu_time = None
         self.landed_state = 0
         self.pose_msg = None
         self.last_state = None
@@ -105,6 +114,8 @@ class LandingCommander:
         if self.pose_source == "topic":
             rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=10)
         self.map_sub = rospy.Subscriber("projected_map", NumpyGrid, self.on_map, queue_size=1, buff_size=2 ** 26)
+        if self.predict:
+            self.tracks_sub = rospy.Subscriber("tracks", Tracks, self.on_tracks, queue_size=1)
         rospy.Service("~engage", Trigger, self.on_engage)
         self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.on_tick)
 
@@ -113,11 +124,13 @@ class LandingCommander:
         with self.lock:
             self.fcu = FcuStatus(connected=msg.connected, armed=msg.armed, mode=msg.mode,
                                  landed_state=self.landed_state)
+            self.last_fcu_time = rospy.get_time()
 
     def on_extended_state(self, msg):
         with self.lock:
             self.landed_state = msg.landed_state
             self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
+            self.last_fcu_time = rospy.get_time()
 
     def on_pose(self, msg):
         p, q = msg.pose.position, msg.pose.orientation
@@ -125,6 +138,31 @@ class LandingCommander:
             rospy.logerr_throttle(5.0, f"landing_commander: dropped pose: not finite, position ({p.x}, {p.y}, {p.z})")
             return
         self.pose_msg = msg
+        self.last_fcu_time = rospy.get_time()
+
+    def on_tracks(self, msg):
+        try:
+            if msg.header.frame_id != self.frame_id:
+                raise conversions.ConversionError(f"tracks are in frame '{msg.header.frame_id}', not '{self.frame_id}'")
+            arrays = conversions.msg_to_tracks(msg)
+        except conversions.ConversionError as error:
+            rospy.logerr_throttle_identical(5.0, f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
+            return
+        self.tracks_msg = (msg.header.stamp, arrays)
+
+    def with_predicted(self, grid, meta, origin, stamp):
+        """``grid`` with the cells the tracked people may reach within prediction_horizon occupied."""
+        if self.tracks_msg is None:
+            return grid
+        tracks_stamp, (_ids, state, covariance) = self.tracks_msg
+        lead = (stamp - tracks_stamp).to_sec()
+        if lead > self.map_timeout:
+            rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
+            return grid
+        cells = tracking.predicted_cells(state, covariance, self.prediction_horizon, grid.shape, meta.resolution,
+                                         *origin, lead=lead, person_radius=self.person_radius,
+                                         sigma=self.prediction_sigma)
+        return np.where(cells, np.int8(INFLATED), grid)
 
     def on_engage(self, _request):
         with self.lock:
@@ -172,6 +210,8 @@ class LandingCommander:
         except conversions.ConversionError as error:
             rospy.logerr("landing_commander: dropped map on %s: %s", self.map_sub.resolved_name, error)
             return
+        if self.predict:
+            grid = self.with_predicted(grid, meta, (origin_x, origin_y), msg.header.stamp)
         t1 = time.perf_counter()
         pose = self.current_pose()
         ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]
@@ -250,7 +290,10 @@ class LandingCommander:
     def on_tick(self, _event):
         pose = self.current_pose()
         with self.lock:
-            command = self.fsm.step(self.fcu, pose[0] if pose else None)
+            fcu = self.fcu
+            if self.last_fcu_time is None or rospy.get_time() - self.last_fcu_time > self.fcu_timeout:
+                fcu = replace(fcu, connected=False)  # nothing from the FCU: the link is down
+            command = self.fsm.step(fcu, pose[0] if pose else None)
             state, reason = self.fsm.state, self.fsm.reason
         if (state, reason) != self.last_state:
             rospy.loginfo("landing_commander: state %s (%s)", state, reason)

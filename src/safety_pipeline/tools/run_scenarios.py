@@ -35,7 +35,11 @@ SUITES = PACKAGE / "config" / "scenarios" / "suites.yaml"
 MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
 # Comparisons: label -> [(variant label, extra mission.launch args)]; every run of the selection
 # is repeated for each variant (``--compare NAME``).
-COMPARISONS = {}
+COMPARISONS = {
+    # The paper's commander against the one that also avoids the tracked people's predicted paths
+    # (README: people_tracker).
+    "predict": [("paper", {"predict": "false"}), ("predict", {"predict": "true"})],
+}
 STARTUP_S = 60.0   # wall s allowed for the launch to come up, on top of the mission's own limit
 
 
@@ -236,6 +240,17 @@ def summarise(rows):
             "reaction_s_median": statistics.median(reactions) if reactions else None}
 
 
+def compare(rows, variants):
+    """Per variant label, the aggregate of its rows plus the mean touchdown distance."""
+    out = {}
+    for label, _args in variants:
+        mine = [r for r in rows if r["variant"] == label]
+        distances = [r["min_distance_m"] for r in mine if r["min_distance_m"] is not None
+                     and math.isfinite(r["min_distance_m"])]
+        out[label] = dict(summarise(mine), min_distance_m_mean=statistics.fmean(distances) if distances else None)
+    return out
+
+
 def _fmt(value, digits=2):
     if value is None:
         return "-"
@@ -350,6 +365,13 @@ def main(argv=None):
     summary = summarise(rows)
     print(table(rows, summary))
     result = {"runs": rows, "summary": summary}
+    if args.compare:
+        result["variants"] = compare(rows, variants)
+        for label, s in result["variants"].items():
+            print(f"{label}: runs {s['runs']}, success "
+                  f"{_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, touchdown distance "
+                  f"mean {_fmt(s['min_distance_m_mean'])} m, min {_fmt(s['min_distance_m_min'])} m, "
+                  f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=1))

@@ -1,0 +1,12 @@
+# people_tracker defaults (see README, section people_tracker, for every parameter).
+min_hits: 4                   # consecutive detections that confirm a track
+max_age: 2.0                  # s without a detection before a track is deleted
+gate: 3.5                     # Mahalanobis distance (sigmas) beyond which a detection cannot join a track
+merge_radius: 0.5             # m, detections (and tracks) closer than this are one person
+process_noise: 0.4            # m/s^2, std of the white acceleration of the constant-velocity model
+measurement_noise: 0.2        # m, std of a detection's position
+initial_velocity_std: 1.5     # m/s, velocity std of a new track
+max_position_std: 2.0         # m, cap of a track's position std (long gaps)
+max_velocity_std: 2.0         # m/s, cap of a track's velocity std
+frame_id: map                 # frame of the tracks (the clouds are transformed into it)
+tf_timeout: 0.1               # s to wait for the cloud's transform

@@ -1,0 +1,33 @@
+<launch>
+  <!-- The people tracker: constant-velocity Kalman tracks of the point cloud generator's people,
+       in the map frame; see README. Every tunable is an arg (defaults = config/people_tracker.yaml). -->
+  <arg name="min_hits" default="4" doc="consecutive detections that confirm a track"/>
+  <arg name="max_age" default="2.0" doc="s without a detection before a track is deleted"/>
+  <arg name="gate" default="3.5" doc="Mahalanobis distance (sigmas) beyond which a detection cannot join a track"/>
+  <arg name="merge_radius" default="0.5" doc="m, detections (and tracks) closer than this are one person"/>
+  <arg name="process_noise" default="0.4" doc="m/s^2, std of the white acceleration"/>
+  <arg name="measurement_noise" default="0.2" doc="m, std of a detection's position"/>
+  <arg name="initial_velocity_std" default="1.5" doc="m/s, velocity std of a new track"/>
+  <arg name="max_position_std" default="2.0" doc="m, cap of a track's position std"/>
+  <arg name="max_velocity_std" default="2.0" doc="m/s, cap of a track's velocity std"/>
+  <arg name="frame_id" default="map" doc="frame of the tracks"/>
+  <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
+  <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (x, y, z) of the people"/>
+  <arg name="name" default="people_tracker"/>
+  <arg name="output" default="screen"/>
+  <node pkg="safety_pipeline" type="people_tracker" name="$(arg name)" output="$(arg output)">
+    <rosparam command="load" file="$(find safety_pipeline)/config/people_tracker.yaml"/>
+    <param name="min_hits" value="$(arg min_hits)"/>
+    <param name="max_age" value="$(arg max_age)"/>
+    <param name="gate" value="$(arg gate)"/>
+    <param name="merge_radius" value="$(arg merge_radius)"/>
+    <param name="process_noise" value="$(arg process_noise)"/>
+    <param name="measurement_noise" value="$(arg measurement_noise)"/>
+    <param name="initial_velocity_std" value="$(arg initial_velocity_std)"/>
+    <param name="max_position_std" value="$(arg max_position_std)"/>
+    <param name="max_velocity_std" value="$(arg max_velocity_std)"/>
+    <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="tf_timeout" value="$(arg tf_timeout)"/>
+    <remap from="PointCloud" to="$(arg cloud)"/>
+  </node>
+</launch>

@@ -1,0 +1,286 @@
+"""People tracking and predicted occupancy, ROS-free: map-frame points in, tracks out.
+
+Tracker
+    One constant-velocity Kalman filter per person, state (x, y, vx, vy) in the map frame, all
+    tracks held in stacked arrays so that a step for 50 people is a handful of numpy calls.
+    Every :meth:`Tracker.step` (one point cloud at time t):
+
+    1. drops non-finite points and merges detections closer than ``merge_radius`` (duplicates of
+       one person: connected components of the close pairs, replaced by their mean);
+    2. deletes tracks not seen for longer than ``max_age`` s;
+    3. predicts every track to t (white-acceleration process noise ``process_noise``); the
+       standard deviations of position and velocity are then capped at ``max_position_std`` and
+       ``max_velocity_std`` (P <- D P D with a diagonal D <= 1, which keeps P positive
+       semi-definite), so that gaps of seconds neither blow up the covariance nor widen the gate
+       without bound;
+    4. associates tracks and detections by the Hungarian method
+       (``scipy.optimize.linear_sum_assignment``) on the squared Mahalanobis distance, pairs
+       beyond ``gate`` (Mahalanobis, in sigmas) refused;
+    5. updates the matched tracks; a tentative track that misses a cloud is deleted, one matched
+       ``min_hits`` times in a row is confirmed; every unmatched detection starts a tentative
+       track (so a burst of false positives only makes tentative tracks that die at once);
+    6. deletes a track that has come within ``merge_radius`` of an older confirmed one (one
+       person, two tracks: the older id survives).
+
+Predicted occupancy
+    :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon:
+    its constant-velocity path widened by its body radius plus ``sigma`` standard deviations of
+    the predicted position (the covariance propagated along the path).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
+
+# Cost of a refused pair in the assignment (larger than any gated squared distance).
+_REFUSED = 1e12
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Parameters of the tracker (the people_tracker node's ~parameters of the same names)."""
+
+    min_hits: int = 4                 # consecutive matches that confirm a track
+    max_age: float = 2.0              # s without a match before a track is deleted
+    gate: float = 3.5                 # Mahalanobis distance (sigmas) beyond which a pair is refused
+    merge_radius: float = 0.5         # m, detections (and tracks) closer than this are one person
+    process_noise: float = 0.4        # m/s^2, std of the white acceleration of the CV model
+    measurement_noise: float = 0.2    # m, std of a detection's position
+    initial_velocity_std: float = 1.5  # m/s, velocity std of a new track
+    max_position_std: float = 2.0     # m, cap of the position std
+    max_velocity_std: float = 2.0     # m/s, cap of the velocity std
+
+    def check(self):
+        """Raise ValueError naming the first out-of-range field."""
+        rules = [("min_hits", self.min_hits >= 1, ">= 1")]
+        for name in ("max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
+                     "initial_velocity_std", "max_position_std", "max_velocity_std"):
+            rules.append((name, getattr(self, name) > 0, "> 0"))
+        for name, ok, expectation in rules:
+            if not ok:
+                raise ValueError(f"{name} = {getattr(self, name)!r} is out of range: must be {expectation}")
+
+
+@dataclass(frozen=True)
+class Tracks:
+    """Snapshot of the tracks at ``time``: arrays with one row per track."""
+
+    time: float
+    ids: np.ndarray          # (n,) int64
+    state: np.ndarray        # (n, 4) x, y, vx, vy (m, m/s)
+    covariance: np.ndarray   # (n, 4, 4)
+    hits: np.ndarray         # (n,) matches so far
+    confirmed: np.ndarray    # (n,) bool
+    unseen: np.ndarray       # (n,) s since the last detection
+
+    def __len__(self):
+        return len(self.ids)
+
+
+def clean_points(points, merge_radius):
+    """(m, 2) finite x, y of ``points`` ((N, >=2) array), detections closer than ``merge_radius``
+    merged into their mean (connected components of the close pairs, by propagating the smallest
+    index along the pairs: a few vectorised passes, cheaper than a sparse graph for a handful)."""
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or points.shape[1] < 2:
+        raise ValueError(f"points must have shape (N, 2) or (N, 3), got {points.shape}")
+    xy = points[:, :2]
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    if len(xy) < 2:
+        return xy
+    pairs = cKDTree(xy).query_pairs(merge_radius, output_type="ndarray")
+    if len(pairs) == 0:
+        return xy
+    label = np.arange(len(xy))
+    a, b = pairs[:, 0], pairs[:, 1]
+    while True:
+        low = np.minimum(label[a], label[b])
+        if np.array_equal(low, label[a]) and np.array_equal(low, label[b]):
+            break
+        np.minimum.at(label, a, low)
+        np.minimum.at(label, b, low)
+    _, label = np.unique(label, return_inverse=True)
+    count = label.max() + 1
+    sizes = np.bincount(label, minlength=count)[:, None]
+    return np.stack([np.bincount(label, xy[:, 0], count), np.bincount(label, xy[:, 1], count)], axis=1) / sizes
+
+
+class Tracker:
+    """Multi-person tracker: constant-velocity Kalman filters, Hungarian association (see module)."""
+
+    def __init__(self, config=TrackerConfig()):
+        config.check()
+        self.config = config
+        self.time = None
+        self.next_id = 1
+        self.ids = np.zeros(0, np.int64)
+        self.x = np.zeros((0, 4))
+        self.P = np.zeros((0, 4, 4))
+        self.hits = np.zeros(0, np.int64)
+        self.confirmed = np.zeros(0, bool)
+        self.last_seen = np.zeros(0)
+        self._cap = np.array([config.max_position_std] * 2 + [config.max_velocity_std] * 2)
+        self._R = np.eye(2) * config.measurement_noise ** 2
+        self._P0 = np.diag([config.measurement_noise ** 2] * 2 + [config.initial_velocity_std ** 2] * 2)
+
+    def tracks(self, confirmed_only=True):
+        """The current tracks (confirmed only by default)."""
+        keep = self.confirmed if confirmed_only else np.ones(len(self.ids), bool)
+        now = self.time if self.time is not None else 0.0
+        return Tracks(now, self.ids[keep], self.x[keep].copy(), self.P[keep].copy(), self.hits[keep].copy(),
+                      self.confirmed[keep].copy(), now - self.last_seen[keep])
+
+    def step(self, points, t):
+        """Process one cloud of person points (map frame, (N, 2) or (N, 3)) taken at ``t`` (s).
+
+        Returns the confirmed tracks. Raises ValueError for a time before the previous cloud's
+        (the state is left as it was).
+        """
+        t = float(t)
+        if not np.isfinite(t):
+            raise ValueError(f"time is not finite: {t}")
+        if self.time is not None and t < self.time:
+            raise ValueError(f"time {t:.3f} s is before the previous cloud's {self.time:.3f} s")
+        cfg = self.config
+        z = clean_points(points, cfg.merge_radius)
+        self._delete(t - self.last_seen > cfg.max_age)
+        if self.time is not None:
+            self._predict(t - self.time)
+        self.time = t
+        rows, cols = self._associate(z)
+        self._update(rows, z[cols], t)
+        missed = np.ones(len(self.ids), bool)
+        missed[rows] = False
+        self._delete(missed & ~self.confirmed)
+        unmatched = np.ones(len(z), bool)
+        unmatched[cols] = False
+        self._birth(z[unmatched], t)
+        self._suppress_duplicates()
+        return self.tracks()
+
+    # ------------------------------------------------------------------ filter steps
+    def _predict(self, dt):
+        if dt <= 0.0 or len(self.ids) == 0:
+            return
+        F = np.eye(4)
+        F[0, 2] = F[1, 3] = dt
+        q = self.config.process_noise ** 2
+        self.x = self.x @ F.T
+        P = F @ self.P @ F.T
+        # White-acceleration noise of the constant-velocity model, per axis [[dt^3/3, dt^2/2], [dt^2/2, dt]].
+        for i in (0, 1):
+            P[:, i, i] += q * dt ** 3 / 3.0
+            P[:, i, i + 2] += q * dt ** 2 / 2.0
+            P[:, i + 2, i] += q * dt ** 2 / 2.0
+            P[:, i + 2, i + 2] += q * dt
+        std = np.sqrt(np.diagonal(P, axis1=1, axis2=2))
+        scale = np.minimum(1.0, self._cap / np.maximum(std, 1e-12))
+        self.P = P * scale[:, :, None] * scale[:, None, :]
+
+    def _associate(self, z):
+        """(track rows, detection columns) of the accepted pairs."""
+        if len(self.ids) == 0 or len(z) == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        S = self.P[:, :2, :2] + self._R
+        S_inv = np.linalg.inv(S)
+        d = z[None, :, :] - self.x[:, None, :2]                      # (n, m, 2)
+        cost = np.einsum("nmi,nij,nmj->nm", d, S_inv, d)
+        gate = self.config.gate ** 2
+        cost = np.where(cost <= gate, cost, _REFUSED)
+        rows, cols = linear_sum_assignment(cost)
+        ok = cost[rows, cols] <= gate
+        return rows[ok], cols[ok]
+
+    def _update(self, rows, z, t):
+        if len(rows) == 0:
+            return
+        x, P = self.x[rows], self.P[rows]
+        S = P[:, :2, :2] + self._R
+        K = P[:, :, :2] @ np.linalg.inv(S)                            # (k, 4, 2)
+        self.x[rows] = x + np.einsum("kij,kj->ki", K, z - x[:, :2])
+        P = P - K @ P[:, :2, :]
+        self.P[rows] = 0.5 * (P + P.transpose(0, 2, 1))
+        self.hits[rows] += 1
+        self.last_seen[rows] = t
+        self.confirmed[rows] |= self.hits[rows] >= self.config.min_hits
+
+    def _birth(self, z, t):
+        n = len(z)
+        if n == 0:
+            return
+        self.ids = np.concatenate([self.ids, np.arange(self.next_id, self.next_id + n)])
+        self.next_id += n
+        self.x = np.concatenate([self.x, np.column_stack([z, np.zeros((n, 2))])])
+        self.P = np.concatenate([self.P, np.repeat(self._P0[None], n, axis=0)])
+        self.hits = np.concatenate([self.hits, np.ones(n, np.int64)])
+        self.confirmed = np.concatenate([self.confirmed, np.full(n, self.config.min_hits <= 1)])
+        self.last_seen = np.concatenate([self.last_seen, np.full(n, t)])
+
+    def _suppress_duplicates(self):
+        """Delete every track within merge_radius of an older confirmed track."""
+        if len(self.ids) < 2:
+            return
+        pairs = cKDTree(self.x[:, :2]).query_pairs(self.config.merge_radius, output_type="ndarray")
+        if len(pairs) == 0:
+            return
+        # Rows are in birth order (ids ascending): the first of a pair is the older track.
+        older, newer = pairs.min(axis=1), pairs.max(axis=1)
+        doomed = np.zeros(len(self.ids), bool)
+        doomed[newer[self.confirmed[older]]] = True
+        self._delete(doomed)
+
+    def _delete(self, mask):
+        if not mask.any():
+            return
+        keep = ~mask
+        self.ids, self.x, self.P = self.ids[keep], self.x[keep], self.P[keep]
+        self.hits, self.confirmed, self.last_seen = self.hits[keep], self.confirmed[keep], self.last_seen[keep]
+
+
+def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, origin_y, lead=0.0,
+                    person_radius=0.4, sigma=2.0):
+    """bool (h, w) grid of the cells the tracks may occupy from now until ``horizon`` s ahead.
+
+    ``state`` (n, 4) x, y, vx, vy and ``covariance`` (n, 4, 4) of the tracks at their time;
+    ``lead`` (s, >= 0) is how much older the tracks are than the grid, so the path runs over
+    [0, lead + horizon] s of track time. Along each track's constant-velocity path every cell
+    whose centre lies within ``person_radius + sigma * std`` of the predicted position is marked,
+    std the square root of the largest eigenvalue of the propagated position covariance
+    (P_pp + tau (P_pv + P_vp) + tau^2 P_vv; process noise not added). The path is sampled at
+    steps of at most half a cell and half the body radius, so the union of the discs covers it;
+    only the cells of each path's bounding box are examined.
+    Grid convention of :mod:`safety_pipeline.conversions` (row = y, column = x).
+    """
+    height, width = shape
+    mask = np.zeros((height, width), bool)
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    covariance = np.asarray(covariance, dtype=float).reshape(-1, 4, 4)
+    span = max(0.0, lead) + horizon
+    step = min(0.5 * resolution, 0.5 * person_radius)
+    for (x, y, vx, vy), P in zip(state, covariance):
+        count = max(2, int(np.ceil(np.hypot(vx, vy) * span / step)) + 1)
+        tau = np.linspace(0.0, span, count)
+        cov = (P[None, :2, :2] + tau[:, None, None] * (P[None, :2, 2:] + P[None, 2:, :2])
+               + (tau ** 2)[:, None, None] * P[None, 2:, 2:])
+        radius = person_radius + sigma * np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0))
+        px, py = x + vx * tau, y + vy * tau
+        # Only the cells of the path's bounding box (widened by the largest radius) are examined.
+        reach = radius.max()
+        row0, col0 = _cell(py.min() - reach, origin_y, resolution), _cell(px.min() - reach, origin_x, resolution)
+        row1, col1 = _cell(py.max() + reach, origin_y, resolution), _cell(px.max() + reach, origin_x, resolution)
+        row0, col0, row1, col1 = max(row0, 0), max(col0, 0), min(row1 + 1, height), min(col1 + 1, width)
+        if row0 >= row1 or col0 >= col1:
+            continue
+        cy = origin_y + (np.arange(row0, row1) + 0.5) * resolution
+        cx = origin_x + (np.arange(col0, col1) + 0.5) * resolution
+        inside = np.zeros((row1 - row0, col1 - col0), bool)
+        for sx, sy, r in zip(px, py, radius):
+            inside |= (cy[:, None] - sy) ** 2 + (cx[None, :] - sx) ** 2 <= r * r
+        mask[row0:row1, col0:col1] |= inside
+    return mask
+
+
+def _cell(value, origin, resolution):
+    """Index of the cell containing ``value`` along one axis, clipped to a sane integer range."""
+    return int(np.clip(np.floor((value - origin) / resolution), -2 ** 31, 2 ** 31))

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Two real landing commanders on one map stream: the paper's (predict false) and the predictive
+one (predict true, prediction_horizon 3 s). A walker 5 m west of home heads east at 1.5 m/s,
+straight at the free cells nearest home; the map holds only its present cell (what the temporal
+octomap shows). The predictive commander must keep its targets safety_dist away from the
+walker's predicted path, the paper's picks a target on it; stale, malformed and foreign-frame
+tracks are not used."""
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import Header
+
+from safety_pipeline import conversions
+from safety_pipeline.conversions import GridMeta
+from safety_pipeline.msg import LandingTargets, Tracks
+from rostest_helpers import wait_for
+
+META = GridMeta(1.0, -20.0, -20.0, "map")
+WALKER = np.array([-5.0, 0.5, 1.5, 0.0])    # x, y, vx, vy
+HORIZON, SAFETY = 3.0, 2.0
+COVARIANCE = np.diag([0.01, 0.01, 0.01, 0.01])
+
+
+def path_distance(x, y):
+    """Distance from (x, y) to the walker's path over the horizon (a segment)."""
+    a, d = WALKER[:2], WALKER[2:] * HORIZON
+    s = np.clip(np.dot([x, y] - a, d) / np.dot(d, d), 0.0, 1.0)
+    return float(np.hypot(*(a + s * d - [x, y])))
+
+
+class TestPredict(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_landing_commander_predict")
+        cls.targets = {"paper": [], "predictive": []}
+        for name, store in cls.targets.items():
+            rospy.Subscriber(f"/{name}/Debug_Landing_Targets", LandingTargets, store.append)
+        cls.logs = []
+        rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg))
+        cls.map_pub = rospy.Publisher("/projected_map", OccupancyGrid, queue_size=5)
+        cls.tracks_pub = rospy.Publisher("/test/tracks", Tracks, queue_size=5)
+        cls.grid = np.zeros((40, 40), np.int8)
+        row, col = META.world_to_cell(*WALKER[:2])
+        cls.grid[row, col] = 100
+        cls.tracks = "good"
+        cls.timer = rospy.Timer(rospy.Duration(0.2), cls.publish)
+        # Both commanders up (targets flowing) and the predictive one subscribed to the tracks.
+        wait_for(lambda: all(cls.targets.values()) and cls.tracks_pub.get_num_connections() > 0, 30.0,
+                 "both commanders")
+        rospy.sleep(0.5)
+
+    @classmethod
+    def publish(cls, _event):
+        now = rospy.Time.now()
+        state, frame = WALKER[None], "map"
+        if cls.tracks == "nan":
+            state = np.array([[np.nan, 0.5, 1.5, 0.0]])
+        elif cls.tracks == "foreign":
+            frame = "elsewhere"
+        if cls.tracks != "none":
+            header = Header(stamp=now, frame_id=frame)
+            cls.tracks_pub.publish(conversions.tracks_to_msg([7], state, COVARIANCE[None], [20], [0.0], header))
+            rospy.sleep(0.05)
+        cls.map_pub.publish(conversions.array_to_grid(cls.grid, META, stamp=now))
+
+    def latest(self, name, after):
+        """The first targets of ``name`` received after time ``after`` (waits for them)."""
+        store = self.targets[name]
+        wait_for(lambda: store and store[-1].header.stamp.to_sec() > after, 5.0, f"{name} targets")
+        return store[-1].targets
+
+    def test_1_predictive_targets_avoid_the_predicted_path(self):
+        start = rospy.get_time() + 0.5
+        paper, predictive = self.latest("paper", start), self.latest("predictive", start)
+        self.assertLess(path_distance(paper[0].x, paper[0].y), SAFETY)       # the paper lands in the way
+        self.assertGreater(paper[0].distance, 0.0)
+        for target in predictive:
+            self.assertGreater(path_distance(target.x, target.y), SAFETY + 0.4,
+                               f"target ({target.x}, {target.y}) lies near the walker's path")
+        self.assertGreater(predictive[0].distance, paper[0].distance)
+
+    def check_prediction_not_used(self, mode, log_text):
+        type(self).tracks = mode
+        start = rospy.get_time() + 1.2       # the last good tracks are older than map_timeout by then
+        rospy.sleep(1.3)
+        paper, predictive = self.latest("paper", start), self.latest("predictive", start)
+        self.assertAlmostEqual(predictive[0].x, paper[0].x)
+        self.assertAlmostEqual(predictive[0].y, paper[0].y)
+        if log_text:
+            wait_for(lambda: any(log_text in m for m in self.logs), 5.0, f"log line '{log_text}'")
+        type(self).tracks = "good"
+        rospy.sleep(0.5)
+        self.test_1_predictive_targets_avoid_the_predicted_path()
+
+    def test_2_stale_tracks_are_not_used(self):
+        self.check_prediction_not_used("none", "older than the map: not used")
+
+    def test_3_non_finite_tracks_are_dropped(self):
+        self.check_prediction_not_used("nan", "dropped tracks on /test/tracks: track 7: position, velocity")
+
+    def test_4_tracks_in_another_frame_are_dropped(self):
+        self.check_prediction_not_used("foreign", "tracks are in frame 'elsewhere'")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("safety_pipeline", "landing_commander_predict", TestPredict)

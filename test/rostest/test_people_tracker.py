@@ -1,0 +1,137 @@
+#!/usr/bin/env python3
+"""Drives the real people_tracker: clouds (x, y, z, confidence) at 10 Hz in the left optical frame
+of a camera 12 m above the ground (static tf map -> stereo_cam_optical), two walkers at 0.9 m/s
+and a standing person, every cloud with a NaN point and a duplicate; then malformed clouds and
+clouds in an unknown frame; then a bad parameter."""
+import subprocess
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from rosgraph_msgs.msg import Log
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from safety_pipeline import conversions
+from safety_pipeline.msg import Tracks
+from safety_pipeline.sim.camera import optical_pose, vehicle_pose
+from rostest_helpers import wait_for
+
+T_MAP_OPTICAL = optical_pose(vehicle_pose(10.0, 5.0, 12.0, 0.3), (0.0, 0.0, 0.0))
+FRAME = "stereo_cam_optical"
+VELOCITY = np.array([[0.9, 0.0], [0.0, -0.9], [0.0, 0.0]])
+START = np.array([[4.0, 2.0], [14.0, 10.0], [10.0, 6.0]])
+RATE = 10.0
+
+
+def truth(t):
+    return START + VELOCITY * t
+
+
+class CloudSource:
+    """Publishes the people's cloud at RATE Hz; ``extra`` clouds (bad ones) go out before each."""
+
+    def __init__(self):
+        self.rng = np.random.default_rng(0)
+        self.extra = None
+        self.pub = rospy.Publisher("/PointCloud", PointCloud2, queue_size=10)
+        transform = TransformStamped()
+        transform.header.stamp = rospy.Time.now()
+        transform.header.frame_id, transform.child_frame_id = "map", FRAME
+        (transform.transform.translation.x, transform.transform.translation.y,
+         transform.transform.translation.z) = T_MAP_OPTICAL[:3, 3]
+        q = Rotation.from_matrix(T_MAP_OPTICAL[:3, :3]).as_quat()
+        (transform.transform.rotation.x, transform.transform.rotation.y, transform.transform.rotation.z,
+         transform.transform.rotation.w) = q
+        self.tf = tf2_ros.StaticTransformBroadcaster()
+        self.tf.sendTransform(transform)
+        rospy.sleep(0.5)
+        self.start = rospy.get_time()
+        self.timer = rospy.Timer(rospy.Duration(1.0 / RATE), self.publish)
+
+    def publish(self, _event):
+        now = rospy.Time.now()
+        header = Header(stamp=now, frame_id=FRAME)
+        if self.extra is not None:
+            self.pub.publish(self.extra(header))
+        ground = truth(now.to_sec() - self.start) + self.rng.normal(0.0, 0.05, (3, 2))
+        ground = np.vstack([ground, ground[2] + [0.15, 0.0]])       # the standing person seen twice
+        world = np.column_stack([ground, np.full(len(ground), 0.9), np.ones(len(ground))])
+        optical = (np.linalg.inv(T_MAP_OPTICAL) @ world.T).T[:, :3]
+        points = np.vstack([optical, [np.nan, np.nan, np.nan]])
+        cloud = np.column_stack([points, np.full(len(points), 0.8)])
+        self.pub.publish(conversions.array_to_cloud(cloud, ("x", "y", "z", "confidence"), header))
+
+
+class TestPeopleTracker(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_people_tracker")
+        cls.tracks, cls.markers, cls.logs = [], [], []
+        rospy.Subscriber("/people_tracker/tracks", Tracks, cls.tracks.append)
+        rospy.Subscriber("/people_tracker/markers", MarkerArray, cls.markers.append)
+        rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg) if m.name == "/people_tracker" else None)
+        cls.source = CloudSource()
+
+    def check_tracks(self, msg):
+        """Every track within 0.3 m and 0.3 m/s of one of the people; returns {person: id}."""
+        self.assertEqual(msg.header.frame_id, "map")
+        t = msg.header.stamp.to_sec() - self.source.start
+        people = {}
+        for track in msg.tracks:
+            error = np.hypot(*(truth(t) - [track.position.x, track.position.y]).T)
+            person = int(np.argmin(error))
+            self.assertLess(error[person], 0.3, f"track {track.id} is {error[person]:.2f} m from everyone")
+            speed_error = np.hypot(*(VELOCITY[person] - [track.velocity.x, track.velocity.y]))
+            self.assertLess(speed_error, 0.3, f"track {track.id}: velocity error {speed_error:.2f} m/s")
+            self.assertEqual(len(track.covariance), 16)
+            self.assertNotIn(person, people, "two tracks on one person")
+            people[person] = track.id
+        return people
+
+    def test_1_three_people_tracked_with_stable_ids_and_velocities(self):
+        wait_for(lambda: self.tracks and len(self.tracks[-1].tracks) == 3, 30.0, "three confirmed tracks")
+        rospy.sleep(2.0)                         # the velocity settles
+        first = self.check_tracks(self.tracks[-1])
+        count = len(self.tracks)
+        rospy.sleep(3.0)
+        for msg in self.tracks[count:]:
+            self.assertEqual(self.check_tracks(msg), first)
+
+    def test_2_markers_draw_velocity_arrows(self):
+        msg = self.markers[-1]
+        self.assertEqual(msg.markers[0].action, Marker.DELETEALL)
+        arrows = [m for m in msg.markers if m.ns == "velocity"]
+        self.assertEqual(len(arrows), 3)
+        for arrow in arrows:
+            self.assertEqual(arrow.header.frame_id, "map")
+            self.assertEqual(arrow.type, Marker.ARROW)
+            self.assertEqual(len(arrow.points), 2)
+
+    def test_3_malformed_and_unknown_frame_clouds_are_dropped(self):
+        before = self.check_tracks(self.tracks[-1])
+        self.source.extra = lambda header: conversions.array_to_cloud(np.zeros((2, 2)), ("x", "y"), header)
+        wait_for(lambda: any("dropped cloud" in m and "no field z" in m for m in self.logs), 5.0, "the log line")
+        self.source.extra = lambda header: conversions.array_to_cloud(
+            np.zeros((1, 3)), ("x", "y", "z"), Header(stamp=header.stamp, frame_id="nowhere"))
+        wait_for(lambda: any("dropped cloud" in m and "'nowhere'" in m for m in self.logs), 5.0, "the log line")
+        self.source.extra = None
+        count = len(self.tracks)
+        rospy.sleep(1.0)
+        self.assertGreater(len(self.tracks), count + 5)       # still tracking
+        self.assertEqual(self.check_tracks(self.tracks[-1]), before)
+
+    def test_4_bad_parameter_stops_the_node_naming_it(self):
+        result = subprocess.run(["rosrun", "safety_pipeline", "people_tracker", "__name:=bad_tracker", "_min_hits:=0"],
+                                capture_output=True, text=True, timeout=30)
+        self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
+        self.assertIn("parameter ~min_hits = 0 is out of range", result.stdout + result.stderr)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("safety_pipeline", "people_tracker", TestPeopleTracker)

@@ -1,0 +1,290 @@
+"""core/tracking.py: the Kalman tracker (association, birth, death, bad input) and predicted cells."""
+import math
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+import yaml
+from std_msgs.msg import Header
+
+from safety_pipeline import conversions
+from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points, predicted_cells
+from safety_pipeline.sim.scenario import load_scenario
+from safety_pipeline.sim.world import World
+from safety_pipeline.tools import bench_tracking
+from safety_pipeline.tools import run_scenarios as rs
+
+RATE = 10.0
+REPO = Path(__file__).resolve().parents[2]
+
+
+def walkers(t, count=3):
+    """Positions (count, 2) at time t and the velocities of people walking straight, 4 m apart."""
+    start = np.column_stack([np.zeros(count), 4.0 * np.arange(count)])
+    velocity = np.tile([0.9, 0.0], (count, 1))
+    return start + velocity * t, velocity
+
+
+def run(tracker, frames, rng, noise=0.1, t0=0.0, count=3, extra=None):
+    """Feed ``frames`` clouds of ``count`` walkers; ``extra(k, t)`` adds points. Returns the last tracks."""
+    tracks = None
+    for k in range(frames):
+        t = t0 + k / RATE
+        points = walkers(t, count)[0] + rng.normal(0.0, noise, (count, 2))
+        if extra is not None:
+            points = np.concatenate([points, extra(k, t)])
+        tracks = tracker.step(points, t)
+    return tracks
+
+
+def test_confirmed_after_min_hits_and_velocity_converges():
+    rng = np.random.default_rng(0)
+    tracker = Tracker(TrackerConfig(min_hits=3))
+    assert len(run(tracker, 2, rng)) == 0            # two hits: tentative
+    assert len(tracker.tracks(confirmed_only=False)) == 3
+    tracks = run(tracker, 1, rng, t0=0.2)            # the third: confirmed
+    assert len(tracks) == 3
+    tracks = run(tracker, 60, rng, t0=0.3)
+    assert sorted(tracks.ids) == [1, 2, 3]            # same ids all along
+    truth, velocity = walkers(tracks.time)
+    order = np.argsort(tracks.state[:, 1])
+    assert np.abs(tracks.state[order, :2] - truth).max() < 0.3
+    assert np.abs(tracks.state[order, 2:] - velocity).max() < 0.2
+
+
+def test_death_after_max_age():
+    rng = np.random.default_rng(1)
+    tracker = Tracker(TrackerConfig(max_age=1.0))
+    run(tracker, 10, rng)
+    assert len(tracker.step(np.zeros((0, 3)), 1.5)) == 3    # 0.6 s unseen: kept (predicted)
+    assert len(tracker.step(np.zeros((0, 3)), 1.85)) == 3
+    assert len(tracker.step(np.zeros((0, 3)), 1.95)) == 0   # 1.05 s unseen: deleted
+    assert len(tracker.tracks(confirmed_only=False)) == 0
+
+
+def test_nan_points_are_ignored():
+    rng = np.random.default_rng(2)
+    tracker = Tracker()
+    nan_rows = lambda k, t: np.array([[np.nan, np.nan], [np.inf, 1.0], [2.0, np.nan]])
+    tracks = run(tracker, 30, rng, extra=nan_rows)
+    assert sorted(tracks.ids) == [1, 2, 3]
+    assert np.isfinite(tracks.state).all() and np.isfinite(tracks.covariance).all()
+    # A cloud of nothing but NaN is an empty cloud.
+    assert len(tracker.step(np.full((5, 3), np.nan), 3.0)) == 3
+    assert len(tracker.tracks(confirmed_only=False)) == 3
+
+
+def test_duplicate_detections_make_one_track():
+    rng = np.random.default_rng(3)
+    tracker = Tracker(TrackerConfig(merge_radius=0.5))
+    # Every person seen two or three times, the copies up to 0.3 m apart.
+    copies = lambda k, t: np.concatenate([walkers(t)[0] + rng.uniform(-0.15, 0.15, (3, 2)) for _ in range(1 + k % 2)])
+    tracks = run(tracker, 40, rng, noise=0.05, extra=copies)
+    assert sorted(tracks.ids) == [1, 2, 3]
+    assert len(tracker.tracks(confirmed_only=False)) == 3
+    merged = clean_points(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [5.0, 5.0]]), 0.35)
+    assert sorted(map(tuple, np.round(merged, 6))) == [(0.3, 0.0), (5.0, 5.0)]   # a chain is one person
+
+
+def test_false_positive_burst_does_not_multiply_tracks():
+    rng = np.random.default_rng(4)
+    tracker = Tracker(TrackerConfig(min_hits=4))
+    run(tracker, 20, rng)
+    # Five clouds with 40 false positives each, spread over the whole area, new places each time.
+    burst = lambda k, t: rng.uniform((-20.0, -20.0), (30.0, 30.0), (40, 2))
+    for k in range(5):
+        tracks = run(tracker, 1, rng, t0=2.0 + k / RATE, extra=burst)
+        assert len(tracks) == 3 and sorted(tracks.ids) == [1, 2, 3]
+    tracks = run(tracker, 10, rng, t0=2.5)
+    assert sorted(tracks.ids) == [1, 2, 3]
+    assert len(tracker.tracks(confirmed_only=False)) == 3   # the tentative ghosts died at once
+
+
+def test_dense_false_positive_burst_leaves_no_tracks_behind():
+    """A second of 200 ghosts per cloud chains into some confirmed ghosts; the people keep their
+    tracks (not pulled away by the ghosts) and every ghost is gone max_age after the burst."""
+    rng = np.random.default_rng(5)
+    tracker = Tracker(TrackerConfig(min_hits=4, max_age=1.0))
+    run(tracker, 20, rng)
+    burst = lambda k, t: rng.uniform((-20.0, -20.0), (30.0, 30.0), (200, 2))
+    tracks = run(tracker, 10, rng, t0=2.0, extra=burst)
+    real = np.isin(tracks.ids, [1, 2, 3])
+    assert real.sum() == 3
+    order = np.argsort(tracks.state[real, 1])
+    assert np.abs(tracks.state[real][order, :2] - walkers(tracks.time)[0]).max() < 0.5
+    tracks = run(tracker, 12, rng, t0=3.0)
+    assert sorted(tracks.ids) == [1, 2, 3]
+    assert len(tracker.tracks(confirmed_only=False)) == 3
+
+
+def test_gap_shorter_than_max_age_keeps_ids_and_caps_covariance():
+    rng = np.random.default_rng(15)
+    config = TrackerConfig(max_age=5.0, max_position_std=2.0, max_velocity_std=2.0)
+    tracker = Tracker(config)
+    run(tracker, 30, rng)
+    run(tracker, 20, rng, t0=6.0)        # 3.1 s without clouds, then clouds again
+    tracks = tracker.tracks()
+    assert sorted(tracks.ids) == [1, 2, 3]
+    assert len(tracker.tracks(confirmed_only=False)) == 3
+
+
+def test_long_gap_neither_explodes_nor_multiplies():
+    rng = np.random.default_rng(6)
+    config = TrackerConfig(max_age=1000.0, max_position_std=2.0, max_velocity_std=1.5)
+    tracker = Tracker(config)
+    run(tracker, 30, rng)
+    tracks = tracker.step(np.zeros((0, 2)), 600.0)       # ten minutes without a cloud
+    std = np.sqrt(np.diagonal(tracks.covariance, axis1=1, axis2=2))
+    assert (std[:, :2] <= 2.0 + 1e-9).all() and (std[:, 2:] <= 1.5 + 1e-9).all()
+    assert all(np.linalg.eigvalsh(P).min() > -1e-9 for P in tracks.covariance)
+    # The people come back somewhere else; the stale tracks far away do not grab them, and
+    # once the new tracks are confirmed there are never more tracks than people around them.
+    for k in range(30):
+        t = 600.0 + (k + 1) / RATE
+        tracks = tracker.step(walkers(t - 600.0)[0] + [100.0, 0.0] + rng.normal(0.0, 0.1, (3, 2)), t)
+        assert np.isfinite(tracks.state).all()
+        assert len(tracks) <= 6
+    near = np.linalg.norm(tracks.state[:, :2] - [103.0, 4.0], axis=1) < 10.0
+    assert near.sum() == 3
+
+
+def test_gap_longer_than_max_age_replaces_tracks_once():
+    rng = np.random.default_rng(7)
+    tracker = Tracker(TrackerConfig(max_age=2.0, min_hits=3))
+    run(tracker, 20, rng)
+    counts = [len(run(tracker, 1, rng, t0=6.0 + k / RATE)) for k in range(20)]
+    assert max(counts) == 3 and counts[-1] == 3
+    assert sorted(tracker.tracks().ids) == [4, 5, 6]       # new ids, each person once
+
+
+def test_time_going_backwards_is_refused_and_state_kept():
+    tracker = Tracker()
+    tracker.step(np.array([[0.0, 0.0]]), 1.0)
+    before = tracker.tracks(confirmed_only=False)
+    with pytest.raises(ValueError, match="before the previous"):
+        tracker.step(np.array([[0.0, 0.0]]), 0.5)
+    with pytest.raises(ValueError, match="not finite"):
+        tracker.step(np.array([[0.0, 0.0]]), math.nan)
+    with pytest.raises(ValueError, match="shape"):
+        tracker.step(np.zeros(3), 2.0)
+    after = tracker.tracks(confirmed_only=False)
+    assert np.array_equal(before.ids, after.ids) and np.array_equal(before.state, after.state)
+
+
+@pytest.mark.parametrize("field", ["min_hits", "max_age", "gate", "merge_radius", "process_noise",
+                                   "measurement_noise", "max_position_std", "max_velocity_std"])
+def test_bad_config_names_the_field(field):
+    with pytest.raises(ValueError, match=field):
+        Tracker(TrackerConfig(**{field: 0}))
+
+
+def test_identity_and_velocity_on_social_force_walkers():
+    """The SP2 world's walkers (social force), noisy detections with misses, duplicates and ghosts."""
+    rng = np.random.default_rng(8)
+    scenario = load_scenario(bench_tracking.SP2)
+    view = bench_tracking.view_of(20.0, bench_tracking.walkers_centre(scenario))
+    figures = bench_tracking.track_world(World(scenario), view, 60.0, RATE, rng)
+    seen = [w for w in figures["walkers"].values() if w["in_view_s"] > 10.0]
+    assert len(seen) >= 3
+    for w in seen:
+        assert w["kept_share"] >= 0.95
+        assert w["switches_per_min"] <= 1.0
+    assert np.median(figures["velocity_errors"]) <= 0.2
+
+
+def brute_force_distance(state, covariance, horizon, shape, resolution, origin, sigma, radius):
+    """Per cell, how far its centre lies outside the nearest disc of the sampled path (<= 0: inside)."""
+    rows, cols = np.mgrid[:shape[0], :shape[1]]
+    cx = origin[0] + (cols + 0.5) * resolution
+    cy = origin[1] + (rows + 0.5) * resolution
+    best = np.full(shape, np.inf)
+    for (x, y, vx, vy), P in zip(state, covariance):
+        for tau in np.linspace(0.0, horizon, 200):
+            cov = P[:2, :2] + tau * (P[:2, 2:] + P[2:, :2]) + tau * tau * P[2:, 2:]
+            r = radius + sigma * math.sqrt(np.linalg.eigvalsh(cov)[-1])
+            best = np.minimum(best, np.hypot(cx - x - vx * tau, cy - y - vy * tau) - r)
+    return best
+
+
+def test_predicted_cells_cover_the_widened_path():
+    state = np.array([[2.0, 3.0, 1.0, 0.5], [15.0, 15.0, 0.0, 0.0]])
+    P = np.diag([0.04, 0.04, 0.01, 0.01])
+    covariance = np.stack([P, P])
+    shape, resolution, origin = (40, 50), 0.5, (-2.0, -1.0)
+    mask = predicted_cells(state, covariance, 3.0, shape, resolution, *origin, person_radius=0.4, sigma=2.0)
+    outside = brute_force_distance(state, covariance, 3.0, shape, resolution, origin, 2.0, 0.4)
+    assert mask[outside <= -0.5 * resolution].all()         # well inside: marked
+    assert not mask[outside > 0.75 * resolution].any()      # clearly outside: not marked
+    # The walker's endpoint (5, 4.5) is covered; the standing person only around (15, 15).
+    row, col = int((4.5 - origin[1]) / resolution), int((5.0 - origin[0]) / resolution)
+    assert mask[row, col]
+    assert not mask[int((15.0 - origin[1]) / resolution), int((18.0 - origin[0]) / resolution)]
+
+
+def test_predicted_cells_lead_extends_the_path_and_uncertainty_widens_it():
+    state = np.array([[0.0, 0.0, 1.0, 0.0]])
+    tight = np.diag([0.01, 0.01, 0.0, 0.0])[None]
+    loose = np.diag([0.01, 0.01, 0.25, 0.25])[None]
+    args = ((20, 40), 0.5, -2.0, -5.0)
+    base = predicted_cells(state, tight, 2.0, *args)
+    later = predicted_cells(state, tight, 2.0, *args, lead=2.0)
+    wide = predicted_cells(state, loose, 2.0, *args)
+    assert base.sum() < later.sum() and (later | base).sum() == later.sum()
+    assert base.sum() < wide.sum() and (wide | base).sum() == wide.sum()
+    assert not predicted_cells(np.zeros((0, 4)), np.zeros((0, 4, 4)), 2.0, *args).any()
+    # A track far outside the grid marks nothing and does not fail.
+    assert not predicted_cells(np.array([[1e9, 1e9, 1.0, 0.0]]), tight, 2.0, *args).any()
+
+
+def test_tracks_message_round_trip_and_bad_tracks():
+    state = np.array([[1.0, 2.0, 0.5, -0.5], [3.0, 4.0, 0.0, 0.0]])
+    covariance = np.stack([np.diag([0.1, 0.2, 0.3, 0.4]), np.eye(4)])
+    msg = conversions.tracks_to_msg([5, 9], state, covariance, [4, 7], [0.0, 0.3], Header(frame_id="map"))
+    assert [t.id for t in msg.tracks] == [5, 9] and msg.tracks[1].hits == 7 and msg.tracks[1].last_seen == 0.3
+    ids, state_back, covariance_back = conversions.msg_to_tracks(msg)
+    assert ids.tolist() == [5, 9]
+    assert np.array_equal(state_back, state) and np.array_equal(covariance_back, covariance)
+    empty = conversions.msg_to_tracks(conversions.tracks_to_msg([], np.zeros((0, 4)), np.zeros((0, 4, 4)), [], [],
+                                                                Header()))
+    assert empty[1].shape == (0, 4) and empty[2].shape == (0, 4, 4)
+    msg.tracks[1].velocity.x = math.inf
+    with pytest.raises(conversions.ConversionError, match="track 9: position, velocity or covariance is not finite"):
+        conversions.msg_to_tracks(msg)
+    msg.tracks[1].velocity.x = 0.0
+    msg.tracks[0].covariance = [0.0] * 9
+    with pytest.raises(conversions.ConversionError, match="track 5: covariance must have 16 values"):
+        conversions.msg_to_tracks(msg)
+
+
+def test_launch_args_default_to_the_yaml_values():
+    defaults = yaml.safe_load((REPO / "config" / "people_tracker.yaml").read_text())
+    launch = ElementTree.parse(REPO / "launch" / "people_tracker.launch").getroot()
+    args = {a.get("name"): a.get("default") for a in launch.iter("arg")}
+    assert set(defaults) == {p.get("name") for p in launch.iter("param")}
+    for name, value in defaults.items():
+        assert yaml.safe_load(args[name]) == value, name
+    # The node's defaults are the core's.
+    config = TrackerConfig()
+    for name in ("min_hits", "max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
+                 "initial_velocity_std", "max_position_std", "max_velocity_std"):
+        assert defaults[name] == getattr(config, name), name
+
+
+def test_compare_predict_runs_both_commanders_and_reports_each():
+    variants = rs.COMPARISONS["predict"]
+    assert variants == [("paper", {"predict": "false"}), ("predict", {"predict": "true"})]
+    # mission.launch takes the arg, hands it to the commander and starts the tracker with it.
+    launch = ElementTree.parse(REPO / "launch" / "mission.launch").getroot()
+    assert {a.get("name"): a.get("default") for a in launch.findall("arg")}["predict"] == "false"
+    includes = {Path(i.get("file")).name: i for i in launch.iter("include")}
+    assert includes["people_tracker.launch"].get("if") == "$(arg predict)"
+    passed = {a.get("name"): a.get("value") for a in includes["landing_commander.launch"].iter("arg")}
+    assert passed["predict"] == "$(arg predict)"
+    rows = [{"variant": v, "success": ok, "min_distance_m": d, "iou_final": 0.5, "valid_percentage": p,
+             "reaction_s": None} for v, ok, d, p in
+            (("paper", False, 1.0, 90.0), ("paper", True, 3.0, 92.0), ("predict", True, 4.0, 91.5))]
+    summary = rs.compare(rows, variants)
+    assert summary["paper"]["runs"] == 2 and summary["paper"]["success_rate"] == 0.5
+    assert summary["paper"]["min_distance_m_mean"] == 2.0 and summary["paper"]["valid_percentage_mean"] == 91.0
+    assert summary["predict"]["success_rate"] == 1.0 and summary["predict"]["min_distance_m_mean"] == 4.0
