@@ -142,7 +142,8 @@ def test_failsafe_loiter_after_a_link_loss_resumes_but_a_pilots_loiter_hands_ove
     assert h.fsm.state == APPROACH
     assert h.run(3.0, connected=False)[-1] == Command()   # link lost: command nothing
     h.map()
-    h.tick(connected=True, mode="AUTO.LOITER")             # back, in PX4's stream-loss failsafe
+    h.tick(connected=True)                                 # back: a late pose before the new mode
+    h.tick(mode="AUTO.LOITER")                             # PX4's stream-loss failsafe
     assert h.fsm.state == APPROACH                         # resumed (held, then the target again)
     commands = h.run(1.2)
     assert all(c.setpoint is not None for c in commands)

@@ -30,6 +30,7 @@ from typing import Optional, Tuple
 IDLE, HOLD, APPROACH, DESCEND, ABORT, LANDED = "IDLE", "HOLD", "APPROACH", "DESCEND", "ABORT", "LANDED"
 OFFBOARD, AUTO_LAND = "OFFBOARD", "AUTO.LAND"
 FAILSAFE_LOITER = "AUTO.LOITER"  # PX4 (and the emulator) on a lost OFFBOARD stream, no RC
+FAILSAFE_WINDOW = 3.0  # s after the FCU link is back in which AUTO.LOITER counts as that failsafe
 LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND = 0, 1  # mavros_msgs/ExtendedState.LANDED_STATE_*
 DESCENTS = ("auto_land", "offboard")
 
@@ -85,7 +86,8 @@ class LandingStateMachine:
         self.mode_confirmed = False
         self.last_request = -math.inf
         self.requested_at = {}       # mode -> clock time of the machine's latest request for it
-        self.link_interrupted = False  # the FCU link was lost while engaged, since the last confirmed mode
+        self.link_down = False       # the FCU link is lost while engaged
+        self.link_back_at = None     # clock time the link came back after such a loss
         self.descent_start = None
 
     # ------------------------------------------------------------------ inputs
@@ -123,9 +125,12 @@ class LandingStateMachine:
         return command
 
     def _decide(self, fcu, pose):
-        if not fcu.connected or pose is None:
-            if not fcu.connected and self.state not in (IDLE, LANDED):
-                self.link_interrupted = True
+        if not fcu.connected:
+            self.link_down = self.link_down or self.state not in (IDLE, LANDED)
+            return Command()
+        if self.link_down:
+            self.link_down, self.link_back_at = False, self.clock()
+        if pose is None:
             return Command()
         self._watch_pilot_and_arming(fcu)
         if self.state == LANDED:
@@ -221,7 +226,7 @@ class LandingStateMachine:
         self._expect(mode)
         now = self.clock()
         if self.fcu.mode == mode:
-            self.mode_confirmed, self.link_interrupted = True, False
+            self.mode_confirmed = True
             return Command(setpoint=setpoint)
         streamed = self.stream_since is not None and now - self.stream_since >= self.config.offboard_warmup
         if (streamed or not wait_for_stream) and now - self.last_request >= self.config.request_interval:
@@ -246,10 +251,11 @@ class LandingStateMachine:
                 # changed its mind (a descent aborted in the tick after it began), took effect late:
                 # not the pilot. Ask for the expected mode again at once.
                 self.mode_confirmed, self.last_request = False, -math.inf
-            elif self.link_interrupted and fcu.mode == FAILSAFE_LOITER:
+            elif fcu.mode == FAILSAFE_LOITER and self.link_back_at is not None \
+                    and self.clock() - self.link_back_at <= FAILSAFE_WINDOW:
                 # PX4's own failsafe for the setpoint stream lost with the link, not the pilot:
                 # hold where the vehicle is and resume (OFFBOARD again after a second of stream).
-                self.link_interrupted, self.mode_confirmed, self.last_request = False, False, -math.inf
+                self.link_back_at, self.mode_confirmed, self.last_request = None, False, -math.inf
                 self._to_hold(self.pose, f"FCU link back, vehicle in failsafe {fcu.mode}: resuming")
             else:
                 self._enter(IDLE, f"pilot switched to {fcu.mode}")
