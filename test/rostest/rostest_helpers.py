@@ -1,4 +1,6 @@
 """Helpers shared by the rostest nodes (imported from beside them: rostest runs them from here)."""
+import subprocess
+
 import rospy
 
 
@@ -9,3 +11,10 @@ def wait_for(condition, timeout, what):
         if rospy.get_time() > deadline:
             raise AssertionError(f"timed out after {timeout} s waiting for {what}")
         rospy.sleep(0.02)
+
+
+def run_node(node_type, name, *args):
+    """Run a node of the package once (``rosrun``, private ``_param:=value`` args); (exit status, output)."""
+    result = subprocess.run(["rosrun", "safety_pipeline", node_type, f"__name:={name}", *args],
+                            capture_output=True, text=True, timeout=30)
+    return result.returncode, result.stdout + result.stderr

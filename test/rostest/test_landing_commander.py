@@ -6,7 +6,6 @@ vehicle that follows the setpoints in OFFBOARD and sinks in AUTO.LAND, serves /m
 setpoint stream and the OFFBOARD warm-up, approach and retarget, hold on a stale map, AUTO.LAND on
 arrival, abort during the descent, touchdown."""
 import math
-import subprocess
 import threading
 import unittest
 
@@ -24,7 +23,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import LandingCommanderDebug, LandingTargets
-from rostest_helpers import wait_for
+from rostest_helpers import run_node, wait_for
 
 # The grids come in frame "grid", which this node places at (5, -3) in map by a static tf: the same
 # cells as GridMeta(1.0, -20.0, -20.0, "map"), so positions in map are what the node must work with.
@@ -251,11 +250,9 @@ class TestLandingCommander(unittest.TestCase):
         self.assertGreaterEqual(len(self.mode_calls("AUTO.LAND")), 2)
 
     def test_8_bad_parameter_stops_the_node_naming_it(self):
-        result = subprocess.run(
-            ["rosrun", "safety_pipeline", "landing_commander", "__name:=bad_commander", "_setpoint_rate:=5.0"],
-            capture_output=True, text=True, timeout=30)
-        self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
-        self.assertIn("parameter ~setpoint_rate = 5.0 is out of range", result.stdout + result.stderr)
+        status, output = run_node("landing_commander", "bad_commander", "_setpoint_rate:=5.0")
+        self.assertEqual(status, 2, output)
+        self.assertIn("parameter ~setpoint_rate = 5.0 is out of range", output)
 
 
 if __name__ == "__main__":

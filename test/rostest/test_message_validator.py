@@ -2,7 +2,6 @@
 """Drives the real message_validator nodes: valid messages come back intact, malformed ones
 are rejected with their reason while the node keeps serving, bad parameters stop the node."""
 import queue
-import subprocess
 import unittest
 
 import numpy as np
@@ -14,6 +13,7 @@ from std_msgs.msg import Header, String
 
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
+from rostest_helpers import run_node
 
 
 class Collector:
@@ -84,11 +84,9 @@ class TestMessageValidator(unittest.TestCase):
         self.assertIn("no field confidence", rejected.next().data)
 
     def test_bad_parameter_stops_the_node_naming_it(self):
-        result = subprocess.run(
-            ["rosrun", "safety_pipeline", "message_validator", "__name:=bad_validator", "_kind:=bogus"],
-            capture_output=True, text=True, timeout=30)
-        self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
-        self.assertIn("parameter ~kind = 'bogus' is out of range", result.stdout + result.stderr)
+        status, output = run_node("message_validator", "bad_validator", "_kind:=bogus")
+        self.assertEqual(status, 2, output)
+        self.assertIn("parameter ~kind = 'bogus' is out of range", output)
 
 
 if __name__ == "__main__":

@@ -260,3 +260,17 @@ def test_unobstructed_ignores_unknown_cells_and_the_border(grid, resolution, saf
         for c in range(grid.shape[1]):
             x, y = -3.0 + (c + 0.5) * resolution, 2.0 + (r + 0.5) * resolution
             assert result.unobstructed(x, y) == expected[r, c], (r, c)
+
+
+def test_occupancy_output_in_the_authors_convention():
+    grid = np.zeros((9, 9), np.int8)
+    grid[4, 4] = 100
+    grid[0, :] = -1
+    result = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0)).update(grid, 1.0, 0.0, 0.0, 0.0, 0.0)
+    out = landing.occupancy_output(grid, result, 50, active_cell=(7, 7))
+    assert out.dtype == np.int8
+    assert (out[3:6, 3:6] == 100).all() and out[2, 2] != 100      # the obstacle and its 1 m inflation
+    assert (out[0, :] == -1).all()                                 # unknown stays unknown
+    assert out[7, 7] == np.int16(-150).astype(np.uint8).view(np.int8)  # -150 wrapped into int8
+    candidates = out == -120
+    assert candidates.sum() == result.candidates - 1 and not candidates[out == 100].any()

@@ -16,16 +16,19 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-# The authors' /occupancy_output convention (see landing_commander): safety inflation and obstacles
-# 100, landing candidates -120, the active target -150, which int8 carries wrapped as 106.
-OCCUPIED = 100
-CANDIDATES = (-120, 106)
+from safety_pipeline.core.landing_fsm import LANDED_STATE_IN_AIR as IN_AIR
+from safety_pipeline.core.landing_fsm import LANDED_STATE_LANDING as LANDING
+from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
+from safety_pipeline.core.landing_fsm import LANDED_STATE_TAKEOFF as TAKEOFF
+from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED
+
+# The authors' /occupancy_output convention, as the landing commander writes it.
+OCCUPIED = OUTPUT_INFLATED
+CANDIDATES = (OUTPUT_CANDIDATE, OUTPUT_ACTIVE)
 # The authors' /Ground_Truth_Occupancy_Grid: occupied 100, or -128 where their evaluator marked a
 # landing point on an occupied cell (-7 marks one on a free cell).
 GROUND_TRUTH_OCCUPIED = (100, -128)
 
-# mavros_msgs/ExtendedState landed_state values
-ON_GROUND, IN_AIR, TAKEOFF, LANDING = 1, 2, 3, 4
 
 
 def occupied(grid):

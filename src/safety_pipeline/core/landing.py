@@ -39,6 +39,11 @@ SELECTIONS = ("nearest", "score")
 _EPS = 1e-9
 
 
+# The authors' /occupancy_output convention: safety inflation 100, candidates -120, active target
+# -150, which does not fit int8: their grids carry it wrapped (two's complement, 106), so do ours.
+OUTPUT_INFLATED, OUTPUT_CANDIDATE, OUTPUT_ACTIVE = 100, -120, -150 + 256
+
+
 def kernel_radius(safety_dist, resolution):
     """k = ceil(safety_dist / resolution): the kernel half side in cells."""
     return max(0, math.ceil(safety_dist / resolution - _EPS))
@@ -336,3 +341,16 @@ class LandingSearch:
                             stride=stride,
                             targets=index.points[idx], distances=dist, clearances=clear, timings=timings,
                             resolution=resolution, origin_x=origin_x, origin_y=origin_y)
+
+
+def occupancy_output(grid, result, occupied_threshold, active_cell=None):
+    """int8 (h, w): ``grid`` with the safety inflation of its observed obstacles as 100, the
+    candidates of ``result`` as -120 and the active target's cell (row, col) as the wrapped -150."""
+    out = np.array(grid, dtype=np.int8)
+    out[~free_cells(out < occupied_threshold, result.element, outside_blocked=False)] = OUTPUT_INFLATED
+    out.ravel()[result.index.flat] = OUTPUT_CANDIDATE
+    if active_cell is not None:
+        row, col = active_cell
+        if 0 <= row < out.shape[0] and 0 <= col < out.shape[1]:
+            out[row, col] = OUTPUT_ACTIVE
+    return out

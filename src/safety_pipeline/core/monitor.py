@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-# mavros_msgs/ExtendedState landed_state values
-ON_GROUND = 1
+from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
+
 # Commander states in which it has given up its target (README: landing_commander state machine).
 GIVE_UP_STATES = ("HOLD", "ABORT")
 

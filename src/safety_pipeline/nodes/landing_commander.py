@@ -28,9 +28,6 @@ from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, Lan
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
 from safety_pipeline.nodes.params import get_param
 
-# The authors' /occupancy_output convention: inflation 100, candidates -120, active target -150.
-# -150 does not fit int8; their grids carry it wrapped (two's complement, 106) and so do ours.
-INFLATED, CANDIDATE, ACTIVE = 100, -120, np.int8(np.int16(-150).astype(np.uint8).view(np.int8))
 NumpyGrid = numpy_msg(OccupancyGrid)
 # Candidate cells drawn in ~markers at most (evenly thinned beyond), so that building and
 # serialising the marker stays a few ms on large maps.
@@ -162,7 +159,7 @@ class LandingCommander:
         cells = tracking.predicted_cells(state, covariance, self.prediction_horizon, grid.shape, meta.resolution,
                                          *origin, lead=lead, person_radius=self.person_radius,
                                          sigma=self.prediction_sigma)
-        return np.where(cells, np.int8(INFLATED), grid)
+        return np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)
 
     def on_engage(self, _request):
         with self.lock:
@@ -234,19 +231,13 @@ class LandingCommander:
         self.debug_pub.publish(debug)
 
     def publish_outputs(self, msg, grid, meta, origin, result, active):
-        cfg = self.search_config
-        element = landing.safety_element(cfg.safety_dist, meta.resolution, cfg.safety_mode)
-        out = grid.copy()
-        out[~landing.free_cells(grid < cfg.occupied_threshold, element, outside_blocked=False)] = INFLATED
-        out.ravel()[result.index.flat] = CANDIDATE
+        active_cell = None if active is None else replace(meta, origin_x=origin[0], origin_y=origin[1]).world_to_cell(*active)
+        out = landing.occupancy_output(grid, result, self.search_config.occupied_threshold, active_cell)
         targets = LandingTargets(header=msg.header, active_index=-1)
         targets.header.frame_id = self.frame_id
         for (x, y), d, c in zip(result.targets, result.distances, result.clearances):
             targets.targets.append(LandingTarget(x=x, y=y, distance=d, clearance=c))
         if active is not None:
-            row, col = replace(meta, origin_x=origin[0], origin_y=origin[1]).world_to_cell(*active)
-            if 0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]:
-                out[row, col] = ACTIVE
             same_cell = 0.5 * meta.resolution
             matches = [i for i, t in enumerate(targets.targets)
                        if abs(t.x - active[0]) < same_cell and abs(t.y - active[1]) < same_cell]
