@@ -1,5 +1,6 @@
 # evaluator defaults (see README, section evaluator, for every parameter).
 safety_radius: 2.0                      # m, ground-truth inflation around each person and the success rule
+safety_mode: kernel                     # ground-truth inflation element, as the landing commander's: kernel (square) | clearance (disc)
 publish_rate: 10.0                      # Hz of ~stats (ROS time: follows /clock under use_sim_time)
 summary_path: evaluation_summary.json   # summary JSON written at touchdown and at shutdown; relative to ROS_HOME; "" = none
 frame_id: map                           # frame of people, pose, grids and targets

@@ -3,6 +3,7 @@
        nearest person, touchdown, success) and the summary JSON; see README. Every tunable is an arg
        (defaults = config/evaluator.yaml); topics are remappable. -->
   <arg name="safety_radius" default="2.0" doc="m, ground-truth inflation around each person and the success rule"/>
+  <arg name="safety_mode" default="kernel" doc="ground-truth inflation element, the landing commander's: kernel (square) | clearance (disc)"/>
   <arg name="publish_rate" default="10.0" doc="Hz of ~stats (ROS time)"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="summary JSON (relative to ROS_HOME); empty: none"/>
   <arg name="frame_id" default="map" doc="frame of people, pose, grids and targets"/>
@@ -18,6 +19,7 @@
   <node pkg="safety_pipeline" type="evaluator" name="$(arg name)" output="$(arg output)">
     <rosparam command="load" file="$(find safety_pipeline)/config/evaluator.yaml"/>
     <param name="safety_radius" value="$(arg safety_radius)"/>
+    <param name="safety_mode" value="$(arg safety_mode)"/>
     <param name="publish_rate" value="$(arg publish_rate)"/>
     <param name="summary_path" type="str" value="$(arg summary_path)"/>
     <param name="frame_id" value="$(arg frame_id)"/>

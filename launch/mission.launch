@@ -7,6 +7,7 @@
   <arg name="scenario" default="$(find safety_pipeline)/config/scenarios/sp2.yaml" doc="scenario YAML or Gazebo SDF world"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (at most)"/>
   <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius, also the evaluator's and the intrusion's"/>
+  <arg name="safety_mode" default="kernel" doc="the commander's safety element, also the evaluator's ground truth: kernel (square) | clearance (disc)"/>
   <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
@@ -17,7 +18,7 @@
   <arg name="linger" default="1.0" doc="s of sim time after touchdown before the mission ends"/>
   <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
   <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
-  <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach)"/>
+  <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
   <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
   <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
   <arg name="vehicle_port" default="14557" doc="UDP port of the emulator (one per concurrent mission)"/>
@@ -39,6 +40,7 @@
   </include>
   <include file="$(find safety_pipeline)/launch/landing_commander.launch">
     <arg name="safety_dist" value="$(arg safety_dist)"/>
+    <arg name="safety_mode" value="$(arg safety_mode)"/>
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
@@ -51,6 +53,7 @@
   </include>
   <include file="$(find safety_pipeline)/launch/evaluator.launch">
     <arg name="safety_radius" value="$(arg safety_dist)"/>
+    <arg name="safety_mode" value="$(arg safety_mode)"/>
     <arg name="summary_path" value="$(arg summary_path)"/>
     <arg name="output" value="$(arg output)"/>
   </include>

@@ -27,7 +27,10 @@
   <arg name="cloud" default="/PointCloud" doc="output PointCloud2"/>
   <arg name="name" default="point_cloud_generator"/>
   <arg name="output" default="screen"/>
-  <node pkg="safety_pipeline" type="point_cloud_generator" name="$(arg name)" output="$(arg output)" required="true">
+  <arg name="respawn" default="true" doc="restart the node when it dies (a mission survives a detector crash)"/>
+  <arg name="respawn_delay" default="2.0" doc="s before a respawn"/>
+  <node pkg="safety_pipeline" type="point_cloud_generator" name="$(arg name)" output="$(arg output)"
+        respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)">
     <rosparam command="load" file="$(find safety_pipeline)/config/point_cloud_generator.yaml"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="weights" value="$(arg weights)"/>

@@ -16,9 +16,12 @@ scenarios:
   # The bridge's link cut for 3 s during the approach (its process stopped): the vehicle loiters, the
   # commander resumes and lands.
   fault_link_cut: {file: intruder.yaml, max_duration: 90, args: {fault: freeze_bridge}}
+  # The point cloud generator killed when the commander engages: roslaunch respawns it; the commander flies
+  # on what the map still holds (cells it stops seeing expire to unknown) and lands once clouds return.
+  fault_detector_killed: {file: sp2_short.yaml, max_duration: 120, args: {fault: kill_detector}}
 suites:
   demo: [short_survey]
   paper: [sp0, sp1_dense, sp2]
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
-  faults: [fault_map_stops, fault_link_cut, no_people]
+  faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

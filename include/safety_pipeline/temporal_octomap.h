@@ -114,6 +114,8 @@ class TemporalOctomap {
 
   std::vector<OccupiedVoxel> occupiedVoxels(double now) const;
   unsigned leafCount() const { return leaves_; }
+  // Stamp of the newest scan inserted (0 before the first).
+  double newestStamp() const { return newest_stamp_; }
   const StampedOcTree& tree() const { return tree_; }
   const TemporalOctomapConfig& config() const { return config_; }
 

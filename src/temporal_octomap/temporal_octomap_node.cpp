@@ -243,7 +243,9 @@ class TemporalOctomapNode {
     nav_msgs::OccupancyGrid grid;
     grid.header.stamp = stamp;
     grid.header.frame_id = map_frame_;
-    grid.info.map_load_time = stamp;
+    // map_load_time: the newest observation in the map (the timer publishes without new clouds),
+    // so a consumer can tell a map that is still observed from one that only expires.
+    grid.info.map_load_time = ros::Time(octomap_.newestStamp());
     grid.info.resolution = map.resolution;
     grid.info.width = map.width;
     grid.info.height = map.height;

@@ -33,10 +33,11 @@ PERSON = (2.5, 2.5)   # centre of cell (7, 7)
 
 
 def hand_made_grid():
-    """Ground truth at 2 m: the 3x3 cells around (7, 7); at 3 m: the 5x5 cells (centres closer than 3 m).
-    Grid: 8 of the 3x3 occupied, its corner (8, 8) a candidate (truly occupied), 2 occupied cells far
-    away, 3 free candidates and the active target (-150 wrapped to 106).
-    IoU 8 / (9 + 2) at 2 m, 8 / (25 + 2) at 3 m; 5 land points, 4 of them free at both radii."""
+    """Ground truth at 2 m (kernel): the 5x5 square around (7, 7); at 3 m (clearance): the disc of
+    29 cells with dr^2 + dc^2 <= 9, 27 of them inside the grid.
+    Grid: 8 of the 3x3 around (7, 7) occupied, its corner (8, 8) a candidate (truly occupied), 2
+    occupied cells far away, 3 free candidates and the active target (-150 wrapped to 106).
+    IoU 8 / (25 + 2) at 2 m, 8 / (27 + 2) at 3 m; 5 land points, 4 of them free at both radii."""
     grid = np.zeros((10, 10), np.int8)
     grid[6:9, 6:9] = 100
     grid[8, 8] = -120
@@ -139,9 +140,10 @@ class TestEvaluator(unittest.TestCase):
         for name in self.stats:
             wait_for(lambda: self.evaluated(name), 20.0, f"a first evaluation by {name}")
         rospy.sleep(0.3)
-        for name, iou in (("evaluator", 8 / 11), ("evaluator_strict", 8 / 27)):
+        for name, iou in (("evaluator", 8 / 27), ("evaluator_strict", 8 / 29)):
             stats = self.last(name)
             self.assertAlmostEqual(stats.iou, iou, places=9, msg=name)
+            self.assertAlmostEqual(stats.iou_observed, iou, places=9, msg=name)   # no unknown cell
             self.assertEqual(stats.land_points, 5, name)
             self.assertAlmostEqual(stats.valid_percentage, 80.0, places=9, msg=name)
             self.assertAlmostEqual(stats.targets_valid_percentage, 75.0, places=9, msg=name)
@@ -178,7 +180,7 @@ class TestEvaluator(unittest.TestCase):
         rospy.sleep(0.5)
         self.assertGreater(len(self.stats["evaluator"]), count + 5)      # still publishing
         stats = self.last()
-        self.assertAlmostEqual(stats.iou, 8 / 11, places=9)                # the bad maps changed nothing
+        self.assertAlmostEqual(stats.iou, 8 / 27, places=9)                # the bad maps changed nothing
         self.assertAlmostEqual(stats.nearest_person_distance, 3.0, places=6)
         self.world.maps_paused = False
 
@@ -213,7 +215,7 @@ class TestEvaluator(unittest.TestCase):
         self.assertTrue(summary["landed"] and summary["success"])
         self.assertAlmostEqual(summary["min_distance_m"], 2.2, places=6)
         self.assertAlmostEqual(summary["min_descent_distance_m"], 2.2, places=6)
-        self.assertAlmostEqual(summary["iou_final"], 8 / 11, places=9)
+        self.assertAlmostEqual(summary["iou_final"], 8 / 27, places=9)
         self.assertAlmostEqual(summary["valid_percentage"], 80.0, places=9)
         self.assertEqual(summary["land_points"], 5)
         self.assertAlmostEqual(summary["targets_valid_percentage"], 75.0, places=9)
@@ -224,12 +226,13 @@ class TestEvaluator(unittest.TestCase):
         self.assertGreater(len(summary["trajectory"]["t"]), 20)
         strict = json.loads((self.summary_dir / "summary_strict.json").read_text())
         self.assertTrue(strict["landed"] and not strict["success"])
-        self.assertAlmostEqual(strict["iou_final"], 8 / 27, places=9)
+        self.assertAlmostEqual(strict["iou_final"], 8 / 29, places=9)
 
     def test_4_bad_parameters_stop_the_node_naming_them(self):
         for param, text in (("_safety_radius:=-1.0", "parameter ~safety_radius = -1.0 is out of range"),
                             ("_publish_rate:=0.0", "parameter ~publish_rate = 0.0 is out of range"),
                             ("_gazebo_prefixes:=[]", "parameter ~gazebo_prefixes = [] is out of range"),
+                            ("_safety_mode:=round", "parameter ~safety_mode = 'round'"),
                             ("_summary_path:=/proc/no/summary.json",
                              "parameter ~summary_path = '/proc/no/summary.json'")):
             name = "__name:=bad_evaluator_" + param.split(":=")[0].strip("_")    # private params stay on the master
@@ -255,7 +258,7 @@ class TestEvaluator(unittest.TestCase):
         summary = json.loads(path.read_text())
         self.assertFalse(summary["landed"] or summary["success"], output)
         self.assertIsNone(summary["min_distance_m"])
-        self.assertAlmostEqual(summary["iou_final"], 8 / 11, places=9)
+        self.assertAlmostEqual(summary["iou_final"], 8 / 27, places=9)
         self.assertGreater(summary["evaluations"], 0)
 
 

@@ -8,7 +8,11 @@ run_mission (mission.launch, its own ROS master and UDP ports, sim time), one af
   (retarget, hold or abort) within REACTION_LIMIT s of sim time, and, once the intruder has walked
   back, still lands safely;
 - the map stops during the descent (the map node killed): the commander aborts on the stale map
-  (the vehicle climbs back) and never lands before the time limit.
+  (the vehicle climbs back) and never lands before the time limit;
+- the detector killed when the commander engages: roslaunch respawns it, it publishes again, the
+  commander never descends on the map that only expires meanwhile, and the mission lands safely;
+- the MAVLink bridge stopped for 3 s during the approach: the commander sees the link lost, the
+  vehicle's failsafe loiters, the commander resumes when the link is back and lands safely.
 """
 import dataclasses
 import tempfile
@@ -21,6 +25,7 @@ from safety_pipeline.core.evaluation import IN_AIR, LANDING, ON_GROUND
 from safety_pipeline.tools import run_scenarios as rs
 
 SAFETY_RADIUS = 2.0
+MAP_TIMEOUT = 3.0      # s, mission.launch's map_timeout
 REACTION_LIMIT = 3.0   # s of sim time: a behaviour bound (detection, map, commander); the target is 0.5 s
 
 
@@ -80,6 +85,32 @@ class Missions(unittest.TestCase):
         lowest = min(z for z, _ in after)
         self.assertGreater(after[-1][0], lowest + 0.5)   # climbed back from the lowest point
 
+
+    def test_4_detector_killed_respawns(self):
+        row = self.fly("fault_detector_killed")
+        self.assert_safe_landing(row)
+        fault = rs._read_json(Path(row["folder"]) / "monitor.json")["fault"]
+        self.assertIsNotNone(fault["time"], fault)
+        self.assertIsNotNone(fault["end"], "the respawned detector never published")
+        self.assertGreater(fault["end"], fault["time"])
+        monitor = rs._read_json(Path(row["folder"]) / "monitor.json")
+        self.assertGreater(monitor["touchdown_time"], fault["end"])   # not landed while it was down
+        if fault["end"] - fault["time"] > MAP_TIMEOUT + 0.5:
+            # the map kept coming without observations: the commander held or aborted on it
+            stale = [s for s in monitor["commander_states"] if fault["time"] <= s["t"] <= fault["end"] + 0.5
+                     and s["reason"].startswith("map stale")]
+            self.assertTrue(stale, monitor["commander_states"])
+
+    def test_5_link_cut_loiters_then_resumes(self):
+        row = self.fly("fault_link_cut")
+        self.assert_safe_landing(row)
+        monitor = rs._read_json(Path(row["folder"]) / "monitor.json")
+        fault = monitor["fault"]
+        self.assertIsNotNone(fault["time"], fault)
+        self.assertAlmostEqual(fault["end"] - fault["time"], 3.0, delta=1.0)
+        # the commander carried on after the link came back: it descended after the cut
+        after = [s["state"] for s in monitor["commander_states"] if s["t"] >= fault["time"]]
+        self.assertIn("DESCEND", after, monitor["commander_states"])
 
 if __name__ == "__main__":
     rostest.rosrun("safety_pipeline", "missions", Missions)

@@ -13,6 +13,7 @@ from conftest import REPO
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import IN_AIR, LANDING, ON_GROUND, MissionEvaluator
+from safety_pipeline.core.landing import safety_element
 from safety_pipeline.tools import bags
 
 ACTIVE = 106   # -150 wrapped into int8, the authors' active target
@@ -71,57 +72,68 @@ def test_aligned_at_a_finer_resolution_with_negative_origins():
 
 
 # ------------------------------------------------------------------ people raster
-def brute_force_raster(people, meta, shape, radius):
-    rows, cols = np.indices(shape)
-    x, y = meta.cell_centers(rows, cols)
+def brute_force_raster(people, meta, shape, radius, mode):
+    """Every cell whose offset from a person's cell lies in the commander's safety element."""
+    element = safety_element(radius, meta.resolution, mode)
+    k = element.shape[0] // 2
     out = np.zeros(shape, bool)
     for px, py in people:
-        out |= np.hypot(x - px, y - py) < radius
-        r, c = meta.world_to_cell(px, py)
-        if 0 <= r < shape[0] and 0 <= c < shape[1]:
-            out[r, c] = True
+        pr, pc = meta.world_to_cell(px, py)
+        for r in range(shape[0]):
+            for c in range(shape[1]):
+                dr, dc = r - pr, c - pc
+                out[r, c] |= abs(dr) <= k and abs(dc) <= k and bool(element[dr + k, dc + k])
     return out
 
 
-def test_raster_of_one_person_is_the_disc_of_cell_centres():
+def test_raster_of_one_person_is_the_commanders_element_around_its_cell():
     meta = GridMeta(1.0, 0.0, 0.0)
-    at_centre = evaluation.people_raster([(2.5, 2.5)], meta, (6, 6), 2.0)
-    assert np.argwhere(at_centre).tolist() == [[r, c] for r in (1, 2, 3) for c in (1, 2, 3)]   # 3x3: 2 m excluded
-    at_corner = evaluation.people_raster([(3.0, 3.0)], meta, (6, 6), 2.0)
-    assert np.count_nonzero(at_corner) == 12       # 4 inner cells + 8 at distance sqrt(2.5)
-    assert not at_corner[1, 1] and at_corner[1, 2] and at_corner[2, 1]
+    square = evaluation.people_raster([(3.5, 3.5)], meta, (8, 8), 2.0)            # kernel: 5x5
+    assert np.argwhere(square).tolist() == [[r, c] for r in range(1, 6) for c in range(1, 6)]
+    disc = evaluation.people_raster([(3.5, 3.5)], meta, (8, 8), 2.0, "clearance")  # 13 cells, dr^2 + dc^2 <= 4
+    assert np.count_nonzero(disc) == 13 and disc[3, 1] and not disc[1, 1] and disc[2, 2]
     assert not evaluation.people_raster(np.zeros((0, 2)), meta, (6, 6), 2.0).any()
+    with pytest.raises(ValueError, match="safety mode"):
+        evaluation.people_raster([(3.5, 3.5)], meta, (8, 8), 2.0, "round")
 
 
-def test_raster_equals_brute_force_with_offset_origins_and_people_beyond_the_border():
+@pytest.mark.parametrize("mode", ["kernel", "clearance"])
+def test_raster_equals_brute_force_with_offset_origins_and_people_beyond_the_border(mode):
     rng = np.random.default_rng(3)
     for resolution, radius in ((1.0, 2.0), (0.25, 2.0), (0.5, 1.3), (5.0, 2.0)):
         meta = GridMeta(resolution, -7.3, 4.1)
         shape = (23, 17)
         extent = np.array([17, 23]) * resolution
         people = rng.uniform([-7.3 - 3, 4.1 - 3], [-7.3 + extent[0] + 3, 4.1 + extent[1] + 3], (30, 2))
-        np.testing.assert_array_equal(evaluation.people_raster(people, meta, shape, radius),
-                                      brute_force_raster(people, meta, shape, radius), err_msg=f"{resolution}")
+        np.testing.assert_array_equal(evaluation.people_raster(people, meta, shape, radius, mode),
+                                      brute_force_raster(people, meta, shape, radius, mode), err_msg=f"{resolution}")
 
 
-def test_a_person_in_a_coarse_cell_marks_it_even_when_its_centre_is_farther_than_the_radius():
-    meta = GridMeta(5.0, 0.0, 0.0)
-    out = evaluation.people_raster([(0.2, 0.2)], meta, (3, 3), 1.0)
-    assert np.argwhere(out).tolist() == [[0, 0]]
+def test_observed_iou_leaves_out_the_cells_the_map_has_not_observed():
+    meta = GridMeta(1.0, 0.0, 0.0)
+    grid = np.full((10, 10), -1, np.int8)
+    grid[0:5, 0:5] = 0
+    grid[0:5, 0:5][1:4, 1:4] = 100                   # a person at cell (2, 2) seen exactly (kernel r = 1 m)
+    result = evaluation.evaluate_grid(grid, meta, [(2.5, 2.5), (7.5, 7.5)], 1.0)   # the second never seen
+    assert result.iou == pytest.approx(9 / 18)
+    assert result.iou_observed == pytest.approx(1.0)
+    grid[6, 6] = 100                                  # part of the unseen one's square, now claimed
+    assert evaluation.evaluate_grid(grid, meta, [(2.5, 2.5), (7.5, 7.5)], 1.0).iou_observed == pytest.approx(10 / 10)
+    assert evaluation.evaluate_grid(np.full((4, 4), -1, np.int8), meta, [(1.5, 1.5)], 1.0).iou_observed is None
 
 
 # ------------------------------------------------------------------ valid points, distances, success
 def test_evaluate_grid_on_a_hand_made_occupancy_output():
     meta = GridMeta(1.0, -5.0, -5.0)
     grid = np.zeros((10, 10), np.int8)
-    person = (-2.5, -2.5)                       # centre of cell (2, 2): ground truth is rows/cols 1..3
-    grid[1:4, 1:4] = 100
+    person = (-2.5, -2.5)                       # centre of cell (2, 2)
+    grid[1:4, 1:4] = 100                        # the truth: rows/cols 0..4 (the kernel's 5x5 at 2 m)
     grid[3, 3] = -120                           # a candidate on a truly occupied cell
     grid[8, 8] = grid[8, 9] = 100               # inflation where nobody is
     grid[6, 0] = grid[6, 1] = grid[7, 0] = -120
     grid[7, 1] = ACTIVE
     result = evaluation.evaluate_grid(grid, meta, [person], 2.0)
-    assert result.iou == pytest.approx(8 / 11)   # 8 shared of 9 truth + 2 extra
+    assert result.iou == pytest.approx(8 / 27)   # 8 shared of 25 truth + 2 extra
     assert result.land_points == 5
     assert result.valid_percentage == pytest.approx(80.0)
     nobody = evaluation.evaluate_grid(grid, meta, np.zeros((0, 2)), 2.0)
@@ -192,7 +204,7 @@ def flown_mission(radius=2.0):
 def test_a_mission_latches_the_touchdown_and_its_success():
     m = flown_mission()
     stats = m.stats()
-    assert stats["iou"] == pytest.approx(8 / 13)   # a 12-cell disc, a 9-cell block, 8 shared
+    assert stats["iou"] == pytest.approx(9 / 25)   # the 5x5 kernel around (5, 5), a 9-cell block inside
     assert stats["land_points"] == 1 and stats["valid_percentage"] == 100.0
     assert stats["targets_valid_percentage"] == 50.0
     assert stats["min_descent_distance"] == pytest.approx(2.5)
@@ -207,9 +219,35 @@ def test_a_mission_latches_the_touchdown_and_its_success():
     json.dumps(summary, allow_nan=False)
     assert summary["landed"] and summary["success"]
     assert summary["min_distance_m"] == pytest.approx(2.5) and summary["touchdown_position"] == [2.5, 0.0, 3.0]
-    assert summary["iou_final"] == pytest.approx(8 / 13) and summary["valid_percentage"] == 100.0
+    assert summary["iou_final"] == pytest.approx(9 / 25) and summary["valid_percentage"] == 100.0
     assert summary["land_points"] == 1 and summary["targets_valid_percentage"] == 50.0 and summary["people"] == 2
     assert summary["series"]["t"] == [3.0] and summary["start_time"] == 0.0 and summary["end_time"] == 10.0
+
+
+def test_the_final_map_is_the_last_one_before_the_last_descent_began():
+    m = flown_mission()                                            # map at 3 s, AUTO.LAND from 4 s
+    descent_grid = np.full((10, 10), -1, np.int8)                  # the sinking camera's small footprint
+    descent_grid[0:2, 0:2] = -120
+    m.update_grid(7.5, descent_grid, GridMeta(1.0, -5.0, -5.0), [(-4.5, -4.5)])
+    assert m.update_state(8.0, landed_state=ON_GROUND)
+    summary = m.summary(9.0)
+    assert summary["descent_start"] == 4.0 and summary["final_map_time"] == 3.0
+    assert summary["iou_final"] == pytest.approx(9 / 25) and summary["iou_observed_final"] == pytest.approx(9 / 25)
+    assert summary["land_points"] == 1
+    assert summary["iou_touchdown"] == 0.0                          # the descent's map misses the person
+    assert summary["iou_mean"] == pytest.approx(9 / 50)
+    assert summary["series"]["iou_observed"] == [pytest.approx(9 / 25), None]
+
+
+def test_an_aborted_descent_moves_the_final_map_to_the_next_descent():
+    m = flown_mission()
+    m.update_state(7.5, mode="OFFBOARD")                           # abort: climbs back
+    grid = np.zeros((10, 10), np.int8)
+    m.update_grid(8.0, grid, GridMeta(1.0, -5.0, -5.0), [(4.5, 4.5)])
+    m.update_state(9.0, mode="AUTO.LAND")
+    m.update_state(12.0, landed_state=ON_GROUND)
+    summary = m.summary(12.0)
+    assert summary["descent_start"] == 9.0 and summary["final_map_time"] == 8.0 and summary["iou_final"] == 0.0
 
 
 def test_a_touchdown_too_close_is_a_failure_and_no_ground_truth_never_succeeds():

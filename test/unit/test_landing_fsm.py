@@ -33,8 +33,8 @@ class Harness:
     def unobstructed(self, x, y):
         return (round(x), round(y)) not in self.blocked
 
-    def map(self, targets=((5.0, 0.0), (0.0, 6.0), (-8.0, 0.0))):
-        self.fsm.on_map(targets, self.is_free, self.unobstructed)
+    def map(self, targets=((5.0, 0.0), (0.0, 6.0), (-8.0, 0.0)), observed_at=None):
+        self.fsm.on_map(targets, self.is_free, self.unobstructed, observed_at)
 
     def tick(self, dt=0.05, **fcu):
         self.clock.now += dt
@@ -265,6 +265,29 @@ def test_stale_map_during_descent_aborts_and_climbs_back():
     assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
     command = h.tick()
     assert command.setpoint == (5.0, 0.0, 10.0)
+
+
+def test_maps_without_new_observations_go_stale_hold_then_abort_the_descent():
+    # The map keeps arriving (the octomap's timer) but its newest observation stops advancing
+    # (the detector died): the commander holds, and aborts a descent, as on a missing map.
+    h = Harness(map_timeout=2.0)
+    h.engaged_in_offboard()
+    observed = h.clock.now
+    h.pose = (2.0, 0.0, 10.0)
+    for _ in range(21):
+        h.run(0.1)
+        h.map(observed_at=observed)
+    assert h.fsm.state == HOLD and h.fsm.reason == "map stale"
+    h.map(observed_at=h.clock.now)                   # the detector is back
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    assert h.fsm.state == DESCEND
+    h.tick(mode=AUTO_LAND)
+    observed = h.clock.now
+    for _ in range(21):
+        h.run(0.1)
+        h.map(observed_at=observed)
+    assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
 
 
 def test_target_unsafe_during_descent_aborts_then_retargets():

@@ -134,7 +134,7 @@ def test_seeded_scenario(tmp_path):
 
 def _summaries(landed=True, success=True, distance=3.0, end="touchdown", intrusion=None):
     evaluation = {"landed": landed, "success": success, "min_distance_m": distance, "iou_final": 0.7,
-                  "valid_percentage": 99.0, "land_points": 40}
+                  "iou_observed_final": 0.8, "valid_percentage": 99.0, "land_points": 40}
     monitor = {"end": end, "end_time": 55.0, "intrusion": intrusion,
                "timings": {m: {"median_ms": 1.0, "p95_ms": 2.0, "count": 3} for m in rs.MODULES}}
     return evaluation, monitor
@@ -169,9 +169,10 @@ def test_summary_and_table():
     rows = [rs.make_row(run, *_summaries(distance=d), None, 0, 1.0, "/") for d in (3.0, 2.5)]
     rows.append(rs.make_row(run, None, None, None, 1, 1.0, "/"))
     summary = rs.summarise(rows)
-    assert set(summary) == {"runs", "success_rate", "min_distance_m_min", "iou_mean", "valid_percentage_mean",
-                            "reaction_s_median"}
+    assert set(summary) == {"runs", "success_rate", "min_distance_m_min", "iou_mean", "iou_observed_mean",
+                            "valid_percentage_mean", "reaction_s_median"}
     assert summary["runs"] == 3 and summary["success_rate"] == pytest.approx(2 / 3)
+    assert summary["iou_mean"] == pytest.approx(0.7) and summary["iou_observed_mean"] == pytest.approx(0.8)
     assert summary["min_distance_m_min"] == 2.5 and summary["reaction_s_median"] is None
     text = rs.table(rows, summary)
     assert len(text.splitlines()) == 2 + 3 + 2 and "success 66.7 %" in text

@@ -3,9 +3,13 @@
 Grids are ``(height, width)`` arrays with ``conversions.GridMeta`` geometry (row = y, column = x,
 ``[0, 0]`` at the origin corner). People are ``(N, 2)`` arrays of map-frame positions (m).
 
-- Ground truth: a cell is occupied when its centre lies closer than the safety radius to a person
-  (continuous distances), or when it holds a person; rasterised on the evaluated grid's own cells.
-- IoU (the paper's Eq. 5): |predicted & truth| / |predicted | truth| over the evaluated grid.
+- Ground truth: the cells holding a person, inflated by the landing commander's own safety element
+  (``landing.safety_element``: the square of the paper's kernel, as the authors' evaluator drew it,
+  or the disc of ``clearance``), on the evaluated grid's own cells; so the IoU measures the map, not
+  a difference of shapes.
+- IoU (the paper's Eq. 5): |predicted & truth| / |predicted | truth| over the evaluated grid; the
+  observed IoU is the same over the cells the map has observed (not unknown): the grid never
+  shrinks and its cells expire, so the whole-grid IoU also counts people the map has forgotten.
 - Valid landing points: the share of landing candidates that are truly free; for cells, free in the
   ground truth raster; for points (targets in metres), at least the safety radius from every person.
 - Success: landed, and the touchdown at least the safety radius from the nearest person.
@@ -14,13 +18,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import binary_dilation
 from scipy.spatial import cKDTree
 
 from safety_pipeline.core.landing_fsm import LANDED_STATE_IN_AIR as IN_AIR
 from safety_pipeline.core.landing_fsm import LANDED_STATE_LANDING as LANDING
 from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 from safety_pipeline.core.landing_fsm import LANDED_STATE_TAKEOFF as TAKEOFF
-from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED
+from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED, safety_element
 
 # The authors' /occupancy_output convention, as the landing commander writes it.
 OCCUPIED = OUTPUT_INFLATED
@@ -28,6 +33,7 @@ CANDIDATES = (OUTPUT_CANDIDATE, OUTPUT_ACTIVE)
 # The authors' /Ground_Truth_Occupancy_Grid: occupied 100, or -128 where their evaluator marked a
 # landing point on an occupied cell (-7 marks one on a free cell).
 GROUND_TRUTH_OCCUPIED = (100, -128)
+UNKNOWN = -1
 
 
 
@@ -72,25 +78,19 @@ def iou(predicted, truth):
     return float(np.count_nonzero(predicted & truth)) / union if union else None
 
 
-def people_raster(people, meta, shape, safety_radius):
-    """Ground truth on the cells of a grid (``meta``, ``shape``): True where a cell centre is closer
-    than ``safety_radius`` to a person, or the cell holds one. People outside mark what they reach."""
+def people_raster(people, meta, shape, safety_radius, safety_mode="kernel"):
+    """Ground truth on the cells of a grid (``meta``, ``shape``): the cells holding a person, dilated
+    by ``safety_element(safety_radius, resolution, safety_mode)``. People outside mark what they reach."""
     people = np.asarray(people, float).reshape(-1, 2)
-    out = np.zeros(shape, bool)
-    if not len(people):
-        return out
-    reach = int(math.ceil(safety_radius / meta.resolution)) + 1
-    offsets = np.arange(-reach, reach + 1)
-    row0, col0 = meta.world_to_cell(people[:, 0], people[:, 1])
-    rows = row0[:, None, None] + offsets[None, :, None]            # (N, K, 1)
-    cols = col0[:, None, None] + offsets[None, None, :]            # (N, 1, K)
-    x, y = meta.cell_centers(rows, cols)                            # (N, K, K) by broadcasting
-    near = (x - people[:, 0, None, None]) ** 2 + (y - people[:, 1, None, None]) ** 2 < safety_radius ** 2
-    near |= (rows == row0[:, None, None]) & (cols == col0[:, None, None])
-    near &= (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
-    rows, cols = np.broadcast_arrays(rows, cols)
-    out[rows[near], cols[near]] = True
-    return out
+    element = safety_element(safety_radius, meta.resolution, safety_mode).astype(bool)
+    k = element.shape[0] // 2
+    padded = np.zeros((shape[0] + 2 * k, shape[1] + 2 * k), bool)
+    if len(people):
+        rows, cols = meta.world_to_cell(people[:, 0], people[:, 1])
+        rows, cols = np.asarray(rows) + k, np.asarray(cols) + k
+        inside = (rows >= 0) & (rows < padded.shape[0]) & (cols >= 0) & (cols < padded.shape[1])
+        padded[rows[inside], cols[inside]] = True
+    return binary_dilation(padded, element)[k:k + shape[0], k:k + shape[1]]
 
 
 def nearest_distances(points, people):
@@ -118,13 +118,18 @@ class GridEvaluation:
     iou: float                  # None when neither grid has an occupied cell
     valid_percentage: float     # None without candidates
     land_points: int
+    iou_observed: float = None  # over the observed (not unknown) cells; None when both are empty there
 
 
-def evaluate_grid(grid, meta, people, safety_radius):
-    """IoU, valid landing points and candidate count of one occupancy_output against the people."""
-    truth = people_raster(people, meta, grid.shape, safety_radius)
-    cand = candidates(grid)
-    return GridEvaluation(iou(occupied(grid), truth), valid_percentage(~truth[cand]), int(np.count_nonzero(cand)))
+def evaluate_grid(grid, meta, people, safety_radius, safety_mode="kernel"):
+    """IoU (whole grid and observed cells), valid landing points and candidate count of one
+    occupancy_output against the people."""
+    grid = np.asarray(grid)
+    truth = people_raster(people, meta, grid.shape, safety_radius, safety_mode)
+    cand, predicted = candidates(grid), occupied(grid)
+    observed = grid != UNKNOWN
+    return GridEvaluation(iou(predicted, truth), valid_percentage(~truth[cand]), int(np.count_nonzero(cand)),
+                          iou(predicted & observed, truth & observed))
 
 
 def _finite_or_none(value):
@@ -136,11 +141,15 @@ class MissionEvaluator:
 
     Touchdown is the first ``ON_GROUND`` after the vehicle was seen airborne; the distance and the
     success are latched there. The descent is where ``landed_state`` is LANDING or the mode is
-    AUTO.LAND while airborne; the smallest nearest-person distance in it is kept.
+    AUTO.LAND while airborne; the smallest nearest-person distance in it is kept. The *final* map
+    is the last one evaluated before the last descent began (the map the landing was decided on;
+    without a descent, the last one): the sinking camera sees less and less, so the maps of the
+    descent itself describe the footprint under the vehicle, not the area.
     """
 
-    def __init__(self, safety_radius):
+    def __init__(self, safety_radius, safety_mode="kernel"):
         self.safety_radius = safety_radius
+        self.safety_mode = safety_mode
         self.people = None              # latest ground truth, (N, 2); None before the first
         self.position = None            # latest vehicle (x, y, z)
         self.landed_state, self.mode = 0, ""
@@ -149,8 +158,10 @@ class MissionEvaluator:
         self.airborne_seen = False
         self.touchdown = None           # {"time", "position", "distance", "success"}
         self.min_descent_distance = math.nan
+        self.descent_start = None       # time the latest descent began (None before one)
+        self.in_descent = False
         self.start_time = None
-        self.evaluations = []           # (t, iou, valid %, land points, targets valid %) per map
+        self.evaluations = []           # (t, iou, valid %, land points, targets valid %, observed iou) per map
         self.samples = []               # (t, x, y, z, nearest distance, landed_state) per sample()
 
     def _seen(self, t):
@@ -174,11 +185,15 @@ class MissionEvaluator:
         self._seen(t)
         if mode is not None:
             self.mode = mode
+        if landed_state is not None:
+            self.landed_state = landed_state
+            if landed_state in (IN_AIR, TAKEOFF, LANDING):
+                self.airborne_seen = True
+        if self.descending() and not self.in_descent:
+            self.descent_start = t
+        self.in_descent = self.descending()
         if landed_state is None:
             return False
-        self.landed_state = landed_state
-        if landed_state in (IN_AIR, TAKEOFF, LANDING):
-            self.airborne_seen = True
         if landed_state == ON_GROUND and self.airborne_seen and self.touchdown is None:
             distance = self.nearest_distance()
             self.touchdown = {"time": t, "position": self.position, "distance": distance,
@@ -201,11 +216,11 @@ class MissionEvaluator:
         self._seen(t)
         if self.people is None:
             return None
-        self.grid = evaluate_grid(grid, meta, self.people, self.safety_radius)
+        self.grid = evaluate_grid(grid, meta, self.people, self.safety_radius, self.safety_mode)
         free = nearest_distances(targets, self.people) >= self.safety_radius
         self.targets_valid = valid_percentage(free)
         self.evaluations.append((t, self.grid.iou, self.grid.valid_percentage, self.grid.land_points,
-                                 self.targets_valid))
+                                 self.targets_valid, self.grid.iou_observed))
         return self.grid
 
     def stats(self):
@@ -215,6 +230,7 @@ class MissionEvaluator:
         touchdown = self.touchdown or {}
         return {
             "iou": nan if grid.iou is None else grid.iou,
+            "iou_observed": nan if grid.iou_observed is None else grid.iou_observed,
             "valid_percentage": nan if grid.valid_percentage is None else grid.valid_percentage,
             "land_points": grid.land_points,
             "nearest_person_distance": self.nearest_distance(),
@@ -235,11 +251,12 @@ class MissionEvaluator:
     def summary(self, end_time):
         """JSON-ready summary of the mission; non-finite values (no person, no pose) are null."""
         touchdown = self.touchdown or {}
-        final = [e for e in self.evaluations if not touchdown or e[0] <= touchdown["time"]]
-        last = final[-1] if final else (None, None, None, 0, None)
-        ious = [e[1] for e in final if e[1] is not None]
-        valids = [e[2] for e in final if e[2] is not None]
-        series = list(zip(*self.evaluations)) if self.evaluations else [[]] * 5
+        flown = [e for e in self.evaluations if not touchdown or e[0] <= touchdown["time"]]
+        decided = [e for e in flown if self.descent_start is None or e[0] <= self.descent_start]
+        none = (None, None, None, 0, None, None)
+        final = decided[-1] if decided else none
+        mean = lambda k: (lambda v: float(np.mean(v)) if v else None)([e[k] for e in flown if e[k] is not None])
+        series = list(zip(*self.evaluations)) if self.evaluations else [[]] * 6
         trajectory = list(zip(*self.samples)) if self.samples else [[]] * 6
         return {
             "landed": self.touchdown is not None,
@@ -250,17 +267,23 @@ class MissionEvaluator:
             "touchdown_position": list(touchdown["position"]) if touchdown.get("position") else None,
             "min_descent_distance_m": _finite_or_none(self.min_descent_distance),
             "people": None if self.people is None else len(self.people),
-            "iou_final": last[1],
-            "valid_percentage": last[2],
-            "land_points": last[3],
-            "targets_valid_percentage": last[4],
-            "iou_mean": float(np.mean(ious)) if ious else None,
-            "valid_percentage_mean": float(np.mean(valids)) if valids else None,
+            "final_map_time": final[0],
+            "descent_start": self.descent_start,
+            "iou_final": final[1],
+            "iou_observed_final": final[5],
+            "valid_percentage": final[2],
+            "land_points": final[3],
+            "targets_valid_percentage": final[4],
+            "iou_touchdown": flown[-1][1] if flown else None,
+            "iou_mean": mean(1),
+            "iou_observed_mean": mean(5),
+            "valid_percentage_mean": mean(2),
             "evaluations": len(self.evaluations),
             "start_time": self.start_time,
             "end_time": end_time,
             "series": {"t": list(series[0]), "iou": list(series[1]), "valid_percentage": list(series[2]),
-                       "land_points": list(series[3]), "targets_valid_percentage": list(series[4])},
+                       "land_points": list(series[3]), "targets_valid_percentage": list(series[4]),
+                       "iou_observed": list(series[5])},
             "trajectory": {"t": list(trajectory[0]), "x": list(trajectory[1]), "y": list(trajectory[2]),
                            "z": list(trajectory[3]),
                            "nearest_person_distance": [_finite_or_none(d) for d in trajectory[4]],

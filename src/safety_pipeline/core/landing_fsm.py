@@ -78,6 +78,7 @@ class LandingStateMachine:
         self.is_free = None          # is_free(x, y) on the latest map
         self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
         self.last_map_time = None
+        self.last_observation_time = None
         self.fcu = FcuStatus()
         self.previous_fcu = self.fcu
         self.pose = None
@@ -92,10 +93,13 @@ class LandingStateMachine:
         self.descent_start = None
 
     # ------------------------------------------------------------------ inputs
-    def on_map(self, targets, is_free, unobstructed):
+    def on_map(self, targets, is_free, unobstructed, observed_at=None):
         """A processed map: its ranked targets (x, y), its safety test ``is_free(x, y)`` (observed
-        free within the safety radius) and ``unobstructed(x, y)`` (no observed obstacle within it)."""
+        free within the safety radius), ``unobstructed(x, y)`` (no observed obstacle within it) and
+        ``observed_at``, the clock time of its newest observation (None: the map is as new as its
+        arrival). A map that keeps arriving without new observations goes stale all the same."""
         self.last_map_time = self.clock()
+        self.last_observation_time = self.last_map_time if observed_at is None else observed_at
         self.targets = [tuple(map(float, t)) for t in targets]
         self.is_free, self.unobstructed = is_free, unobstructed
 
@@ -110,7 +114,10 @@ class LandingStateMachine:
         return True, "engaged"
 
     def map_fresh(self):
-        return self.last_map_time is not None and self.clock() - self.last_map_time <= self.config.map_timeout
+        if self.last_map_time is None:
+            return False
+        now, timeout = self.clock(), self.config.map_timeout
+        return now - self.last_map_time <= timeout and now - self.last_observation_time <= timeout
 
     # ------------------------------------------------------------------ the tick
     def step(self, fcu, pose):

@@ -22,6 +22,7 @@ from rospy.numpy_msg import numpy_msg
 from safety_pipeline import conversions
 from safety_pipeline.core.evaluation import MissionEvaluator
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
+from safety_pipeline.core.landing import SAFETY_MODES
 from safety_pipeline.nodes.params import ParameterError, get_param
 
 try:   # a real Gazebo: its model states carry the people (actors and Nurse models)
@@ -33,6 +34,7 @@ except ImportError:
 class Evaluator:
     def __init__(self):
         self.safety_radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0")
+        safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES, " or ".join(SAFETY_MODES))
         rate = get_param("publish_rate", 10.0, float, lambda v: 0 < v <= 100, "in (0, 100] Hz")
         path = get_param("summary_path", "evaluation_summary.json", str)
         self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path)) if path else ""
@@ -50,7 +52,7 @@ class Evaluator:
             lambda v: len(v) > 0 and all(isinstance(p, str) and p for p in v), "a non-empty list of non-empty names"))
 
         self.lock = threading.Lock()
-        self.mission = MissionEvaluator(self.safety_radius)
+        self.mission = MissionEvaluator(self.safety_radius, safety_mode)
         self.stats_pub = rospy.Publisher("~stats", EvaluationStats, queue_size=10)
         rospy.Subscriber("sim/people", People, self.on_people, queue_size=5)
         if ModelStates is not None:

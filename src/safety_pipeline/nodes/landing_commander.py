@@ -214,7 +214,9 @@ class LandingCommander:
         ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]
         result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref)
         with self.lock:
-            self.fsm.on_map(result.targets, result.is_free, result.unobstructed)
+            # map_load_time: the temporal octomap's newest observation (zero from other sources).
+            observed_at = msg.info.map_load_time.to_sec() or None
+            self.fsm.on_map(result.targets, result.is_free, result.unobstructed, observed_at)
         self.on_tick(None)  # re-validate (retarget, abort) on this map at once, not at the next tick
         with self.lock:
             active, state, reason = self.fsm.target, self.fsm.state, self.fsm.reason

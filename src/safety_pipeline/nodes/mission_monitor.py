@@ -3,7 +3,9 @@
 Collects each pipeline module's processing time from its ``~debug`` topic, optionally injects a
 fault (``~fault``: ``stop_map`` kills the map node when the commander first descends,
 ``freeze_bridge`` stops the MAVROS bridge's process for ``~freeze_duration`` s when the commander
-first approaches: the link is cut both ways), sends an
+first approaches: the link is cut both ways; ``kill_detector`` kills the point cloud generator when
+the commander first engages (HOLD, APPROACH or DESCEND), and records when its respawned process
+publishes again), sends an
 intruder walker onto the landing commander's active target (core ``Intrusion``) and measures the
 commander's reaction, and ends the mission ``~linger`` s after touchdown or at ``~max_duration``
 (sim time): it writes its summary JSON, and beside it (``.npz``) the last ``occupancy_output``
@@ -31,8 +33,9 @@ from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, 
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
 
-# Injected faults and the commander state whose first appearance triggers each.
-FAULTS = {"": None, "stop_map": "DESCEND", "freeze_bridge": "APPROACH"}
+# Injected faults and the commander states whose first appearance triggers each.
+FAULTS = {"": (), "stop_map": ("DESCEND",), "freeze_bridge": ("APPROACH",),
+          "kill_detector": ("HOLD", "APPROACH", "DESCEND")}
 MODULES = (("point_cloud_generator", "point_cloud_generator/debug", PointCloudGeneratorDebug),
            ("temporal_octomap", "temporal_octomap/debug", TemporalOctomapDebug),
            ("landing_commander", "landing_commander/debug", LandingCommanderDebug))
@@ -52,8 +55,9 @@ class MissionMonitor:
         trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
                             "APPROACH or DESCEND")
         radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
-        self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map or freeze_bridge")
+        self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
         self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
+        self.detector_node = get_param("detector_node", "/point_cloud_generator", str, lambda v: v != "", "a node name")
         self.bridge_node = get_param("bridge_node", "/mavros", str, lambda v: v != "", "a node name")
         self.freeze_duration = get_param("freeze_duration", 3.0, float, lambda v: 0 < v <= 60, "in (0, 60] s")
         self.fault_time = None
@@ -85,14 +89,20 @@ class MissionMonitor:
 
     def on_debug(self, msg, module):
         self.timings.add(module, msg.total_ms)
+        if module == "point_cloud_generator" and self.fault == "kill_detector" and self.fault_time is not None \
+                and self.fault_end is None:
+            self.fault_end = rospy.get_time()
+            rospy.logwarn("mission_monitor: fault kill_detector: %s publishes again after %.1f s", self.detector_node,
+                          self.fault_end - self.fault_time)
         if module == "landing_commander":
             self.on_commander(msg)
 
     def inject_fault(self):
         self.fault_time = rospy.get_time()
-        if self.fault == "stop_map":
-            killed, failed = rosnode.kill_nodes([self.map_node])
-            rospy.logwarn("mission_monitor: fault stop_map: killed %s%s during the descent", killed,
+        if self.fault in ("stop_map", "kill_detector"):
+            node = self.map_node if self.fault == "stop_map" else self.detector_node
+            killed, failed = rosnode.kill_nodes([node])
+            rospy.logwarn("mission_monitor: fault %s: killed %s%s", self.fault, killed,
                           f" (failed: {failed})" if failed else "")
             return
         try:
@@ -120,7 +130,7 @@ class MissionMonitor:
         self.targets = msg
 
     def on_commander(self, msg):
-        if self.fault and self.fault_time is None and msg.state == FAULTS[self.fault]:
+        if self.fault and self.fault_time is None and msg.state in FAULTS[self.fault]:
             self.inject_fault()
         if not self.states or self.states[-1][1] != msg.state:
             self.states.append((rospy.get_time(), msg.state, msg.reason))

@@ -185,7 +185,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
     """One JSON row from the two summaries; a missing or unfinished mission is a failure with a reason."""
     row = {"scenario": run.scenario.name, "seed": run.seed, "variant": run.variant, "expect": run.scenario.expect,
            "landed": False, "success": False, "min_distance_m": None, "iou_final": None,
-           "valid_percentage": None, "land_points": None, "iou_mission_mean": None,
+           "iou_observed_final": None, "valid_percentage": None, "land_points": None, "iou_mission_mean": None,
            "min_descent_distance_m": None, "reaction_s": None, "duration_s": None,
            "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder)}
     for module in MODULES:
@@ -203,7 +203,8 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
     if evaluation is None:
         row["reason"] = reason or "the evaluator wrote no summary"
         return row
-    for key in ("landed", "min_distance_m", "iou_final", "valid_percentage", "land_points", "min_descent_distance_m"):
+    for key in ("landed", "min_distance_m", "iou_final", "iou_observed_final", "valid_percentage", "land_points",
+                "min_descent_distance_m"):
         row[key] = evaluation.get(key)
     row["iou_mission_mean"] = evaluation.get("iou_mean")
     if monitor["end"] not in ("touchdown", "timeout"):
@@ -229,13 +230,15 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
 def summarise(rows):
     """The issue's aggregate over all rows."""
     def values(key):
-        return [r[key] for r in rows if r[key] is not None and math.isfinite(r[key])]
+        return [r[key] for r in rows if r.get(key) is not None and math.isfinite(r[key])]
     mins, ious, valid, reactions = values("min_distance_m"), values("iou_final"), values("valid_percentage"), \
         values("reaction_s")
+    observed = values("iou_observed_final")
     return {"runs": len(rows),
             "success_rate": sum(r["success"] for r in rows) / len(rows) if rows else None,
             "min_distance_m_min": min(mins) if mins else None,
             "iou_mean": statistics.fmean(ious) if ious else None,
+            "iou_observed_mean": statistics.fmean(observed) if observed else None,
             "valid_percentage_mean": statistics.fmean(valid) if valid else None,
             "reaction_s_median": statistics.median(reactions) if reactions else None}
 
@@ -261,7 +264,7 @@ def _fmt(value, digits=2):
 
 def table(rows, summary):
     """Table III-like text: one line per run, then the aggregate."""
-    head = (f"{'scenario':<22} {'seed':>4} {'success':>7} {'landed':>6} {'min dist m':>10} {'IoU':>5} {'IoU avg':>7} "
+    head = (f"{'scenario':<22} {'seed':>4} {'success':>7} {'landed':>6} {'min dist m':>10} {'IoU':>5} {'IoU obs':>7} {'IoU avg':>7} "
             f"{'valid %':>7} {'points':>6} {'react s':>7} {'det ms':>6} {'map ms':>6} {'cmd ms':>6} "
             f"{'sim s':>6}  reason")
     lines = [head, "-" * len(head)]
@@ -269,7 +272,7 @@ def table(rows, summary):
         name = r["scenario"] + (f"/{r['variant']}" if r["variant"] else "") + (" (hold)" if r["expect"] == "hold"
                                                                               else "")
         lines.append(f"{name:<22} {r['seed']:>4} {_fmt(r['success']):>7} {_fmt(r['landed']):>6} "
-                     f"{_fmt(r['min_distance_m']):>10} {_fmt(r['iou_final']):>5} {_fmt(r['iou_mission_mean']):>7} "
+                     f"{_fmt(r['min_distance_m']):>10} {_fmt(r['iou_final']):>5} {_fmt(r['iou_observed_final']):>7} {_fmt(r['iou_mission_mean']):>7} "
                      f"{_fmt(r['valid_percentage'], 1):>7} "
                      f"{_fmt(r['land_points']):>6} {_fmt(r['reaction_s']):>7} "
                      f"{_fmt(r['point_cloud_generator_ms'], 1):>6} {_fmt(r['temporal_octomap_ms'], 1):>6} "
@@ -277,7 +280,7 @@ def table(rows, summary):
     s = summary
     lines.append("-" * len(head))
     lines.append(f"runs {s['runs']}, success {_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, "
-                 f"min touchdown distance {_fmt(s['min_distance_m_min'])} m, mean final IoU {_fmt(s['iou_mean'])}, "
+                 f"min touchdown distance {_fmt(s['min_distance_m_min'])} m, mean final IoU {_fmt(s['iou_mean'])} (observed cells {_fmt(s['iou_observed_mean'])}), "
                  f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %, "
                  f"median reaction {_fmt(s['reaction_s_median'])} s")
     return "\n".join(lines)
