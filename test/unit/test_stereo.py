@@ -174,6 +174,23 @@ def test_ground_fallback_for_lone_and_implausible_detections():
     np.testing.assert_allclose(centres(left.xyxy[:1]), [[200, 150]])
 
 
+def test_a_triangulated_point_off_the_ground_heights_is_implausible():
+    # camera 10 m up looking down: depth 9 m is 1 m above the ground; depth 5 m would put a person
+    # 5 m up in the air (a wrong disparity): the ground fallback takes that detection instead
+    T = optical_pose(vehicle_pose(0.0, 0.0, 10.0, 0.0), (0.0, 0.0, 0.0))
+    left = Boxes(np.array([box(320, 240)], np.float32), np.array([0.8], np.float32), np.zeros(1, int))
+    right = Boxes(np.array([right_of(left.xyxy[0], 9.0)], np.float32), np.array([0.8], np.float32), np.zeros(1, int))
+    matcher = StereoMatcher(min_range=2.0, max_range=40.0, fallback_height=0.85, point_heights=(-1.0, 3.0))
+    none = np.zeros(0, int)
+    on_ground = matcher.points(GEOMETRY, left, right, np.array([[0, 0]]), none, none, np.array([FB / 9.0]), T)
+    assert on_ground.matched == 1 and on_ground.fallback == 0
+    in_the_air = matcher.points(GEOMETRY, left, right, np.array([[0, 0]]), none, none, np.array([FB / 5.0]), T)
+    assert in_the_air.matched == 0 and in_the_air.fallback == 1
+    assert (in_the_air.points @ T[:3, :3].T + T[:3, 3])[0, 2] == pytest.approx(0.85)
+    # without a pose there is no height to check: the point stays
+    assert matcher.points(GEOMETRY, left, right, np.array([[0, 0]]), none, none, np.array([FB / 5.0])).matched == 1
+
+
 def test_subpixel_disparity_of_a_known_fractional_shift():
     """A smooth colour texture shifted by a known fraction of a pixel, the guess off by up to half a
     pixel: the refined disparity is within a few hundredths of a pixel."""

@@ -14,8 +14,10 @@ apart (the disparity, after removing each image's principal point), ``Tx = P[0, 
    Lucas-Kanade on the colour patches (box centres from two
    separate detections are too coarse: one pixel of disparity is metres of depth at 10 m); a pair
    whose disparity cannot be measured so, or implies a depth outside the range, is not triangulated.
-3. :func:`triangulate` (``cv2.triangulatePoints``) and :func:`intersect_plane` (the ground
-   fallback: the box centre's ray on a horizontal plane, through the camera pose from tf; a
+3. :func:`triangulate` (``cv2.triangulatePoints``); with the camera pose in the ground frame a
+   triangulated point whose height above the ground lies outside ``point_heights`` (people stand
+   on the ground: a wrong disparity puts it metres along the ray) counts as implausible; then
+   :func:`intersect_plane` (the ground fallback: the box centre's ray on a horizontal plane; a
    fallback point within DUPLICATE_RADIUS of a point already placed is left out).
 """
 from dataclasses import dataclass
@@ -234,8 +236,9 @@ class StereoMatcher:
     """Matching, refinement, triangulation and (optionally) the ground fallback of one pair."""
 
     def __init__(self, row_tolerance=5.0, min_range=1.0, max_range=60.0, size_weight=1.0,
-                 appearance_weight=1.0, refine_search=6.0, fallback_height=None):
+                 appearance_weight=1.0, refine_search=6.0, fallback_height=None, point_heights=(-1.0, 3.0)):
         self.row_tolerance, self.min_range, self.max_range = row_tolerance, min_range, max_range
+        self.point_heights = point_heights
         self.size_weight, self.appearance_weight = size_weight, appearance_weight
         self.refine_search = refine_search
         self.fallback_height = fallback_height
@@ -254,12 +257,18 @@ class StereoMatcher:
         return pairs, lone_l, lone_r, disparities.reshape(-1)
 
     def points(self, geometry, left, right, pairs, lone_l, lone_r, disparities, T_ground_camera=None):
-        """Triangulated pairs with a measured, plausible depth; the rest on the ground plane when enabled."""
+        """Triangulated pairs with a measured, plausible depth (and, given ``T_ground_camera``, height);
+        the rest on the ground plane when enabled."""
         cl, cr = centres(left.xyxy), centres(right.xyxy)
         depth = geometry.depth(np.nan_to_num(disparities, nan=-1.0))
         good = (depth >= self.min_range) & (depth <= self.max_range)
         u_right = geometry.right_u(cl[pairs[good, 0], 0], disparities[good])
         points = triangulate(geometry, cl[pairs[good, 0]], np.column_stack([u_right, cl[pairs[good, 0], 1]]))
+        if T_ground_camera is not None and len(points):
+            height = points @ T_ground_camera[2, :3] + T_ground_camera[2, 3]
+            plausible = (height >= self.point_heights[0]) & (height <= self.point_heights[1])
+            good[np.flatnonzero(good)[~plausible]] = False
+            points = points[plausible]
         confidence = (left.scores[pairs[good, 0]] + right.scores[pairs[good, 1]]) / 2.0
         index = pairs[good, 0]
         kept = [(p, c, i) for p, c, i in zip(points, confidence, index)]

@@ -54,6 +54,9 @@ class PointCloudGenerator:
         self.ground_fallback = get_param("ground_fallback", True, bool)
         fallback_height = get_param("fallback_height", 0.85, float, lambda v: 0.0 <= v <= 3.0, "in [0, 3] m")
         self.ground_frame = get_param("ground_frame", "map", str, lambda v: v != "", "a non-empty frame name")
+        point_heights = get_param("point_heights", [-1.0, 3.0], list,
+                                  lambda v: len(v) == 2 and all(isinstance(h, (int, float)) for h in v) and v[0] < v[1],
+                                  "[lowest, highest] m above the ground, lowest < highest")
         self.publish_image = get_param("publish_image", False, bool)
         self.matcher = StereoMatcher(
             row_tolerance=get_param("row_tolerance", 5.0, float, *positive),
@@ -61,7 +64,8 @@ class PointCloudGenerator:
             size_weight=get_param("size_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
             appearance_weight=get_param("appearance_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
             refine_search=get_param("refine_search", 6.0, float, lambda v: 0 <= v <= 20, "in [0, 20] px"),
-            fallback_height=fallback_height if self.ground_fallback else None)
+            fallback_height=fallback_height if self.ground_fallback else None,
+            point_heights=tuple(float(h) for h in point_heights))
         queue_size = get_param("queue_size", 5, int, lambda v: v >= 1, ">= 1")
         if threads:
             import torch
@@ -159,7 +163,7 @@ class PointCloudGenerator:
         t1 = time.perf_counter()
         pairs, lone_l, lone_r, disparities = self.matcher.match(geometry, left, right, boxes_left, boxes_right)
         t2 = time.perf_counter()
-        T_ground_camera = self._ground_pose(header) if self.ground_fallback else None
+        T_ground_camera = self._ground_pose(header)
         result = self.matcher.points(geometry, boxes_left, boxes_right, pairs, lone_l, lone_r, disparities,
                                      T_ground_camera)
         t3 = time.perf_counter()
@@ -180,7 +184,7 @@ class PointCloudGenerator:
         try:
             tf = self.tf_buffer.lookup_transform(self.ground_frame, header.frame_id, header.stamp, rospy.Duration(0.05))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
-            rospy.logwarn_throttle(LOG_PERIOD, f"point_cloud_generator: no ground fallback: no transform "
+            rospy.logwarn_throttle(LOG_PERIOD, f"point_cloud_generator: no ground fallback or height check: no transform "
                                                f"{self.ground_frame} -> {header.frame_id}: {error}")
             return None
         t, q = tf.transform.translation, tf.transform.rotation

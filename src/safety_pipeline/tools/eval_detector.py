@@ -9,8 +9,9 @@ scene seeds below 10^9 and ground seeds 1000-1039 (``train_detector``). Prints
 - CPU time per stereo pair at the camera's resolution (detect both images as one batch, match,
   triangulate), median and p95, with the node's torch thread count;
 - the horizontal error of the triangulated people against ground truth at 10 m altitude (points
-  assigned to people one-to-one within ``GATE`` m), median and p95, and the share of the people in
-  view that got a point.
+  assigned to people one-to-one within ``GATE`` m, people cut by the image border included so that
+  their points are not counted as false; the error and the share found over the people in view),
+  median and p95, and the share of the people in view that got a point.
 
 With ``--json`` the last line is one JSON object with every figure.
 """
@@ -106,19 +107,23 @@ def stereo_errors(detector, matcher, scenes):
         start = time.perf_counter()
         left, right = detector.detect([scene.left, scene.right])
         pairs, lone_l, lone_r, disparities = matcher.match(geometry, scene.left, scene.right, left, right)
-        result = matcher.points(geometry, left, right, pairs, lone_l, lone_r, disparities)
+        # the camera pose in the map (z = 0 is the ground) for the height check, as the node has it from tf
+        result = matcher.points(geometry, left, right, pairs, lone_l, lone_r, disparities, scene.T_map_optical)
         times.append(1000 * (time.perf_counter() - start))
         world = result.points @ scene.T_map_optical[:3, :3].T + scene.T_map_optical[:3, 3]
-        truth = scene.positions[~scene.ignore]
-        people += len(truth)
+        # Points are assigned to every person, those cut by the image border ("ignore") included: a
+        # point on one is no false point, but only the people in view count for the error and recall.
+        truth, in_view = scene.positions, ~scene.ignore
+        people += int(in_view.sum())
         if len(truth) == 0 or len(world) == 0:
             false_points += len(world)
             continue
         distance = np.linalg.norm(world[:, None, :2] - truth[None], axis=2)
         rows, cols = linear_sum_assignment(np.where(distance <= GATE, distance, 1e6))
         ok = distance[rows, cols] <= GATE
-        errors.extend(distance[rows[ok], cols[ok]].tolist())
-        found += int(ok.sum())
+        counted = ok & in_view[cols]
+        errors.extend(distance[rows[counted], cols[counted]].tolist())
+        found += int(counted.sum())
         false_points += len(world) - int(ok.sum())
     return np.array(times), np.array(errors), people, found, false_points
 
