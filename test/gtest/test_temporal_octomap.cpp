@@ -117,6 +117,16 @@ TEST(TemporalOctomap, LateCloudNeverShortensALifetimeNorHidesFromExpiry) {
   octomap.expire(49.5);
   EXPECT_EQ(voxel(octomap, -4, -4, 1), nullptr);
   EXPECT_NE(voxel(octomap, 4, 4, 1), nullptr);
+  EXPECT_DOUBLE_EQ(octomap.newestStamp(), 50.0);  // late clouds leave the newest observation alone
+}
+
+TEST(TemporalOctomap, NewestStampFollowsInsertionsNotExpiry) {
+  TemporalOctomap octomap(testConfig());
+  EXPECT_DOUBLE_EQ(octomap.newestStamp(), 0.0);
+  octomap.insert({}, nadirCamera(0, 0, 10), 7.0);  // an empty cloud is an observation too
+  EXPECT_DOUBLE_EQ(octomap.newestStamp(), 7.0);
+  octomap.expire(20.0);  // the timer expiring without clouds: the map does not get newer
+  EXPECT_DOUBLE_EQ(octomap.newestStamp(), 7.0);
 }
 
 TEST(TemporalOctomap, ClockJumpingBackClearsTheMap) {

@@ -126,7 +126,7 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, required=True, help="weights file to write (.pt)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenes", type=int, default=1000)
-    parser.add_argument("--iterations", type=int, default=8000)
+    parser.add_argument("--iterations", type=int, default=11000)
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--lr", type=float, default=3e-3)
     parser.add_argument("--width", type=int, default=32, help="CentreNet channels at stride 4")
