@@ -176,6 +176,11 @@ def test_summary_and_table():
     assert summary["min_distance_m_min"] == 2.5 and summary["reaction_s_median"] is None
     text = rs.table(rows, summary)
     assert len(text.splitlines()) == 2 + 3 + 2 and "success 66.7 %" in text
+    targets = rs.check_targets(summary)
+    assert targets["success_rate"]["met"] is False and targets["success_rate"]["missed_by"] == pytest.approx(0.98 - 2 / 3)
+    assert targets["min_distance_m_min"]["met"] is True and targets["min_distance_m_min"]["missed_by"] is None
+    assert targets["runs"]["met"] is False and targets["runs"]["missed_by"] == 47
+    assert targets["reaction_s_median"] == {"target": "<= 0.5", "value": None, "met": None, "missed_by": None}
 
 
 def test_arguments():

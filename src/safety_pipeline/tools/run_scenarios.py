@@ -243,6 +243,22 @@ def summarise(rows):
             "reaction_s_median": statistics.median(reactions) if reactions else None}
 
 
+# The end-to-end issue's targets for `--suite all --seeds 5` (at least 50 missions).
+TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_min", ">=", 2.0),
+           ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
+
+
+def check_targets(summary):
+    """Per target of TARGETS: the target, the summary's value, met, and by how much it is missed."""
+    out = {}
+    for key, op, goal in TARGETS:
+        value = summary.get(key)
+        met = None if value is None else (value >= goal if op == ">=" else value <= goal)
+        out[key] = {"target": f"{op} {goal}", "value": value, "met": met,
+                    "missed_by": None if met is not False else abs(value - goal)}
+    return out
+
+
 def compare(rows, variants):
     """Per variant label, the aggregate of its rows plus the mean touchdown distance."""
     out = {}
@@ -367,7 +383,10 @@ def main(argv=None):
     rows = run_all(runs, args.jobs, root, args.real_time_factor, extra)
     summary = summarise(rows)
     print(table(rows, summary))
-    result = {"runs": rows, "summary": summary}
+    result = {"runs": rows, "summary": summary, "targets": check_targets(summary)}
+    missed = [f"{k} {_fmt(t['value'], 3)} ({t['target']}, short by {_fmt(t['missed_by'], 3)})"
+              for k, t in result["targets"].items() if t["met"] is False]
+    print("targets: " + ("all met" if not missed else "missed: " + "; ".join(missed)))
     if args.compare:
         result["variants"] = compare(rows, variants)
         for label, s in result["variants"].items():
