@@ -36,6 +36,7 @@ from safety_pipeline.nodes.params import ParameterError, get_param
 # Injected faults and the commander states whose first appearance triggers each.
 FAULTS = {"": (), "stop_map": ("DESCEND",), "freeze_bridge": ("APPROACH",),
           "kill_detector": ("HOLD", "APPROACH", "DESCEND")}
+KILL_GRACE = 1.0  # s after a kill within which the killed process's last messages may still arrive
 MODULES = (("point_cloud_generator", "point_cloud_generator/debug", PointCloudGeneratorDebug),
            ("temporal_octomap", "temporal_octomap/debug", TemporalOctomapDebug),
            ("landing_commander", "landing_commander/debug", LandingCommanderDebug))
@@ -89,8 +90,10 @@ class MissionMonitor:
 
     def on_debug(self, msg, module):
         self.timings.add(module, msg.total_ms)
+        # The respawned detector's first message: one the killed process still had on its way (stamped
+        # before the kill, or just after) is not it; a new process needs seconds to start.
         if module == "point_cloud_generator" and self.fault == "kill_detector" and self.fault_time is not None \
-                and self.fault_end is None:
+                and self.fault_end is None and msg.header.stamp.to_sec() > self.fault_time + KILL_GRACE:
             self.fault_end = rospy.get_time()
             rospy.logwarn("mission_monitor: fault kill_detector: %s publishes again after %.1f s", self.detector_node,
                           self.fault_end - self.fault_time)
