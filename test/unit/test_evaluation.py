@@ -113,7 +113,7 @@ def test_observed_iou_leaves_out_the_cells_the_map_has_not_observed():
     meta = GridMeta(1.0, 0.0, 0.0)
     grid = np.full((10, 10), -1, np.int8)
     grid[0:5, 0:5] = 0
-    grid[0:5, 0:5][1:4, 1:4] = 100                   # a person at cell (2, 2) seen exactly (kernel r = 1 m)
+    grid[1:4, 1:4] = 100                             # a person at cell (2, 2) seen exactly (kernel r = 1 m)
     result = evaluation.evaluate_grid(grid, meta, [(2.5, 2.5), (7.5, 7.5)], 1.0)   # the second never seen
     assert result.iou == pytest.approx(9 / 18)
     assert result.iou_observed == pytest.approx(1.0)

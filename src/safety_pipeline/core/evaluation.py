@@ -132,6 +132,12 @@ def evaluate_grid(grid, meta, people, safety_radius, safety_mode="kernel"):
                           iou(predicted & observed, truth & observed))
 
 
+def _mean_of(evaluations, k):
+    """Mean of field ``k`` of the evaluations where it is defined; None when it never is."""
+    values = [e[k] for e in evaluations if e[k] is not None]
+    return float(np.mean(values)) if values else None
+
+
 def _finite_or_none(value):
     return None if value is None or not math.isfinite(value) else float(value)
 
@@ -255,7 +261,6 @@ class MissionEvaluator:
         decided = [e for e in flown if self.descent_start is None or e[0] <= self.descent_start]
         none = (None, None, None, 0, None, None)
         final = decided[-1] if decided else none
-        mean = lambda k: (lambda v: float(np.mean(v)) if v else None)([e[k] for e in flown if e[k] is not None])
         series = list(zip(*self.evaluations)) if self.evaluations else [[]] * 6
         trajectory = list(zip(*self.samples)) if self.samples else [[]] * 6
         return {
@@ -275,9 +280,9 @@ class MissionEvaluator:
             "land_points": final[3],
             "targets_valid_percentage": final[4],
             "iou_touchdown": flown[-1][1] if flown else None,
-            "iou_mean": mean(1),
-            "iou_observed_mean": mean(5),
-            "valid_percentage_mean": mean(2),
+            "iou_mean": _mean_of(flown, 1),
+            "iou_observed_mean": _mean_of(flown, 5),
+            "valid_percentage_mean": _mean_of(flown, 2),
             "evaluations": len(self.evaluations),
             "start_time": self.start_time,
             "end_time": end_time,
