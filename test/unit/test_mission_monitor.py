@@ -69,6 +69,30 @@ def test_no_intrusion_counted_while_the_commander_holds():
     assert intrusion.intrusion_time is None
 
 
+def test_target_given_up_as_the_walker_comes_is_a_preemption_measured_before_its_arrival():
+    intrusion = Intrusion("intruder", "APPROACH", 2.0, influence=8.0)
+    intrusion.on_walker(9.0, (20.0, 5.0))
+    assert intrusion.on_commander(10.0, "APPROACH", (5.0, 5.0)) == (5.0, 5.0)
+    intrusion.on_walker(10.5, (14.0, 5.0))                     # 9 m away: not its doing
+    assert intrusion.on_commander(11.0, "APPROACH", (5.0, 9.0)) == (5.0, 9.0)   # re-sent
+    intrusion.on_walker(12.0, (11.0, 8.0))                     # 6.1 m from the new goal
+    assert intrusion.on_commander(12.5, "APPROACH", (-3.0, 9.0)) is None       # given up: pre-empted
+    assert intrusion.preempted and intrusion.reaction == "retarget" and intrusion.reaction_time == 12.5
+    assert intrusion.reaction_s is None                       # the walker has not arrived yet
+    intrusion.on_walker(13.0, (8.0, 9.0))
+    assert intrusion.intrusion_time is None
+    intrusion.on_walker(14.0, (6.8, 9.0))                     # within 2 m of the abandoned target
+    assert intrusion.intrusion_time == 14.0
+    assert intrusion.reaction_s == pytest.approx(-1.5)
+    assert intrusion.on_commander(14.2, "DESCEND", (-3.0, 9.0)) == (20.0, 5.0)  # sent back
+    assert intrusion.summary()["preempted"] is True
+
+
+def test_intrusion_influence_must_cover_the_safety_radius():
+    with pytest.raises(ValueError, match="at least the safety radius"):
+        Intrusion("w", "DESCEND", 2.0, influence=1.0)
+
+
 def test_intrusion_rejects_other_states():
     with pytest.raises(ValueError, match="APPROACH or DESCEND"):
         Intrusion("w", "HOLD", 2.0)

@@ -3,12 +3,15 @@
 - :class:`ModuleTimings`: per-module processing times (the nodes' ``~debug`` total_ms), summarised
   as median and 95th percentile.
 - :class:`Intrusion`: a walker sent onto the landing commander's active target once the commander
-  enters a given state (APPROACH or DESCEND), and again whenever that target moves; measures the
-  intrusion (the walker closer than the safety radius to the active target) and the commander's
-  reaction (the first update after it with an active target at least the safety radius from the
-  walker, no active target, or the commander holding or aborting), after which the walker goes
-  back to where it stood. ``reaction_s`` = reaction time - intrusion time, in the times given
-  (sim time).
+  enters a given state (APPROACH or DESCEND), and again whenever that target moves while the walker
+  is still too far away to be the reason; measures the intrusion (the walker closer than the safety
+  radius to the active target) and the commander's reaction (the first update after it with an
+  active target at least the safety radius from the walker, no active target, or the commander
+  holding or aborting), after which the walker goes back to where it stood. A commander that gives
+  the target up while the walker comes near but before it intrudes (a commander that predicts where
+  people go) has *pre-empted*: the walker walks on to the abandoned target, its arrival within the
+  radius is the intrusion, and the reaction came before it. ``reaction_s`` = reaction time -
+  intrusion time, in the times given (sim time); negative when pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
@@ -42,23 +45,30 @@ class ModuleTimings:
 class Intrusion:
     """A walker sent onto the active target from the moment the commander enters ``trigger_state``.
 
-    Until the intrusion the walker is re-sent whenever the active target moves, so it walks into
-    the radius of the target the commander is flying to, whichever that is by then; once the
-    commander has reacted it walks back to where it stood (a passer-by), so the mission can end.
+    Until the intrusion the walker is re-sent whenever the active target moves while the walker is
+    farther than ``influence`` from the target it was sent to (the move cannot be its doing), so it
+    walks into the radius of the target the commander is flying to, whichever that is by then. A
+    target given up with the walker within ``influence`` is a pre-emption. Once the commander has
+    reacted and the walker has intruded, it walks back to where it stood (a passer-by), so the
+    mission can end.
     """
 
-    def __init__(self, walker, trigger_state, safety_radius):
+    def __init__(self, walker, trigger_state, safety_radius, influence=8.0):
         if trigger_state not in ("APPROACH", "DESCEND"):
             raise ValueError(f"trigger state must be APPROACH or DESCEND, got {trigger_state!r}")
+        if influence < safety_radius:
+            raise ValueError(f"influence {influence} m must be at least the safety radius {safety_radius} m")
         self.walker = walker
         self.trigger_state = trigger_state
         self.safety_radius = safety_radius
+        self.influence = influence
         self.goal = None             # the target the walker was last sent to
         self.trigger_time = None
         self.intrusion_time = None
         self.intrusion_state = None  # the commander's state at the intrusion
         self.reaction_time = None
         self.reaction = None         # "retarget", "no target", "HOLD" or "ABORT"
+        self.preempted = False       # the reaction came before the intrusion
         self.position = None         # the walker's latest position
         self.start = None            # where the walker stood before it was sent (it goes back there)
         self.sent_back = False
@@ -71,11 +81,16 @@ class Intrusion:
         Returns the goal ``(x, y)`` to send the walker to when it must (re)start walking, else None.
         """
         self.state, self.active = state, None if active is None else tuple(active)
-        if self.intrusion_time is not None:
+        if self.intrusion_time is None and self.goal is not None and self.reaction_time is None:
+            given_up = self._given_up()
+            if given_up is not None and self._near_goal():
+                self.reaction_time, self.reaction, self.preempted = t, given_up, True
+        if self.intrusion_time is not None or self.preempted:
             reaction = self._reaction()
             if self.reaction_time is None and reaction is not None:
                 self.reaction_time, self.reaction = t, reaction
-            if self.reaction_time is not None and not self.sent_back and self.start is not None:
+            if self.reaction_time is not None and self.intrusion_time is not None and not self.sent_back \
+                    and self.start is not None:
                 self.sent_back = True
                 return self.start   # a passer-by: it walks back once the commander has reacted
             return None
@@ -93,9 +108,24 @@ class Intrusion:
         self.position = tuple(position)
         if self.trigger_time is None:
             self.start = self.position
-        if (self.trigger_time is not None and self.intrusion_time is None and self.active is not None
-                and self.state not in GIVE_UP_STATES and math.dist(self.position, self.active) < self.safety_radius):
+        if self.trigger_time is None or self.intrusion_time is not None:
+            return
+        # Pre-empted: the intrusion is the walker's arrival at the target the commander gave up.
+        target = self.goal if self.preempted else self.active
+        if target is not None and (self.preempted or self.state not in GIVE_UP_STATES) \
+                and math.dist(self.position, target) < self.safety_radius:
             self.intrusion_time, self.intrusion_state = t, self.state
+
+    def _given_up(self):
+        """How the commander has left the goal (the target the walker was sent to), or None."""
+        if self.state in GIVE_UP_STATES:
+            return self.state
+        if self.active is None:
+            return "no target" if self.state != "LANDED" else None
+        return "retarget" if math.dist(self.active, self.goal) >= 0.5 else None
+
+    def _near_goal(self):
+        return self.position is not None and math.dist(self.position, self.goal) <= self.influence
 
     def _reaction(self):
         """How the commander has given up the intruded target, or None while it keeps it."""
@@ -109,7 +139,7 @@ class Intrusion:
 
     @property
     def reaction_s(self):
-        """Reaction time after the intrusion (s); None before both happened."""
+        """Reaction time after the intrusion (s, negative when pre-empted); None before both happened."""
         if self.intrusion_time is None or self.reaction_time is None:
             return None
         return self.reaction_time - self.intrusion_time
@@ -118,7 +148,7 @@ class Intrusion:
         return {"walker": self.walker, "trigger_state": self.trigger_state, "goal": self.goal,
                 "trigger_time": self.trigger_time, "intrusion_time": self.intrusion_time,
                 "intrusion_state": self.intrusion_state, "reaction_time": self.reaction_time,
-                "reaction": self.reaction, "reaction_s": self.reaction_s}
+                "reaction": self.reaction, "preempted": self.preempted, "reaction_s": self.reaction_s}
 
 
 class MissionEnd:

@@ -56,6 +56,7 @@ class MissionMonitor:
         trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
                             "APPROACH or DESCEND")
         radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
+        influence = get_param("intruder_influence", 8.0, float, lambda v: v >= radius, ">= ~safety_radius m")
         self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
         self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
         self.detector_node = get_param("detector_node", "/point_cloud_generator", str, lambda v: v != "", "a node name")
@@ -66,7 +67,7 @@ class MissionMonitor:
         self.frozen_pid = None
         self.end = MissionEnd(max_duration, linger)
         self.timings = ModuleTimings()
-        self.intrusion = Intrusion(walker, trigger, radius) if walker else None
+        self.intrusion = Intrusion(walker, trigger, radius, influence) if walker else None
         self.targets = None
         self.states = []         # (t, state, reason) on every change of the commander's state
         self.mission_status = []
@@ -152,7 +153,7 @@ class MissionMonitor:
             person = Person(name=self.intrusion.walker)
             person.position.x, person.position.y = goal
             self.goal_pub.publish(person)
-            rospy.loginfo("mission_monitor: %s sent onto the target (%.2f, %.2f) in %s", self.intrusion.walker,
+            rospy.loginfo("mission_monitor: %s sent to (%.2f, %.2f) in %s", self.intrusion.walker,
                           goal[0], goal[1], msg.state)
 
     def _descending(self):
