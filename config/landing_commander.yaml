@@ -5,6 +5,7 @@ safety_mode: kernel           # kernel (the paper's mean kernel, a square of sid
 occupied_threshold: 50        # grid value from which a cell counts as occupied
 unknown_is_free: false        # true: unknown cells may be landed on (unsafe); the border band never is
 selection: nearest            # nearest | score (distance weighed against clearance)
+selection_margin: 0.5         # m beyond safety_dist a new target must be free; a chosen one stays valid within safety_dist
 fcu_timeout: 1.5               # s without FCU messages (state, extended_state, pose) -> link lost, command nothing
 land_to_base: false           # search from home (local origin) instead of the vehicle
 max_targets: 20               # targets published, best first

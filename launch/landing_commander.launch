@@ -6,6 +6,7 @@
   <arg name="occupied_threshold" default="50" doc="grid value from which a cell counts as occupied"/>
   <arg name="unknown_is_free" default="false" doc="true: unknown cells may be landed on (unsafe); the border band never is"/>
   <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
+  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist a new target must be free; a chosen one stays valid within safety_dist (hysteresis)"/>
   <arg name="fcu_timeout" default="1.5" doc="s without FCU messages (state, extended_state, pose): the link counts as lost"/>
   <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
   <arg name="max_targets" default="20" doc="targets published, best first"/>
@@ -47,6 +48,7 @@
     <param name="occupied_threshold" value="$(arg occupied_threshold)"/>
     <param name="unknown_is_free" value="$(arg unknown_is_free)"/>
     <param name="selection" value="$(arg selection)"/>
+    <param name="selection_margin" value="$(arg selection_margin)"/>
     <param name="fcu_timeout" value="$(arg fcu_timeout)"/>
     <param name="land_to_base" value="$(arg land_to_base)"/>
     <param name="max_targets" value="$(arg max_targets)"/>

@@ -11,6 +11,7 @@
   <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
+  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist the commander's new targets must be free (hysteresis)"/>
   <arg name="predict" default="false" doc="true: people_tracker runs and the commander avoids the people's predicted paths"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
@@ -45,6 +46,7 @@
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
+    <arg name="selection_margin" value="$(arg selection_margin)"/>
     <arg name="predict" value="$(arg predict)"/>
     <arg name="engage_on_offboard" value="false"/>
     <arg name="output" value="$(arg output)"/>

@@ -163,9 +163,10 @@ class TestLandingCommander(unittest.TestCase):
         wait_for(lambda: len(self.debug) > before, 5.0, "a map update after the malformed grids")
         self.assertEqual(self.debug[-1].state, "IDLE")
         wait_for(lambda: self.outputs, 2.0, "an /occupancy_output")
-        out = np.array(self.outputs[-1].data).reshape(40, 40)   # empty grid: every cell 2 m from the border
-        self.assertTrue((out[2:-2, 2:-2] == -120).all())
-        self.assertEqual(np.count_nonzero(out), 36 * 36)
+        # empty grid: every cell safety_dist + selection_margin = 2.5 m (3 cells) from the border
+        out = np.array(self.outputs[-1].data).reshape(40, 40)
+        self.assertTrue((out[3:-3, 3:-3] == -120).all())
+        self.assertEqual(np.count_nonzero(out), 34 * 34)
         self.assertFalse(self.fcu.setpoints, "setpoints streamed while the vehicle was disarmed")
 
     def test_2_setpoint_stream_and_offboard_after_one_second(self):

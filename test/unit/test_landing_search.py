@@ -237,6 +237,27 @@ def test_search_result_validity_and_retarget_to_next_nearest():
     assert second.timings.keys() == {"safety_map_ms", "candidates_ms", "kdtree_ms", "query_ms", "total_ms"}
 
 
+@pytest.mark.parametrize("mode", ["kernel", "clearance"])
+def test_selection_margin_picks_targets_farther_out_and_keeps_them_within_the_radius(mode):
+    grid = np.zeros((60, 60), np.int8)
+    grid[30, 30] = 100                          # a person at cell (30, 30), 0.25 m cells
+    plain = landing.LandingSearch(landing.SearchConfig(safety_dist=2.0, safety_mode=mode))
+    margin = landing.LandingSearch(landing.SearchConfig(safety_dist=2.0, safety_mode=mode, selection_margin=0.5))
+    ref = (7.625, 7.625)                         # the person's cell centre: the nearest target is nearest it
+    person = np.array(ref)
+    near = plain.update(grid, 0.25, 0.0, 0.0, *ref)
+    far = margin.update(grid, 0.25, 0.0, 0.0, *ref)
+    gap = lambda result: np.min(np.abs(result.targets - person).max(axis=1) if mode == "kernel"
+                                else np.linalg.norm(result.targets - person, axis=1))
+    assert 2.0 < gap(near) <= 2.25              # just outside the radius ...
+    assert 2.5 < gap(far) <= 2.75               # ... and outside radius + margin
+    assert far.candidates < near.candidates
+    np.testing.assert_array_equal(far.free, near.free)   # validity still within safety_dist
+    closer = near.targets[0]                   # a target 2.25 m out stays valid, and unobstructed
+    assert far.is_free(*closer) and far.unobstructed(*closer)
+    assert not any(np.allclose(t, closer) for t in far.targets)
+
+
 def test_dynamic_stride_search_samples_a_lattice():
     grid = np.zeros((200, 200), np.int8)
     search = landing.LandingSearch(landing.SearchConfig(dynamic_stride=True, stride_coef=0.05, target_proc_time=20.0))

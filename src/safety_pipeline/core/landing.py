@@ -18,7 +18,11 @@ Safety map (Eq. 1-2)
 
 Candidates
     Every free cell on a lattice of the given stride (stride 1 = every cell), as flat indices into
-    the grid (np.flatnonzero of the free mask); no Python loop over cells.
+    the grid (np.flatnonzero of the free mask); no Python loop over cells. With a
+    ``selection_margin`` the candidates are the cells free within ``safety_dist + selection_margin``
+    while a chosen target stays valid (and the descent goes on) as long as it is free within
+    ``safety_dist``: a hysteresis, so that a person standing just outside the radius, whose points
+    scatter by a few tenths of a metre, does not abort descent after descent.
 
 Dynamic stride (Eq. 3-4): see :func:`stride_eq4` and :class:`StrideController`.
 
@@ -252,13 +256,14 @@ class SearchConfig:
     stride_coef: float = 0.02
     target_proc_time: float = 20.0
     minimum_stride: int = 1
+    selection_margin: float = 0.0
 
 
 @dataclass
 class SearchResult:
     """One map update: the free mask, the candidates, the ranked targets and the timings (ms)."""
 
-    free: np.ndarray
+    free: np.ndarray             # bool (h, w): free within safety_dist (a chosen target stays valid)
     passable: np.ndarray
     obstacles: np.ndarray        # bool (h, w): observed occupied cells (unknown is not an obstacle)
     element: np.ndarray          # the safety element of the search
@@ -317,14 +322,19 @@ class LandingSearch:
         passable = passable_mask(grid, cfg.occupied_threshold, cfg.unknown_is_free)
         element = safety_element(cfg.safety_dist, resolution, cfg.safety_mode)
         free = free_cells(passable, element, outside_blocked=True)
+        if cfg.selection_margin > 0:
+            selection_element = safety_element(cfg.safety_dist + cfg.selection_margin, resolution, cfg.safety_mode)
+            selectable = free_cells(passable, selection_element, outside_blocked=True)
+        else:
+            selection_element, selectable = element, free
         t1 = time.perf_counter()
-        k = element.shape[0] // 2
+        k = selection_element.shape[0] // 2
         if self.stride_controller:
             ratio = occupied_ratio(grid, cfg.occupied_threshold)
-            stride = self.stride_controller.stride(element.shape[0], *grid.shape, ratio)
+            stride = self.stride_controller.stride(selection_element.shape[0], *grid.shape, ratio)
         else:
             stride = cfg.minimum_stride
-        flat = sample_candidates(free, stride, offset=k)
+        flat = sample_candidates(selectable, stride, offset=k)
         t2 = time.perf_counter()
         index = CandidateIndex(flat, grid.shape, resolution, origin_x, origin_y)
         t3 = time.perf_counter()

@@ -60,7 +60,8 @@ class LandingCommander:
             dynamic_stride=get_param("dynamic_stride", False, bool),
             stride_coef=get_param("stride_coef", 0.02, float, *positive),
             target_proc_time=get_param("target_proc_time", 20.0, float, *positive),
-            minimum_stride=get_param("minimum_stride", 1, int, lambda v: v >= 1, ">= 1"))
+            minimum_stride=get_param("minimum_stride", 1, int, lambda v: v >= 1, ">= 1"),
+            selection_margin=get_param("selection_margin", 0.5, float, *nonneg))
         fsm_config = FsmConfig(
             approach_altitude=get_param("approach_altitude", 10.0, float, *positive),
             arrival_tolerance=get_param("arrival_tolerance", 0.3, float, *positive),
