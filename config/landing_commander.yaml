@@ -36,4 +36,5 @@ base_frame: base_link
 predict: false                # true: the cells the tracked people may reach are obstacles too
 prediction_horizon: 3.0       # s of each track's path marked
 prediction_sigma: 2.0         # standard deviations of position uncertainty widening the path
+prediction_max_std: 0.5       # m, cap of the position std that widens the path
 person_radius: 0.4            # m, body radius around the predicted path

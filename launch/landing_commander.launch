@@ -33,6 +33,7 @@
   <arg name="predict" default="false" doc="true: the cells the tracked people may reach are obstacles too (beyond the paper)"/>
   <arg name="prediction_horizon" default="3.0" doc="s of each track's path marked (predict)"/>
   <arg name="prediction_sigma" default="2.0" doc="standard deviations of position uncertainty widening the path (predict)"/>
+  <arg name="prediction_max_std" default="0.5" doc="m, cap of the position std that widens the path (predict)"/>
   <arg name="person_radius" default="0.4" doc="m, body radius around the predicted path (predict)"/>
   <arg name="tracks" default="/people_tracker/tracks" doc="input safety_pipeline/Tracks (predict)"/>
   <arg name="map" default="/projected_map" doc="input OccupancyGrid"/>
@@ -75,6 +76,7 @@
     <param name="predict" value="$(arg predict)"/>
     <param name="prediction_horizon" value="$(arg prediction_horizon)"/>
     <param name="prediction_sigma" value="$(arg prediction_sigma)"/>
+    <param name="prediction_max_std" value="$(arg prediction_max_std)"/>
     <param name="person_radius" value="$(arg person_radius)"/>
     <remap from="projected_map" to="$(arg map)"/>
     <remap from="tracks" to="$(arg tracks)"/>

@@ -237,6 +237,18 @@ def test_predicted_cells_lead_extends_the_path_and_uncertainty_widens_it():
     assert not predicted_cells(np.array([[1e9, 1e9, 1.0, 0.0]]), tight, 2.0, *args).any()
 
 
+def test_predicted_cells_widening_is_capped_at_max_std():
+    state = np.array([[0.0, 0.0, 0.0, 0.0]])              # standing, velocity std 2 m/s: unseen for a while
+    coasting = np.diag([0.25, 0.25, 4.0, 4.0])[None]
+    args = ((80, 80), 0.25, -10.0, -10.0)
+    free = predicted_cells(state, coasting, 3.0, *args, person_radius=0.4, sigma=2.0)
+    capped = predicted_cells(state, coasting, 3.0, *args, person_radius=0.4, sigma=2.0, max_std=0.5)
+    cx = -10.0 + (np.arange(80) + 0.5) * 0.25
+    distance = np.hypot(cx[:, None], cx[None, :])
+    assert free[distance <= 9.5].all()                    # 0.4 + 2 x ~6.1 m: over 9.5 m
+    assert capped[distance <= 1.4 - 0.25].all() and not capped[distance > 1.4 + 0.25].any()
+
+
 def test_tracks_message_round_trip_and_bad_tracks():
     state = np.array([[1.0, 2.0, 0.5, -0.5], [3.0, 4.0, 0.0, 0.0]])
     covariance = np.stack([np.diag([0.1, 0.2, 0.3, 0.4]), np.eye(4)])

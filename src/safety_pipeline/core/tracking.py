@@ -239,7 +239,7 @@ class Tracker:
 
 
 def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, origin_y, lead=0.0,
-                    person_radius=0.4, sigma=2.0):
+                    person_radius=0.4, sigma=2.0, max_std=np.inf):
     """bool (h, w) grid of the cells the tracks may occupy from now until ``horizon`` s ahead.
 
     ``state`` (n, 4) x, y, vx, vy and ``covariance`` (n, 4, 4) of the tracks at their time;
@@ -247,7 +247,9 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
     [0, lead + horizon] s of track time. Along each track's constant-velocity path every cell
     whose centre lies within ``person_radius + sigma * std`` of the predicted position is marked,
     std the square root of the largest eigenvalue of the propagated position covariance
-    (P_pp + tau (P_pv + P_vp) + tau^2 P_vv; process noise not added). The path is sampled at
+    (P_pp + tau (P_pv + P_vp) + tau^2 P_vv; process noise not added), capped at ``max_std``: a
+    track seen for the first times, or not seen for a second or two, has a velocity so uncertain
+    that 3 s ahead its disc would cover every landing spot in sight. The path is sampled at
     steps of at most half a cell and half the body radius, so the union of the discs covers it;
     only the cells of each path's bounding box are examined.
     Grid convention of :mod:`safety_pipeline.conversions` (row = y, column = x).
@@ -263,7 +265,7 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
         tau = np.linspace(0.0, span, count)
         cov = (P[None, :2, :2] + tau[:, None, None] * (P[None, :2, 2:] + P[None, 2:, :2])
                + (tau ** 2)[:, None, None] * P[None, 2:, 2:])
-        radius = person_radius + sigma * np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0))
+        radius = person_radius + sigma * np.minimum(np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0)), max_std)
         px, py = x + vx * tau, y + vy * tau
         # Only the cells of the path's bounding box (widened by the largest radius) are examined.
         reach = radius.max()

@@ -83,6 +83,7 @@ class LandingCommander:
         self.predict = get_param("predict", False, bool)
         self.prediction_horizon = get_param("prediction_horizon", 3.0, float, *positive)
         self.prediction_sigma = get_param("prediction_sigma", 2.0, float, *nonneg)
+        self.prediction_max_std = get_param("prediction_max_std", 0.5, float, *positive)
         self.person_radius = get_param("person_radius", 0.4, float, *nonneg)
         self.map_timeout = fsm_config.map_timeout
         self.tracks_msg = None
@@ -159,7 +160,7 @@ class LandingCommander:
             return grid
         cells = tracking.predicted_cells(state, covariance, self.prediction_horizon, grid.shape, meta.resolution,
                                          *origin, lead=lead, person_radius=self.person_radius,
-                                         sigma=self.prediction_sigma)
+                                         sigma=self.prediction_sigma, max_std=self.prediction_max_std)
         return np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)
 
     def on_engage(self, _request):
