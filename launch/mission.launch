@@ -19,7 +19,6 @@
   <arg name="linger" default="1.0" doc="s of sim time after touchdown before the mission ends"/>
   <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
   <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
-  <arg name="intruder_influence" default="8.0" doc="m: a target given up with the intruder nearer than this is pre-empted, farther: the intruder is re-sent"/>
   <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
   <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
   <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
@@ -66,7 +65,6 @@
     <param name="linger" value="$(arg linger)"/>
     <param name="intruder" type="str" value="$(arg intruder)"/>
     <param name="intrude_on" value="$(arg intrude_on)"/>
-    <param name="intruder_influence" value="$(arg intruder_influence)"/>
     <param name="safety_radius" value="$(arg safety_dist)"/>
     <param name="fault" type="str" value="$(arg fault)"/>
     <param name="freeze_duration" value="$(arg freeze_duration)"/>

@@ -77,8 +77,8 @@ class TestPointCloudGenerator(unittest.TestCase):
         info = rospy.wait_for_message("/stereo/left/camera_info", CameraInfo, timeout=60)
         K = np.array(info.K).reshape(3, 3)
         clouds.next(timeout=90)  # the first one after start-up
-        history, errors, in_view, found = [], [], 0, 0
-        for _ in range(4):
+        history, errors, in_view, found, used = [], [], 0, 0, 0
+        while used < 4:
             cloud = clouds.next()
             self.assertEqual([f.name for f in cloud.fields], list(FIELDS))
             self.assertEqual(cloud.header.frame_id, "stereo_cam_optical")
@@ -87,6 +87,9 @@ class TestPointCloudGenerator(unittest.TestCase):
             while not history or history[-1].header.stamp < cloud.header.stamp:
                 history.append(people.next())
             truth = min(history, key=lambda m: abs((m.header.stamp - cloud.header.stamp).to_sec()))
+            if abs((truth.header.stamp - cloud.header.stamp).to_sec()) > 0.06:
+                continue  # people of that moment not received (the subscription still connecting): walkers moved
+            used += 1
             xy = np.array([[p.position.x, p.position.y] for p in truth.people])
             world = data[:, :3] @ T[:3, :3].T + T[:3, 3]
             self.assertTrue(np.all((data[:, 3] > 0) & (data[:, 3] <= 1)), data[:, 3])

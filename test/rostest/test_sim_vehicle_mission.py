@@ -44,6 +44,10 @@ class TestSimVehicleMission(unittest.TestCase):
             self.assertLess(time.monotonic(), deadline, f"mission not done: phases {phases}, at {track[-1:]}")
             time.sleep(0.1)
         wall = time.monotonic() - wall_start
+        # The driver saw the disarm on its own connection to /mavros/state; this one may lag behind.
+        while not states or states[-1][1]:
+            self.assertLess(time.monotonic(), deadline + 10.0, f"no disarmed state after DONE: {states[-3:]}")
+            time.sleep(0.1)
         self.assertEqual([p for p in phases if p in ("SURVEY", "LANDING", "DONE")], ["SURVEY", "LANDING", "DONE"])
         stamps, xs, ys, zs = np.array(track).T
         self.assertAlmostEqual(zs.max(), 4.0, delta=0.3)

@@ -3,22 +3,25 @@
 - :class:`ModuleTimings`: per-module processing times (the nodes' ``~debug`` total_ms), summarised
   as median and 95th percentile.
 - :class:`Intrusion`: a walker sent onto the landing commander's active target once the commander
-  enters a given state (APPROACH or DESCEND), and again whenever that target moves while the walker
-  is still too far away to be the reason; measures the intrusion (the walker closer than the safety
-  radius to the active target) and the commander's reaction (the first update after it with an
-  active target at least the safety radius from the walker, no active target, or the commander
-  holding or aborting), after which the walker goes back to where it stood. A commander that gives
-  the target up while the walker comes near but before it intrudes (a commander that predicts where
-  people go) has *pre-empted*: the walker walks on to the abandoned target, its arrival within the
-  radius is the intrusion, and the reaction came before it. ``reaction_s`` = reaction time -
-  intrusion time, in the times given (sim time); negative when pre-empted.
+  enters a given state (APPROACH or DESCEND), and again whenever that target moves for a reason
+  other than the walker; measures the intrusion (the walker closer than the safety radius to the
+  active target) and the commander's reaction (the first update after it with an active target
+  at least the safety radius from the walker, no active target, or the commander holding or
+  aborting), after which the walker goes back to where it stood. A commander that gives the
+  target up before the intrusion because of the walker (the abandoned target lies in one region
+  of unsafe cells with the walker: :func:`blocked_together`; with ``predict`` the commander marks
+  where the walker is going) has *pre-empted*: the walker walks on to the abandoned target, its
+  arrival within the radius is the intrusion, and the reaction came before it. ``reaction_s`` =
+  reaction time - intrusion time, in the times given (sim time); negative when pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
 import math
 
 import numpy as np
+from scipy.ndimage import label
 
+from safety_pipeline.core.landing import OUTPUT_INFLATED
 from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 
 # Commander states in which it has given up its target (README: landing_commander state machine).
@@ -45,23 +48,19 @@ class ModuleTimings:
 class Intrusion:
     """A walker sent onto the active target from the moment the commander enters ``trigger_state``.
 
-    Until the intrusion the walker is re-sent whenever the active target moves while the walker is
-    farther than ``influence`` from the target it was sent to (the move cannot be its doing), so it
-    walks into the radius of the target the commander is flying to, whichever that is by then. A
-    target given up with the walker within ``influence`` is a pre-emption. Once the commander has
-    reacted and the walker has intruded, it walks back to where it stood (a passer-by), so the
-    mission can end.
+    Until the intrusion the walker is re-sent whenever the active target moves for another reason
+    than the walker, so it walks into the radius of the target the commander is flying to,
+    whichever that is by then. A target given up because of the walker is a pre-emption. Once the
+    commander has reacted and the walker has intruded, it walks back to where it stood (a
+    passer-by), so the mission can end.
     """
 
-    def __init__(self, walker, trigger_state, safety_radius, influence=8.0):
+    def __init__(self, walker, trigger_state, safety_radius):
         if trigger_state not in ("APPROACH", "DESCEND"):
             raise ValueError(f"trigger state must be APPROACH or DESCEND, got {trigger_state!r}")
-        if influence < safety_radius:
-            raise ValueError(f"influence {influence} m must be at least the safety radius {safety_radius} m")
         self.walker = walker
         self.trigger_state = trigger_state
         self.safety_radius = safety_radius
-        self.influence = influence
         self.goal = None             # the target the walker was last sent to
         self.trigger_time = None
         self.intrusion_time = None
@@ -75,15 +74,18 @@ class Intrusion:
         self.state = None
         self.active = None           # the commander's active target (x, y) or None
 
-    def on_commander(self, t, state, active):
-        """A commander update at ``t``: its state and active target ``(x, y)`` or None.
+    def on_commander(self, t, state, active, blocked_together=None):
+        """A commander update at ``t``: its state, active target ``(x, y)`` or None, and
+        ``blocked_together(a, b)``: whether points a and b lie in one region of cells its latest
+        map holds unsafe (None: unknown, never).
 
         Returns the goal ``(x, y)`` to send the walker to when it must (re)start walking, else None.
         """
         self.state, self.active = state, None if active is None else tuple(active)
         if self.intrusion_time is None and self.goal is not None and self.reaction_time is None:
             given_up = self._given_up()
-            if given_up is not None and self._near_goal():
+            if given_up is not None and self.position is not None and blocked_together is not None \
+                    and blocked_together(self.goal, self.position):
                 self.reaction_time, self.reaction, self.preempted = t, given_up, True
         if self.intrusion_time is not None or self.preempted:
             reaction = self._reaction()
@@ -124,9 +126,6 @@ class Intrusion:
             return "no target" if self.state != "LANDED" else None
         return "retarget" if math.dist(self.active, self.goal) >= 0.5 else None
 
-    def _near_goal(self):
-        return self.position is not None and math.dist(self.position, self.goal) <= self.influence
-
     def _reaction(self):
         """How the commander has given up the intruded target, or None while it keeps it."""
         if self.state in GIVE_UP_STATES:
@@ -149,6 +148,19 @@ class Intrusion:
                 "trigger_time": self.trigger_time, "intrusion_time": self.intrusion_time,
                 "intrusion_state": self.intrusion_state, "reaction_time": self.reaction_time,
                 "reaction": self.reaction, "preempted": self.preempted, "reaction_s": self.reaction_s}
+
+
+def blocked_together(grid, meta, a, b):
+    """Whether map points ``a`` and ``b`` lie on cells an occupancy_output holds unsafe (inflated)
+    and in one 8-connected region of them: a target given up to a person's inflation (or predicted
+    path) is in the region of that person. ``meta``: the grid's geometry (``world_to_cell``)."""
+    regions, _count = label(np.asarray(grid) == OUTPUT_INFLATED, structure=np.ones((3, 3)))
+    found = []
+    for x, y in (a, b):
+        row, col = meta.world_to_cell(x, y)
+        inside = 0 <= row < regions.shape[0] and 0 <= col < regions.shape[1]
+        found.append(regions[row, col] if inside else 0)
+    return bool(found[0]) and found[0] == found[1]
 
 
 class MissionEnd:

@@ -28,7 +28,7 @@ from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import String
 
 from safety_pipeline import conversions
-from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings
+from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings, blocked_together
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
@@ -56,7 +56,6 @@ class MissionMonitor:
         trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
                             "APPROACH or DESCEND")
         radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
-        influence = get_param("intruder_influence", 8.0, float, lambda v: v >= radius, ">= ~safety_radius m")
         self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
         self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
         self.detector_node = get_param("detector_node", "/point_cloud_generator", str, lambda v: v != "", "a node name")
@@ -67,12 +66,13 @@ class MissionMonitor:
         self.frozen_pid = None
         self.end = MissionEnd(max_duration, linger)
         self.timings = ModuleTimings()
-        self.intrusion = Intrusion(walker, trigger, radius, influence) if walker else None
+        self.intrusion = Intrusion(walker, trigger, radius) if walker else None
         self.targets = None
         self.states = []         # (t, state, reason) on every change of the commander's state
         self.mission_status = []
         self.done = False
         self.grid = None         # (array, GridMeta) of the last occupancy_output before the descent
+        self.latest_grid = None  # (array, GridMeta) of the latest occupancy_output
         self.people = np.zeros((0, 2))
         self.bad_grids = 0
         self.goal_pub = rospy.Publisher("sim/walker_goal", Person, queue_size=1, latch=True)
@@ -148,7 +148,9 @@ class MissionMonitor:
             active = (target.x, target.y)
         elif targets is not None and targets.header.stamp != msg.header.stamp:
             active = self.intrusion.active  # the targets of this map have not arrived: keep the last
-        goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active)  # when it reacted, not the map's stamp
+        latest = self.latest_grid
+        together = None if latest is None else lambda a, b: blocked_together(*latest, a, b)
+        goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active, together)  # when it reacted
         if goal is not None:
             person = Person(name=self.intrusion.walker)
             person.position.x, person.position.y = goal
@@ -160,13 +162,14 @@ class MissionMonitor:
         return bool(self.states) and self.states[-1][1] in ("DESCEND", "LANDED")
 
     def on_grid(self, msg):
-        if self._descending():
-            return
         try:
-            self.grid = conversions.grid_to_array(msg)
+            self.latest_grid = conversions.grid_to_array(msg)
         except conversions.ConversionError as error:
             self.bad_grids += 1
             rospy.logerr_throttle(5.0, f"mission_monitor: dropped an occupancy_output: {error}")
+            return
+        if not self._descending():
+            self.grid = self.latest_grid
 
     def on_people(self, msg):
         if not self._descending():
