@@ -3,8 +3,8 @@
 one (predict true, prediction_horizon 3 s). A walker 5 m west of home heads east at 1.5 m/s,
 straight at the free cells nearest home; the map holds only its present cell (what the temporal
 octomap shows). The predictive commander must keep its targets safety_dist away from the
-walker's predicted path, the paper's picks a target on it; stale, malformed and foreign-frame
-tracks are not used."""
+walker's predicted path (published on ~predicted), the paper's picks a target on it; stale,
+malformed and foreign-frame tracks are not used."""
 import unittest
 
 import numpy as np
@@ -39,8 +39,9 @@ class TestPredict(unittest.TestCase):
         cls.targets = {"paper": [], "predictive": []}
         for name, store in cls.targets.items():
             rospy.Subscriber(f"/{name}/Debug_Landing_Targets", LandingTargets, store.append)
-        cls.logs = []
+        cls.logs, cls.predicted = [], []
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg))
+        rospy.Subscriber("/predictive/landing_commander/predicted", OccupancyGrid, cls.predicted.append)
         cls.map_pub = rospy.Publisher("/projected_map", OccupancyGrid, queue_size=5)
         cls.tracks_pub = rospy.Publisher("/test/tracks", Tracks, queue_size=5)
         cls.grid = np.zeros((40, 40), np.int8)
@@ -82,6 +83,11 @@ class TestPredict(unittest.TestCase):
             self.assertGreater(path_distance(target.x, target.y), SAFETY + 0.4,
                                f"target ({target.x}, {target.y}) lies near the walker's path")
         self.assertGreater(predictive[0].distance, paper[0].distance)
+        # ~predicted: the walker's path over the horizon (3 s at 1.5 m/s: x -5 .. -0.5), nothing far off
+        mask = np.array(self.predicted[-1].data).reshape(40, 40)
+        self.assertEqual(set(np.unique(mask)), {0, 100})
+        for x, marked in ((-5.0, True), (-0.5, True), (6.0, False), (-12.0, False)):
+            self.assertEqual(mask[META.world_to_cell(x, 0.5)] == 100, marked, f"predicted cell at x = {x}")
 
     def check_prediction_not_used(self, mode, log_text):
         type(self).tracks = mode

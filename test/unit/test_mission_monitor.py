@@ -7,8 +7,7 @@ import pytest
 import yaml
 
 from safety_pipeline.conversions import GridMeta
-from safety_pipeline.core.landing import OUTPUT_INFLATED
-from safety_pipeline.core.monitor import ON_GROUND, Intrusion, MissionEnd, ModuleTimings, blocked_together
+from safety_pipeline.core.monitor import ON_GROUND, Intrusion, MissionEnd, ModuleTimings, near_cells
 from safety_pipeline.tools import run_scenarios as rs
 
 
@@ -72,16 +71,16 @@ def test_no_intrusion_counted_while_the_commander_holds():
     assert intrusion.intrusion_time is None
 
 
-def test_target_given_up_because_of_the_walker_is_a_preemption_measured_before_its_arrival():
+def test_target_given_up_to_predicted_cells_is_a_preemption_measured_before_its_arrival():
     intrusion = Intrusion("intruder", "APPROACH", 2.0)
-    never = lambda a, b: False
+    never = lambda point: False
     intrusion.on_walker(9.0, (20.0, 5.0))
     assert intrusion.on_commander(10.0, "APPROACH", (5.0, 5.0), never) == (5.0, 5.0)
     intrusion.on_walker(10.5, (14.0, 5.0))
-    # given up for another reason (the walker's region does not hold the old target): re-sent
+    # given up for another reason (no predicted cell near the old target): re-sent
     assert intrusion.on_commander(11.0, "APPROACH", (5.0, 9.0), never) == (5.0, 9.0)
     intrusion.on_walker(12.0, (11.0, 8.0))
-    assert intrusion.on_commander(12.5, "APPROACH", (-3.0, 9.0), lambda a, b: True) is None   # pre-empted
+    assert intrusion.on_commander(12.5, "APPROACH", (-3.0, 9.0), lambda point: True) is None   # pre-empted
     assert intrusion.preempted and intrusion.reaction == "retarget" and intrusion.reaction_time == 12.5
     assert intrusion.reaction_s is None                       # the walker has not arrived yet
     intrusion.on_walker(13.0, (8.0, 9.0))
@@ -93,16 +92,13 @@ def test_target_given_up_because_of_the_walker_is_a_preemption_measured_before_i
     assert intrusion.summary()["preempted"] is True
 
 
-def test_blocked_together_is_one_region_of_inflated_cells():
+def test_near_cells_is_a_marked_cell_centre_within_the_radius():
     meta = GridMeta(resolution=1.0, origin_x=-5.0, origin_y=0.0)
-    grid = np.zeros((10, 20), np.int8)
-    grid[2:5, 0:6] = OUTPUT_INFLATED      # the walker's inflation reaching the target at x = 0
-    grid[5, 6] = OUTPUT_INFLATED          # diagonal neighbour: the same region
-    grid[7:9, 12:15] = OUTPUT_INFLATED    # someone else
-    assert blocked_together(grid, meta, (-4.5, 3.5), (1.5, 5.5))
-    assert not blocked_together(grid, meta, (-4.5, 3.5), (8.5, 7.5))
-    assert not blocked_together(grid, meta, (-4.5, 3.5), (3.5, 0.5))     # a free cell
-    assert not blocked_together(grid, meta, (-4.5, 3.5), (100.0, 3.5))   # outside the grid
+    mask = np.zeros((10, 20), np.int8)
+    assert not near_cells(mask, meta, (0.0, 0.0), 100.0)
+    mask[3, 8] = 100                       # centre (3.5, 3.5)
+    assert near_cells(mask, meta, (1.5, 3.5), 2.0)
+    assert not near_cells(mask, meta, (1.4, 3.5), 2.0)
 
 
 def test_intrusion_rejects_other_states():

@@ -8,20 +8,18 @@
   active target) and the commander's reaction (the first update after it with an active target
   at least the safety radius from the walker, no active target, or the commander holding or
   aborting), after which the walker goes back to where it stood. A commander that gives the
-  target up before the intrusion because of the walker (the abandoned target lies in one region
-  of unsafe cells with the walker: :func:`blocked_together`; with ``predict`` the commander marks
-  where the walker is going) has *pre-empted*: the walker walks on to the abandoned target, its
-  arrival within the radius is the intrusion, and the reaction came before it. ``reaction_s`` =
-  reaction time - intrusion time, in the times given (sim time); negative when pre-empted.
+  target up before the intrusion because of where it predicts people go (its predicted cells
+  within the safety radius of the abandoned target) has *pre-empted*: the walker walks on to the
+  abandoned target, its arrival within the radius is the intrusion, and the reaction came before
+  it. ``reaction_s`` = reaction time - intrusion time, in the times given (sim time); negative when
+  pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
 import math
 
 import numpy as np
-from scipy.ndimage import label
 
-from safety_pipeline.core.landing import OUTPUT_INFLATED
 from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 
 # Commander states in which it has given up its target (README: landing_commander state machine).
@@ -49,8 +47,8 @@ class Intrusion:
     """A walker sent onto the active target from the moment the commander enters ``trigger_state``.
 
     Until the intrusion the walker is re-sent whenever the active target moves for another reason
-    than the walker, so it walks into the radius of the target the commander is flying to,
-    whichever that is by then. A target given up because of the walker is a pre-emption. Once the
+    than a prediction, so it walks into the radius of the target the commander is flying to,
+    whichever that is by then. A target given up to predicted cells is a pre-emption. Once the
     commander has reacted and the walker has intruded, it walks back to where it stood (a
     passer-by), so the mission can end.
     """
@@ -74,18 +72,17 @@ class Intrusion:
         self.state = None
         self.active = None           # the commander's active target (x, y) or None
 
-    def on_commander(self, t, state, active, blocked_together=None):
+    def on_commander(self, t, state, active, predicted_near=None):
         """A commander update at ``t``: its state, active target ``(x, y)`` or None, and
-        ``blocked_together(a, b)``: whether points a and b lie in one region of cells its latest
-        map holds unsafe (None: unknown, never).
+        ``predicted_near(p)``: whether the commander's latest predicted cells come within the
+        safety radius of point p (None: the commander does not predict).
 
         Returns the goal ``(x, y)`` to send the walker to when it must (re)start walking, else None.
         """
         self.state, self.active = state, None if active is None else tuple(active)
         if self.intrusion_time is None and self.goal is not None and self.reaction_time is None:
             given_up = self._given_up()
-            if given_up is not None and self.position is not None and blocked_together is not None \
-                    and blocked_together(self.goal, self.position):
+            if given_up is not None and predicted_near is not None and predicted_near(self.goal):
                 self.reaction_time, self.reaction, self.preempted = t, given_up, True
         if self.intrusion_time is not None or self.preempted:
             reaction = self._reaction()
@@ -150,17 +147,14 @@ class Intrusion:
                 "reaction": self.reaction, "preempted": self.preempted, "reaction_s": self.reaction_s}
 
 
-def blocked_together(grid, meta, a, b):
-    """Whether map points ``a`` and ``b`` lie on cells an occupancy_output holds unsafe (inflated)
-    and in one 8-connected region of them: a target given up to a person's inflation (or predicted
-    path) is in the region of that person. ``meta``: the grid's geometry (``world_to_cell``)."""
-    regions, _count = label(np.asarray(grid) == OUTPUT_INFLATED, structure=np.ones((3, 3)))
-    found = []
-    for x, y in (a, b):
-        row, col = meta.world_to_cell(x, y)
-        inside = 0 <= row < regions.shape[0] and 0 <= col < regions.shape[1]
-        found.append(regions[row, col] if inside else 0)
-    return bool(found[0]) and found[0] == found[1]
+def near_cells(mask, meta, point, radius):
+    """Whether a True cell of ``mask`` (a grid with ``meta``'s geometry) has its centre within
+    ``radius`` of map point ``point``."""
+    rows, cols = np.nonzero(np.asarray(mask, bool))
+    if not len(rows):
+        return False
+    x, y = meta.cell_centers(rows, cols)
+    return bool(np.min(np.hypot(x - point[0], y - point[1])) <= radius)
 
 
 class MissionEnd:

@@ -103,6 +103,8 @@ class LandingCommander:
         self.targets_pub = rospy.Publisher("Debug_Landing_Targets", LandingTargets, queue_size=1)
         self.debug_pub = rospy.Publisher("~debug", LandingCommanderDebug, queue_size=5)
         self.markers_pub = rospy.Publisher("~markers", MarkerArray, queue_size=1)
+        if self.predict:
+            self.predicted_pub = rospy.Publisher("~predicted", NumpyGrid, queue_size=1)
         self.setpoint_pub = rospy.Publisher("mavros/setpoint_position/local", PoseStamped, queue_size=10)
         self.set_mode = rospy.ServiceProxy("mavros/set_mode", SetMode)
         self.mode_requests = queue.Queue(maxsize=1)
@@ -149,19 +151,18 @@ class LandingCommander:
             return
         self.tracks_msg = (msg.header.stamp, arrays)
 
-    def with_predicted(self, grid, meta, origin, stamp):
-        """``grid`` with the cells the tracked people may reach within prediction_horizon occupied."""
+    def predicted(self, shape, meta, origin, stamp):
+        """bool mask of the cells the tracked people may reach within prediction_horizon."""
         if self.tracks_msg is None:
-            return grid
+            return np.zeros(shape, bool)
         tracks_stamp, (_ids, state, covariance) = self.tracks_msg
         lead = (stamp - tracks_stamp).to_sec()
         if lead > self.map_timeout:
             rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
-            return grid
-        cells = tracking.predicted_cells(state, covariance, self.prediction_horizon, grid.shape, meta.resolution,
-                                         *origin, lead=lead, person_radius=self.person_radius,
-                                         sigma=self.prediction_sigma, max_std=self.prediction_max_std)
-        return np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)
+            return np.zeros(shape, bool)
+        return tracking.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
+                                        *origin, lead=lead, person_radius=self.person_radius,
+                                        sigma=self.prediction_sigma, max_std=self.prediction_max_std)
 
     def on_engage(self, _request):
         with self.lock:
@@ -210,7 +211,10 @@ class LandingCommander:
             rospy.logerr("landing_commander: dropped map on %s: %s", self.map_sub.resolved_name, error)
             return
         if self.predict:
-            grid = self.with_predicted(grid, meta, (origin_x, origin_y), msg.header.stamp)
+            cells = self.predicted(grid.shape, meta, (origin_x, origin_y), msg.header.stamp)
+            grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)
+            mask = np.where(cells, np.int8(100), np.int8(0))
+            self.predicted_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=mask.ravel().view(_NumpyData)))
         t1 = time.perf_counter()
         pose = self.current_pose()
         ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]

@@ -28,7 +28,7 @@ from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import String
 
 from safety_pipeline import conversions
-from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings, blocked_together
+from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings, near_cells
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
@@ -72,7 +72,7 @@ class MissionMonitor:
         self.mission_status = []
         self.done = False
         self.grid = None         # (array, GridMeta) of the last occupancy_output before the descent
-        self.latest_grid = None  # (array, GridMeta) of the latest occupancy_output
+        self.predicted = None    # (array, GridMeta) of the commander's latest predicted cells (with predict)
         self.people = np.zeros((0, 2))
         self.bad_grids = 0
         self.goal_pub = rospy.Publisher("sim/walker_goal", Person, queue_size=1, latch=True)
@@ -80,8 +80,9 @@ class MissionMonitor:
             rospy.Subscriber(topic, kind, self.on_debug, callback_args=module, queue_size=50)
         rospy.Subscriber("Debug_Landing_Targets", LandingTargets, self.on_targets, queue_size=5)
         rospy.Subscriber("sim/people", People, self.on_people, queue_size=5)
-        rospy.Subscriber("occupancy_output", numpy_msg(OccupancyGrid), self.on_grid, queue_size=1,
-                         buff_size=2 ** 26)
+        for topic in ("occupancy_output", "landing_commander/predicted"):
+            rospy.Subscriber(topic, numpy_msg(OccupancyGrid), self.on_grid, callback_args=topic, queue_size=1,
+                             buff_size=2 ** 26)
         rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
         rospy.Subscriber("mission_driver/status", String, self.on_status, queue_size=10)
         rospy.on_shutdown(lambda: self.finish("shutdown"))
@@ -148,9 +149,9 @@ class MissionMonitor:
             active = (target.x, target.y)
         elif targets is not None and targets.header.stamp != msg.header.stamp:
             active = self.intrusion.active  # the targets of this map have not arrived: keep the last
-        latest = self.latest_grid
-        together = None if latest is None else lambda a, b: blocked_together(*latest, a, b)
-        goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active, together)  # when it reacted
+        predicted, radius = self.predicted, self.intrusion.safety_radius
+        near = None if predicted is None else lambda point: near_cells(*predicted, point, radius)
+        goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active, near)  # when it reacted
         if goal is not None:
             person = Person(name=self.intrusion.walker)
             person.position.x, person.position.y = goal
@@ -161,15 +162,19 @@ class MissionMonitor:
     def _descending(self):
         return bool(self.states) and self.states[-1][1] in ("DESCEND", "LANDED")
 
-    def on_grid(self, msg):
+    def on_grid(self, msg, kind):
+        if kind == "occupancy_output" and self._descending():
+            return
         try:
-            self.latest_grid = conversions.grid_to_array(msg)
+            grid = conversions.grid_to_array(msg)
         except conversions.ConversionError as error:
             self.bad_grids += 1
-            rospy.logerr_throttle(5.0, f"mission_monitor: dropped an occupancy_output: {error}")
+            rospy.logerr_throttle(5.0, f"mission_monitor: dropped a grid on {kind}: {error}")
             return
-        if not self._descending():
-            self.grid = self.latest_grid
+        if kind == "occupancy_output":
+            self.grid = grid
+        else:
+            self.predicted = grid
 
     def on_people(self, msg):
         if not self._descending():
