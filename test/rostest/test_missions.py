@@ -5,8 +5,9 @@ run_mission (mission.launch, its own ROS master and UDP ports, sim time), one af
 - the demo (SP2, short survey): lands, succeeds, touchdown >= the safety radius from everyone,
   the map and candidates measured (IoU, valid points), every module's timing recorded;
 - an intruder sent onto the active target during the descent: the commander gives the target up
-  (retarget, hold or abort) within REACTION_LIMIT s of sim time, and, once the intruder has walked
-  back, still lands safely;
+  (retarget, hold or abort) within REACTION_LIMIT s of sim time after the intrusion, or before it
+  (pre-empted: it saw the walker coming), and, once the intruder has walked back, still lands
+  safely;
 - the map stops during the descent (the map node killed): the commander aborts on the stale map
   (the vehicle climbs back) and never lands before the time limit;
 - the detector killed when the commander engages: roslaunch respawns it, it publishes again, the
@@ -63,7 +64,10 @@ class Missions(unittest.TestCase):
         self.assertIsNotNone(intrusion["trigger_time"])
         self.assertIsNotNone(intrusion["intrusion_time"], intrusion)
         self.assertIn(intrusion["reaction"], ("retarget", "no target", "HOLD", "ABORT"))
-        self.assertGreaterEqual(row["reaction_s"], 0.0)
+        # before the intrusion only when it pre-empted (it saw the walker coming), then the walker
+        # walked on to the abandoned target rather than chasing the next one
+        if not intrusion["preempted"]:
+            self.assertGreaterEqual(row["reaction_s"], 0.0)
         self.assertLessEqual(row["reaction_s"], REACTION_LIMIT, intrusion)
 
     def test_3_map_stops_during_descent(self):

@@ -92,6 +92,33 @@ def test_target_given_up_to_predicted_cells_is_a_preemption_measured_before_its_
     assert intrusion.summary()["preempted"] is True
 
 
+def test_abort_as_the_seen_walker_nears_is_a_preemption_and_the_walker_walks_on():
+    # The commander's map holds the walker a cell and a detection error off: it aborts with the
+    # ground truth 2.7 m from the target; the walker is not re-sent to the next target (no chase).
+    intrusion = Intrusion("intruder", "DESCEND", 2.0)
+    intrusion.on_walker(9.0, (10.0, 0.0))
+    assert intrusion.on_commander(10.0, "DESCEND", (0.0, 0.0)) == (0.0, 0.0)
+    intrusion.on_walker(12.0, (2.7, 0.0))
+    assert intrusion.on_commander(12.1, "ABORT", (0.0, 0.0)) is None
+    assert intrusion.preempted and intrusion.reaction == "ABORT" and intrusion.reaction_time == 12.1
+    assert intrusion.on_commander(14.0, "APPROACH", (-6.0, 0.0)) is None      # not re-sent
+    intrusion.on_walker(14.5, (1.9, 0.0))                      # arrives at the abandoned target
+    assert intrusion.reaction_s == pytest.approx(12.1 - 14.5)
+    assert intrusion.on_commander(14.6, "APPROACH", (-6.0, 0.0)) == (10.0, 0.0)  # sent back
+
+
+def test_a_target_left_with_the_walker_far_re_sends_it_even_if_it_nears_during_the_abort():
+    intrusion = Intrusion("intruder", "DESCEND", 2.0)
+    intrusion.on_walker(9.0, (10.0, 0.0))
+    intrusion.on_commander(10.0, "DESCEND", (0.0, 0.0))
+    intrusion.on_walker(11.0, (6.0, 0.0))
+    assert intrusion.on_commander(11.1, "ABORT", (0.0, 0.0)) is None          # another cause
+    intrusion.on_walker(13.0, (2.5, 0.0))                      # nears while the vehicle climbs
+    assert intrusion.on_commander(13.1, "ABORT", (0.0, 0.0)) is None
+    assert not intrusion.preempted and intrusion.reaction_time is None
+    assert intrusion.on_commander(14.0, "APPROACH", (-6.0, 0.0)) == (-6.0, 0.0)  # re-sent
+
+
 def test_near_cells_is_a_marked_cell_centre_within_the_radius():
     meta = GridMeta(resolution=1.0, origin_x=-5.0, origin_y=0.0)
     mask = np.zeros((10, 20), np.int8)

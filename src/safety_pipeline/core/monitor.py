@@ -8,11 +8,13 @@
   active target) and the commander's reaction (the first update after it with an active target
   at least the safety radius from the walker, no active target, or the commander holding or
   aborting), after which the walker goes back to where it stood. A commander that gives the
-  target up before the intrusion because of where it predicts people go (its predicted cells
-  within the safety radius of the abandoned target) has *pre-empted*: the walker walks on to the
-  abandoned target, its arrival within the radius is the intrusion, and the reaction came before
-  it. ``reaction_s`` = reaction time - intrusion time, in the times given (sim time); negative when
-  pre-empted.
+  target up before the intrusion because of the walker has *pre-empted*: where it predicts people
+  go (its predicted cells within the safety radius of the abandoned target), or what it already
+  sees of the walker (then within ``ANTICIPATION_SLACK`` of the radius: the map holds a person a
+  cell and a detection error off, so the commander may abort just before the ground truth
+  intrudes). The walker then walks on to the abandoned target, its arrival within the radius is
+  the intrusion, and the reaction came before it. ``reaction_s`` = reaction time - intrusion time,
+  in the times given (sim time); negative when pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
@@ -24,6 +26,9 @@ from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 
 # Commander states in which it has given up its target (README: landing_commander state machine).
 GIVE_UP_STATES = ("HOLD", "ABORT")
+# m beyond the safety radius within which a walker heading for the target counts as the cause of
+# the commander giving the target up (a map cell plus the detector's horizontal error, p95).
+ANTICIPATION_SLACK = 1.0
 
 
 class ModuleTimings:
@@ -47,8 +52,9 @@ class Intrusion:
     """A walker sent onto the active target from the moment the commander enters ``trigger_state``.
 
     Until the intrusion the walker is re-sent whenever the active target moves for another reason
-    than a prediction, so it walks into the radius of the target the commander is flying to,
-    whichever that is by then. A target given up to predicted cells is a pre-emption. Once the
+    than the walker, so it walks into the radius of the target the commander is flying to,
+    whichever that is by then. A target given up to predicted cells, or with the walker already
+    within the safety radius + ``ANTICIPATION_SLACK`` of it, is a pre-emption. Once the
     commander has reacted and the walker has intruded, it walks back to where it stood (a
     passer-by), so the mission can end.
     """
@@ -69,6 +75,7 @@ class Intrusion:
         self.position = None         # the walker's latest position
         self.start = None            # where the walker stood before it was sent (it goes back there)
         self.sent_back = False
+        self.left_goal = False        # the commander had left the goal at its previous update
         self.state = None
         self.active = None           # the commander's active target (x, y) or None
 
@@ -82,7 +89,12 @@ class Intrusion:
         self.state, self.active = state, None if active is None else tuple(active)
         if self.intrusion_time is None and self.goal is not None and self.reaction_time is None:
             given_up = self._given_up()
-            if given_up is not None and predicted_near is not None and predicted_near(self.goal):
+            first = given_up is not None and not self.left_goal
+            self.left_goal = given_up is not None
+            # the walker as the map sees it: judged at the moment of giving up, not as it walks on
+            seen_near = first and self.position is not None \
+                and math.dist(self.position, self.goal) < self.safety_radius + ANTICIPATION_SLACK
+            if given_up is not None and (seen_near or (predicted_near is not None and predicted_near(self.goal))):
                 self.reaction_time, self.reaction, self.preempted = t, given_up, True
         if self.intrusion_time is not None or self.preempted:
             reaction = self._reaction()
@@ -99,7 +111,7 @@ class Intrusion:
             return None
         if self.trigger_time is None:
             self.trigger_time = t
-        self.goal = self.active
+        self.goal, self.left_goal = self.active, False
         return self.goal
 
     def on_walker(self, t, position):
