@@ -6,6 +6,7 @@ scenarios:
   sp1_dense: {file: sp1_dense.yaml, max_duration: 220}
   sp2: {file: sp2.yaml, max_duration: 220}
   dense_walkers: {file: dense_walkers.yaml, max_duration: 150}
+  crossing_crowd: {file: crossing_crowd.yaml, max_duration: 150}
   short_survey: {file: sp2_short.yaml, max_duration: 120}
   intruder_approach: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: APPROACH}}
   intruder_descent: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: DESCEND}}

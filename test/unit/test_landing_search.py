@@ -258,6 +258,21 @@ def test_selection_margin_picks_targets_farther_out_and_keeps_them_within_the_ra
     assert not any(np.allclose(t, closer) for t in far.targets)
 
 
+def test_predicted_cells_block_the_choice_but_not_the_descents_recheck():
+    grid = np.zeros((60, 60), np.int8)
+    predicted = np.zeros_like(grid, bool)
+    predicted[28:33, 10:50] = True               # a walker's predicted path along x, 1.25 m wide
+    search = landing.LandingSearch(landing.SearchConfig(safety_dist=2.0))
+    result = search.update(grid, 0.25, 0.0, 0.0, 7.625, 7.625, predicted=predicted)
+    plain = search.update(grid, 0.25, 0.0, 0.0, 7.625, 7.625)
+    on_path = (7.625, 7.625)
+    assert plain.is_free(*on_path) and not result.is_free(*on_path)
+    assert np.min(np.abs(result.targets[:, 1] - 7.625)) > 2.0   # no target within 2 m of the path
+    assert result.candidates < plain.candidates
+    assert result.unobstructed(*on_path)          # nobody observed there: a descent goes on
+    np.testing.assert_array_equal(result.obstacles, plain.obstacles)
+
+
 def test_dynamic_stride_search_samples_a_lattice():
     grid = np.zeros((200, 200), np.int8)
     search = landing.LandingSearch(landing.SearchConfig(dynamic_stride=True, stride_coef=0.05, target_proc_time=20.0))

@@ -315,11 +315,17 @@ class LandingSearch:
         self.stride_controller = (StrideController(config.stride_coef, config.target_proc_time,
                                                    config.minimum_stride) if config.dynamic_stride else None)
 
-    def update(self, grid, resolution, origin_x, origin_y, ref_x, ref_y):
+    def update(self, grid, resolution, origin_x, origin_y, ref_x, ref_y, predicted=None):
+        """``predicted``: optional bool (h, w) of cells people are predicted to reach. They block the
+        choice of targets (free, candidates, clearance) but are no obstacles of the descent's
+        re-check (``unobstructed``): a predicted path sweeps metres ahead of a walker, and in a
+        crossing stream it reached every target during the descent (every descent aborted)."""
         cfg = self.config
         grid = np.asarray(grid)
         t0 = time.perf_counter()
         passable = passable_mask(grid, cfg.occupied_threshold, cfg.unknown_is_free)
+        if predicted is not None:
+            passable &= ~np.asarray(predicted, bool)
         element = safety_element(cfg.safety_dist, resolution, cfg.safety_mode)
         free = free_cells(passable, element, outside_blocked=True)
         if cfg.selection_margin > 0:

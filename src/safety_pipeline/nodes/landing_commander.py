@@ -210,15 +210,17 @@ class LandingCommander:
         except conversions.ConversionError as error:
             rospy.logerr("landing_commander: dropped map on %s: %s", self.map_sub.resolved_name, error)
             return
+        cells = None
         if self.predict:
             cells = self.predicted(grid.shape, meta, (origin_x, origin_y), msg.header.stamp)
-            grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)
             mask = np.where(cells, np.int8(100), np.int8(0))
             self.predicted_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=mask.ravel().view(_NumpyData)))
         t1 = time.perf_counter()
         pose = self.current_pose()
         ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]
-        result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref)
+        result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells)
+        if cells is not None:
+            grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)   # shown as inflated
         with self.lock:
             # map_load_time: the temporal octomap's newest observation (zero from other sources).
             observed_at = msg.info.map_load_time.to_sec() or None
