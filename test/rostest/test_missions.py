@@ -66,8 +66,7 @@ class Missions(unittest.TestCase):
         self.assertIn(intrusion["reaction"], ("retarget", "no target", "HOLD", "ABORT"))
         # before the intrusion only when it pre-empted (it saw the walker coming), then the walker
         # walked on to the abandoned target rather than chasing the next one
-        if not intrusion["preempted"]:
-            self.assertGreaterEqual(row["reaction_s"], 0.0)
+        self.assertGreaterEqual(row["reaction_s"], -REACTION_LIMIT if intrusion["preempted"] else 0.0, intrusion)
         self.assertLessEqual(row["reaction_s"], REACTION_LIMIT, intrusion)
 
     def test_3_map_stops_during_descent(self):

@@ -10,9 +10,9 @@
   aborting), after which the walker goes back to where it stood. A commander that gives the
   target up before the intrusion because of the walker has *pre-empted*: where it predicts people
   go (its predicted cells within the safety radius of the abandoned target), or what it already
-  sees of the walker (then within ``ANTICIPATION_SLACK`` of the radius: the map holds a person a
-  cell and a detection error off, so the commander may abort just before the ground truth
-  intrudes). The walker then walks on to the abandoned target, its arrival within the radius is
+  sees of the walker (then within ``ANTICIPATION_SLACK`` of the radius: the commander's safety
+  element may be a square, whose corners reach 1.41 radii, and its map holds a person a detection
+  error off, so it may abort just before the ground truth intrudes). The walker then walks on to the abandoned target, its arrival within the radius is
   the intrusion, and the reaction came before it. ``reaction_s`` = reaction time - intrusion time,
   in the times given (sim time); negative when pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
@@ -27,7 +27,8 @@ from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 # Commander states in which it has given up its target (README: landing_commander state machine).
 GIVE_UP_STATES = ("HOLD", "ABORT")
 # m beyond the safety radius within which a walker heading for the target counts as the cause of
-# the commander giving the target up (a map cell plus the detector's horizontal error, p95).
+# the commander giving the target up: the kernel (square) element's corners reach 2.83 m for a 2 m
+# radius, plus the detector's horizontal error.
 ANTICIPATION_SLACK = 1.0
 
 
@@ -89,10 +90,10 @@ class Intrusion:
         self.state, self.active = state, None if active is None else tuple(active)
         if self.intrusion_time is None and self.goal is not None and self.reaction_time is None:
             given_up = self._given_up()
-            first = given_up is not None and not self.left_goal
+            just_left = given_up is not None and not self.left_goal
             self.left_goal = given_up is not None
-            # the walker as the map sees it: judged at the moment of giving up, not as it walks on
-            seen_near = first and self.position is not None \
+            # judged at the moment of giving up, not as the walker walks on during a climb back
+            seen_near = just_left and self.position is not None \
                 and math.dist(self.position, self.goal) < self.safety_radius + ANTICIPATION_SLACK
             if given_up is not None and (seen_near or (predicted_near is not None and predicted_near(self.goal))):
                 self.reaction_time, self.reaction, self.preempted = t, given_up, True
