@@ -7,6 +7,7 @@ scenarios:
   sp2: {file: sp2.yaml, max_duration: 220}
   dense_walkers: {file: dense_walkers.yaml, max_duration: 150}
   crossing_crowd: {file: crossing_crowd.yaml, max_duration: 150}
+  dense_stream: {file: dense_stream.yaml, max_duration: 240}
   short_survey: {file: sp2_short.yaml, max_duration: 120}
   intruder_approach: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: APPROACH}}
   intruder_descent: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: DESCEND}}
@@ -25,4 +26,6 @@ suites:
   paper: [sp0, sp1_dense, sp2]
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
+  # Issue 8's comparison (run_scenarios --suite walkers --compare predict): walking crowds and intruders.
+  walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

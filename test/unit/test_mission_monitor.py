@@ -240,6 +240,9 @@ def test_summary_and_table():
     assert targets["min_distance_m_min"]["met"] is True and targets["min_distance_m_min"]["missed_by"] is None
     assert targets["runs"]["met"] is False and targets["runs"]["missed_by"] == 47
     assert targets["reaction_s_median"] == {"target": "<= 0.5", "value": None, "met": None, "missed_by": None}
+    assert "why" not in targets["success_rate"]
+    assert "lifetime" in rs.check_targets({"iou_mean": 0.4})["iou_mean"]["why"]
+    assert "why" not in rs.check_targets({"iou_mean": 0.8})["iou_mean"]
 
 
 def test_arguments():

@@ -248,14 +248,27 @@ TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_mi
            ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
 
 
+# Why a target is missed where the cause is known (README, run_scenarios: "Measured here").
+MISS_REASONS = {
+    "iou_mean": "the grid keeps the whole surveyed extent while its cells expire after the temporal octomap's "
+                "lifetime, so people seen earlier (or never) count as misses; iou_observed_mean is over the "
+                "cells the map observed",
+    "valid_percentage_mean": "walkers step into cells the map last saw free (the detector lags under load); "
+                             "the candidates reach the edge of the inflation",
+}
+
+
 def check_targets(summary):
-    """Per target of TARGETS: the target, the summary's value, met, and by how much it is missed."""
+    """Per target of TARGETS: the target, the summary's value, met, by how much it is missed, and
+    why where the cause is known."""
     out = {}
     for key, op, goal in TARGETS:
         value = summary.get(key)
         met = None if value is None else (value >= goal if op == ">=" else value <= goal)
         out[key] = {"target": f"{op} {goal}", "value": value, "met": met,
                     "missed_by": None if met is not False else abs(value - goal)}
+        if met is False and key in MISS_REASONS:
+            out[key]["why"] = MISS_REASONS[key]
     return out
 
 
