@@ -12,9 +12,10 @@
   go (its predicted cells within the safety radius of the abandoned target), or what it already
   sees of the walker (then within ``ANTICIPATION_SLACK`` of the radius: the commander's safety
   element may be a square, whose corners reach 1.41 radii, and its map holds a person a detection
-  error off, so it may abort just before the ground truth intrudes). The walker then walks on to the abandoned target, its arrival within the radius is
-  the intrusion, and the reaction came before it. ``reaction_s`` = reaction time - intrusion time,
-  in the times given (sim time); negative when pre-empted.
+  error off, so it may abort just before the ground truth intrudes). The walker then walks on to
+  the abandoned target, its arrival within the radius is the intrusion, and the reaction came
+  before it. ``reaction_s`` = reaction time - intrusion time, in the times given (sim time);
+  negative when pre-empted.
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
