@@ -8,5 +8,7 @@ measurement_noise: 0.2        # m, std of a detection's position
 initial_velocity_std: 1.5     # m/s, velocity std of a new track
 max_position_std: 2.0         # m, cap of a track's position std (long gaps)
 max_velocity_std: 2.0         # m/s, cap of a track's velocity std
+max_coast: 15.0               # s an unseen confirmed track out of the camera's view is kept (>= max_age)
+view_margin: 10.0             # px inside the image border a track must project to count as in view
 frame_id: map                 # frame of the tracks (the clouds are transformed into it)
 tf_timeout: 0.1               # s to wait for the cloud's transform

@@ -22,6 +22,9 @@
   <arg name="map_timeout" default="3.0" doc="s without a valid map -> hold, never descend"/>
   <arg name="descent" default="auto_land" doc="auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)"/>
   <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>
+  <arg name="land_speed" default="0.7" doc="m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown (predict)"/>
+  <arg name="touchdown_margin" default="2.0" doc="s after the expected touchdown a predicted path must keep clear of the target (predict)"/>
+  <arg name="path_min_speed" default="0.5" doc="m/s below which a track counts as standing in the touchdown check (predict)"/>
   <arg name="offboard_warmup" default="1.0" doc="s of setpoint stream before OFFBOARD is requested (>= 1)"/>
   <arg name="request_interval" default="1.0" doc="s between repeated set_mode requests"/>
   <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour)"/>
@@ -65,6 +68,9 @@
     <param name="map_timeout" value="$(arg map_timeout)"/>
     <param name="descent" value="$(arg descent)"/>
     <param name="descent_rate" value="$(arg descent_rate)"/>
+    <param name="land_speed" value="$(arg land_speed)"/>
+    <param name="touchdown_margin" value="$(arg touchdown_margin)"/>
+    <param name="path_min_speed" value="$(arg path_min_speed)"/>
     <param name="offboard_warmup" value="$(arg offboard_warmup)"/>
     <param name="request_interval" value="$(arg request_interval)"/>
     <param name="engage_on_offboard" value="$(arg engage_on_offboard)"/>

@@ -19,6 +19,7 @@
   <arg name="linger" default="1.0" doc="s of sim time after touchdown before the mission ends"/>
   <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
   <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
+  <arg name="intrude_timing" default="now" doc="now: the intruder walks at its own speed | touchdown: at the speed that brings it onto the target as the vehicle touches down"/>
   <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
   <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
   <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
@@ -65,6 +66,7 @@
     <param name="linger" value="$(arg linger)"/>
     <param name="intruder" type="str" value="$(arg intruder)"/>
     <param name="intrude_on" value="$(arg intrude_on)"/>
+    <param name="intrude_timing" value="$(arg intrude_timing)"/>
     <param name="safety_radius" value="$(arg safety_dist)"/>
     <param name="fault" type="str" value="$(arg fault)"/>
     <param name="freeze_duration" value="$(arg freeze_duration)"/>

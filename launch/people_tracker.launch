@@ -10,9 +10,12 @@
   <arg name="initial_velocity_std" default="1.5" doc="m/s, velocity std of a new track"/>
   <arg name="max_position_std" default="2.0" doc="m, cap of a track's position std"/>
   <arg name="max_velocity_std" default="2.0" doc="m/s, cap of a track's velocity std"/>
+  <arg name="max_coast" default="15.0" doc="s an unseen confirmed track out of the camera's view is kept (>= max_age)"/>
+  <arg name="view_margin" default="10.0" doc="px inside the image border a track must project to count as in view"/>
   <arg name="frame_id" default="map" doc="frame of the tracks"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
   <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (x, y, z) of the people"/>
+  <arg name="camera_info" default="/stereo/left/camera_info" doc="input CameraInfo of the camera the clouds come from (its view)"/>
   <arg name="name" default="people_tracker"/>
   <arg name="output" default="screen"/>
   <node pkg="safety_pipeline" type="people_tracker" name="$(arg name)" output="$(arg output)">
@@ -26,8 +29,11 @@
     <param name="initial_velocity_std" value="$(arg initial_velocity_std)"/>
     <param name="max_position_std" value="$(arg max_position_std)"/>
     <param name="max_velocity_std" value="$(arg max_velocity_std)"/>
+    <param name="max_coast" value="$(arg max_coast)"/>
+    <param name="view_margin" value="$(arg view_margin)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="tf_timeout" value="$(arg tf_timeout)"/>
     <remap from="PointCloud" to="$(arg cloud)"/>
+    <remap from="camera_info" to="$(arg camera_info)"/>
   </node>
 </launch>

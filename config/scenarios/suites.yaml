@@ -11,6 +11,9 @@ scenarios:
   short_survey: {file: sp2_short.yaml, max_duration: 120}
   intruder_approach: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: APPROACH}}
   intruder_descent: {file: intruder.yaml, max_duration: 100, args: {intruder: intruder, intrude_on: DESCEND}}
+  # A walker sent onto the target as the descent begins, timed to arrive at touchdown.
+  intruder_late: {file: intruder_late.yaml, max_duration: 100,
+                  args: {intruder: stroller, intrude_on: DESCEND, intrude_timing: touchdown}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults (issue 7): the map stops arriving during the descent -> abort, never land on a stale map.
@@ -27,5 +30,5 @@ suites:
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
   # Issue 8's comparison (run_scenarios --suite walkers --compare predict): walking crowds and intruders.
-  walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent]
+  walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

@@ -280,6 +280,31 @@ def test_crowd_redirect_walks_a_waiting_walker_to_the_goal_and_stops():
         crowd.redirect("nobody", (0.0, 0.0))
 
 
+def test_touchdown_speed_brings_the_walker_there_at_touchdown_within_walking_speeds():
+    from safety_pipeline.core.monitor import time_to_touchdown, touchdown_speed
+    assert time_to_touchdown((0.0, 0.0, 10.0), (6.0, 8.0), True, 2.5, 0.5) == pytest.approx(4.0 + 20.0)
+    assert time_to_touchdown((0.0, 0.0, 7.0), (6.0, 8.0), False, 2.5, 0.7) == pytest.approx(10.0)
+    assert time_to_touchdown((0.0, 0.0, -0.1), (0.0, 0.0), False, 2.5, 0.7) == 0.0
+    assert touchdown_speed((0.0, 0.0), (7.0, 0.0), 14.0) == pytest.approx(0.5)
+    assert touchdown_speed((0.0, 0.0), (1.0, 0.0), 14.0) == 0.3                        # no slower
+    assert touchdown_speed((0.0, 0.0), (30.0, 0.0), 1.0) == 2.0                        # no faster
+    assert touchdown_speed((0.0, 0.0), (3.0, 0.0), 0.0) == 2.0                         # on the ground
+
+
+def test_crowd_redirect_at_a_given_speed():
+    import numpy as np
+    from safety_pipeline.sim.social_force import Crowd
+    from safety_pipeline.sim.spec import PersonSpec
+    crowd = Crowd([PersonSpec("intruder", (0.0, 0.0), radius=0.4, waypoints=[(0.0, 0.0)], cyclic=False,
+                              velocity=1.5)])
+    crowd.redirect("intruder", (20.0, 0.0), speed=0.6)
+    for _ in range(200):                                      # 10 s
+        crowd.step(0.05)
+    assert 5.0 < crowd.position[0][0] < 6.5                   # 0.6 m/s, not its own 1.5 m/s
+    with pytest.raises(ValueError, match="speed"):
+        crowd.redirect("intruder", (0.0, 0.0), speed=0.0)
+
+
 def test_figures(tmp_path):
     import numpy as np
     from safety_pipeline.tools import scenario_plots

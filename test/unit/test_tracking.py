@@ -9,7 +9,9 @@ import yaml
 from std_msgs.msg import Header
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points, predicted_cells
+from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, paths_reach,
+                                            predicted_cells)
+from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World
 from safety_pipeline.tools import bench_tracking
@@ -61,6 +63,32 @@ def test_death_after_max_age():
     assert len(tracker.step(np.zeros((0, 3)), 1.85)) == 3
     assert len(tracker.step(np.zeros((0, 3)), 1.95)) == 0   # 1.05 s unseen: deleted
     assert len(tracker.tracks(confirmed_only=False)) == 0
+
+
+def test_out_of_view_tracks_coast_until_max_coast():
+    rng = np.random.default_rng(2)
+    tracker = Tracker(TrackerConfig(max_age=1.0, max_coast=5.0))
+    run(tracker, 30, rng)                                   # walkers at y = 0, 4, 8 heading +x, until 2.9 s
+    beyond_2m = lambda xy: xy[:, 1] < 2.0                   # only the first walker is in view
+    assert len(tracker.step(np.zeros((0, 3)), 4.0, beyond_2m)) == 2    # the one in view dies at max_age
+    tracks = tracker.step(np.zeros((0, 3)), 7.8, beyond_2m)           # 4.9 s unseen
+    assert len(tracks) == 2 and np.allclose(tracks.state[:, 0], 0.9 * 7.8, atol=1.0)   # coasting on
+    assert len(tracker.step(np.zeros((0, 3)), 8.0, beyond_2m)) == 0    # 5.1 s unseen: gone
+    # A tentative track out of view dies at its first miss, as in view.
+    tracker.step(np.array([[50.0, 50.0]]), 8.1)
+    assert len(tracker.step(np.zeros((0, 3)), 8.2, lambda xy: np.zeros(len(xy), bool)).ids) == 0
+    assert len(tracker.tracks(confirmed_only=False)) == 0
+
+
+def test_in_image_of_a_downward_camera():
+    camera = StereoCamera()
+    T = optical_pose(vehicle_pose(0.0, 0.0, 10.0, 0.0), (0.0, 0.0, 0.0))
+    # at 10 m the 640 px width (tan 0.825 = 1.09) spans 10.9 m either side, the 480 px height 8.2 m
+    points = [(0.0, 0.0), (0.0, 10.0), (0.0, 11.5), (7.5, 0.0), (9.0, 0.0), (-7.5, -10.0)]
+    inside = in_image(points, T, camera.P(), camera.width, camera.height, margin=10.0)
+    assert inside.tolist() == [True, True, False, True, False, True]
+    below = optical_pose(vehicle_pose(0.0, 0.0, -1.0, 0.0), (0.0, 0.0, 0.0))   # the ground behind the camera
+    assert not in_image([(0.0, 0.0)], below, camera.P(), camera.width, camera.height, 10.0).any()
 
 
 def test_nan_points_are_ignored():
@@ -131,7 +159,7 @@ def test_gap_shorter_than_max_age_keeps_ids_and_caps_covariance():
 
 def test_long_gap_neither_explodes_nor_multiplies():
     rng = np.random.default_rng(6)
-    config = TrackerConfig(max_age=1000.0, max_position_std=2.0, max_velocity_std=1.5)
+    config = TrackerConfig(max_age=1000.0, max_coast=1000.0, max_position_std=2.0, max_velocity_std=1.5)
     tracker = Tracker(config)
     run(tracker, 30, rng)
     tracks = tracker.step(np.zeros((0, 2)), 600.0)       # ten minutes without a cloud
@@ -177,6 +205,11 @@ def test_time_going_backwards_is_refused_and_state_kept():
 def test_bad_config_names_the_field(field):
     with pytest.raises(ValueError, match=field):
         Tracker(TrackerConfig(**{field: 0}))
+
+
+def test_max_coast_shorter_than_max_age_is_refused():
+    with pytest.raises(ValueError, match="max_coast = 1.0 is out of range: must be >= max_age"):
+        Tracker(TrackerConfig(max_age=2.0, max_coast=1.0))
 
 
 def test_identity_and_velocity_on_social_force_walkers():
@@ -247,6 +280,19 @@ def test_predicted_cells_widening_is_capped_at_max_std():
     distance = np.hypot(cx[:, None], cx[None, :])
     assert free[distance <= 9.5].all()                    # 0.4 + 2 x ~6.1 m: over 9.5 m
     assert capped[distance <= 1.4 - 0.25].all() and not capped[distance > 1.4 + 0.25].any()
+
+
+def test_paths_reach_within_the_window_only():
+    walker = [[0.0, 0.0, 1.0, 0.0]]                     # from the origin eastward at 1 m/s
+    assert paths_reach(walker, (10.0, 1.5), 2.0, 0.0, 12.0)       # passes 1.5 m off at 10 s
+    assert not paths_reach(walker, (10.0, 2.5), 2.0, 0.0, 12.0)   # never within 2 m
+    assert not paths_reach(walker, (10.0, 0.0), 2.0, 0.0, 7.9)    # still 2.1 m short at the end
+    assert paths_reach(walker, (10.0, 0.0), 2.0, 0.0, 8.0)
+    assert not paths_reach(walker, (-3.0, 0.0), 2.0, 0.0, 10.0)   # behind it, moving away
+    assert paths_reach(walker, (10.0, 0.0), 2.0, 9.0, 30.0)       # a window that starts later
+    standing = [[4.0, 4.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]]
+    assert paths_reach(standing, (1.0, 2.5), 2.0, 0.0, 5.0) and not paths_reach(standing[:1], (1.0, 2.5), 2.0, 0.0, 5.0)
+    assert not paths_reach(np.zeros((0, 4)), (0.0, 0.0), 2.0, 0.0, 5.0)
 
 
 def test_tracks_message_round_trip_and_bad_tracks():

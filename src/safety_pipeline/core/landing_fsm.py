@@ -10,7 +10,8 @@ States
               the latest map at once; a stale map -> HOLD.
     DESCEND   arrived within ``arrival_tolerance``: AUTO.LAND (``descent: auto_land``) or a
               controlled OFFBOARD descent at ``descent_rate``; the target is re-validated on every
-              map; a target turned unsafe or a stale map -> ABORT.
+              map; a target turned unsafe, a person predicted there before touchdown (below) or a
+              stale map -> ABORT.
     ABORT     OFFBOARD, climb back to ``approach_altitude`` over the current position, then
               APPROACH (which retargets).
     LANDED    ``landed_state == ON_GROUND`` during DESCEND; commands nothing until the pilot arms
@@ -21,6 +22,12 @@ machine asked for (once the FCU had confirmed it) -> IDLE; disarmed -> IDLE (LAN
 The machine never arms and never takes off: it engages only when armed and not on the ground; with
 the landed state unknown (no extended_state, e.g. the authors' bags) only the pilot's own switch to
 OFFBOARD engages, not ``engage()`` nor ``auto_engage``.
+Prediction (beyond the paper, optional): with ``on_tracks`` given the tracked people's paths, a
+target is also refused, in every state, when a person's predicted path comes within the safety
+radius of it between now and the expected touchdown (altitude / descent speed) plus
+``touchdown_margin``. The descent's own re-check only sees what the sinking camera sees, and near
+the ground it sees less than the safety radius: a walker arriving in the last seconds is caught
+only by prediction.
 Time comes from the injected ``clock`` (seconds), so every transition is testable.
 """
 import math
@@ -34,6 +41,7 @@ FAILSAFE_WINDOW = 3.0  # s after the FCU link is back in which AUTO.LOITER count
 # mavros_msgs/ExtendedState.LANDED_STATE_* (the one copy of these values in core/)
 LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND, LANDED_STATE_IN_AIR, LANDED_STATE_TAKEOFF, LANDED_STATE_LANDING = range(5)
 DESCENTS = ("auto_land", "offboard")
+PREDICTED_INTRUSION = "person predicted at the target before touchdown"
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,8 @@ class FsmConfig:
     map_timeout: float = 3.0
     descent: str = "auto_land"
     descent_rate: float = 1.0
+    land_speed: float = 0.7          # AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the touchdown time
+    touchdown_margin: float = 2.0    # s after the expected touchdown that a predicted path must stay clear
     offboard_warmup: float = 1.0
     request_interval: float = 1.0
     engage_on_offboard: bool = True
@@ -77,6 +87,7 @@ class LandingStateMachine:
         self.targets = []            # (x, y) of the latest map, best first
         self.is_free = None          # is_free(x, y) on the latest map
         self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
+        self.paths_reach = None      # paths_reach((x, y), start, end): a person predicted within the radius
         self.last_map_time = None
         self.last_observation_time = None
         self.fcu = FcuStatus()
@@ -102,6 +113,11 @@ class LandingStateMachine:
         self.last_observation_time = self.last_map_time if observed_at is None else observed_at
         self.targets = [tuple(map(float, t)) for t in targets]
         self.is_free, self.unobstructed = is_free, unobstructed
+
+    def on_tracks(self, paths_reach):
+        """The tracked people's predicted paths: ``paths_reach((x, y), start, end)`` tells whether one
+        comes within the safety radius of (x, y) between clock times ``start`` and ``end``."""
+        self.paths_reach = paths_reach
 
     def engage(self):
         """Start a landing (the ~engage service). Returns (success, message)."""
@@ -172,8 +188,8 @@ class LandingStateMachine:
             replacement = self._valid_target()
             if replacement is None:
                 return self._to_hold(pose, "target lost, no candidate")
+            self.reason = "retarget" if not self.is_free(*self.target) else "retarget: " + PREDICTED_INTRUSION
             self.target = replacement
-            self.reason = "retarget"
         setpoint = (self.target[0], self.target[1], self.config.approach_altitude)
         if fcu.mode == OFFBOARD and _distance(pose, setpoint) <= self.config.arrival_tolerance:
             self._enter(DESCEND, "arrived")
@@ -191,6 +207,8 @@ class LandingStateMachine:
         # less and less around the target, and what it no longer sees expires to unknown).
         if not self.unobstructed(*self.target):
             return self._to_abort(pose, "target unsafe during descent")
+        if self._predicted_intrusion(self.target, pose[2]):
+            return self._to_abort(pose, PREDICTED_INTRUSION)
         if self.config.descent == "offboard":
             z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (self.clock() - self.descent_start))
             return self._offboard((self.target[0], self.target[1], z))
@@ -287,13 +305,27 @@ class LandingStateMachine:
         return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
     def _target_valid(self):
-        return self.target is not None and self.is_free is not None and self.is_free(*self.target)
+        return self.target is not None and self._usable(self.target)
 
     def _valid_target(self):
         for target in self.targets:
-            if self.is_free is not None and self.is_free(*target):
+            if self._usable(target):
                 return target
         return None
+
+    def _usable(self, target):
+        """Free on the latest map, and no person predicted there during a descent from the approach altitude."""
+        return self.is_free is not None and self.is_free(*target) \
+            and not self._predicted_intrusion(target, self.config.approach_altitude)
+
+    def _predicted_intrusion(self, target, altitude):
+        """Whether a tracked person is predicted within the radius of ``target`` before a descent from
+        ``altitude`` touches down (plus touchdown_margin)."""
+        if self.paths_reach is None:
+            return False
+        speed = self.config.descent_rate if self.config.descent == "offboard" else self.config.land_speed
+        now = self.clock()
+        return self.paths_reach(target, now, now + max(altitude, 0.0) / speed + self.config.touchdown_margin)
 
 
 def _distance(a, b):

@@ -16,6 +16,9 @@
   the abandoned target, its arrival within the radius is the intrusion, and the reaction came
   before it. ``reaction_s`` = reaction time - intrusion time, in the times given (sim time);
   negative when pre-empted.
+- :func:`touchdown_speed`, :func:`time_to_touchdown`: the walking speed that brings the walker
+  onto its goal as the vehicle touches down (``intrude_timing: touchdown``: a passer-by arriving
+  in the last seconds of a descent, when the sinking camera no longer sees the safety radius).
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
@@ -159,6 +162,20 @@ class Intrusion:
                 "trigger_time": self.trigger_time, "intrusion_time": self.intrusion_time,
                 "intrusion_state": self.intrusion_state, "reaction_time": self.reaction_time,
                 "reaction": self.reaction, "preempted": self.preempted, "reaction_s": self.reaction_s}
+
+
+def touchdown_speed(walker, goal, time_left, slowest=0.3, fastest=2.0):
+    """m/s that brings a walker at ``walker`` (x, y) onto ``goal`` in ``time_left`` s (until the
+    vehicle's touchdown), within a person's walking speeds [``slowest``, ``fastest``]."""
+    return min(max(math.dist(walker, goal) / max(time_left, 1e-3), slowest), fastest)
+
+
+def time_to_touchdown(vehicle, target, approaching, approach_speed, land_speed):
+    """s until a vehicle at ``vehicle`` (x, y, z) touches down on ``target`` (x, y): the rest of
+    the approach flight at ``approach_speed`` (when ``approaching``), then the descent at
+    ``land_speed``."""
+    flight = math.dist(vehicle[:2], target) / approach_speed if approaching else 0.0
+    return flight + max(vehicle[2], 0.0) / land_speed
 
 
 def near_cells(mask, meta, point, radius):

@@ -7,7 +7,11 @@ Tracker
 
     1. drops non-finite points and merges detections closer than ``merge_radius`` (duplicates of
        one person: connected components of the close pairs, replaced by their mean);
-    2. deletes tracks not seen for longer than ``max_age`` s;
+    2. deletes tracks not seen for longer than ``max_age`` s, except a confirmed track whose
+       predicted position lies outside the camera's view (``in_view``, when given): not seeing a
+       person the camera cannot see says nothing, so it coasts on, up to ``max_coast`` s unseen
+       (the sinking camera's view shrinks inside the safety radius near the ground, and a walker
+       seen from higher up is still heading for the spot);
     3. predicts every track to t (white-acceleration process noise ``process_noise``); the
        standard deviations of position and velocity are then capped at ``max_position_std`` and
        ``max_velocity_std`` (P <- D P D with a diagonal D <= 1, which keeps P positive
@@ -25,7 +29,9 @@ Tracker
 Predicted occupancy
     :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon:
     its constant-velocity path widened by its body radius plus ``sigma`` standard deviations of
-    the predicted position (the covariance propagated along the path).
+    the predicted position (the covariance propagated along the path). :func:`paths_reach` asks
+    whether a mean path comes near one point over a time window (the landing commander's check of
+    its target until the expected touchdown, seconds beyond what the discs cover).
 """
 from dataclasses import dataclass
 
@@ -50,10 +56,12 @@ class TrackerConfig:
     initial_velocity_std: float = 1.5  # m/s, velocity std of a new track
     max_position_std: float = 2.0     # m, cap of the position std
     max_velocity_std: float = 2.0     # m/s, cap of the velocity std
+    max_coast: float = 15.0           # s an unseen confirmed track out of the camera's view is kept
 
     def check(self):
         """Raise ValueError naming the first out-of-range field."""
-        rules = [("min_hits", self.min_hits >= 1, ">= 1")]
+        rules = [("min_hits", self.min_hits >= 1, ">= 1"),
+                 ("max_coast", self.max_coast >= self.max_age, f">= max_age ({self.max_age})")]
         for name in ("max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
                      "initial_velocity_std", "max_position_std", "max_velocity_std"):
             rules.append((name, getattr(self, name) > 0, "> 0"))
@@ -131,8 +139,10 @@ class Tracker:
         return Tracks(now, self.ids[keep], self.x[keep].copy(), self.P[keep].copy(), self.hits[keep].copy(),
                       self.confirmed[keep].copy(), now - self.last_seen[keep])
 
-    def step(self, points, t):
-        """Process one cloud of person points (map frame, (N, 2) or (N, 3)) taken at ``t`` (s).
+    def step(self, points, t, in_view=None):
+        """Process one cloud of person points (map frame, (N, 2) or (N, 3)) taken at ``t`` (s);
+        ``in_view``: optional function of (n, 2) map positions -> bool (n,), whether the camera of
+        this cloud sees them (None: it sees every track).
 
         Returns the confirmed tracks. Raises ValueError for a time before the previous cloud's
         (the state is left as it was).
@@ -144,7 +154,12 @@ class Tracker:
             raise ValueError(f"time {t:.3f} s is before the previous cloud's {self.time:.3f} s")
         cfg = self.config
         z = clean_points(points, cfg.merge_radius)
-        self._delete(t - self.last_seen > cfg.max_age)
+        unseen = t - self.last_seen
+        stale = unseen > cfg.max_age
+        if in_view is not None and (stale & self.confirmed).any():
+            ahead = t - (self.time if self.time is not None else t)
+            stale &= ~self.confirmed | np.asarray(in_view(self.x[:, :2] + ahead * self.x[:, 2:]), bool)
+        self._delete(stale | (unseen > cfg.max_coast))
         if self.time is not None:
             self._predict(t - self.time)
         self.time = t
@@ -281,6 +296,33 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
             inside |= (cy[:, None] - sy) ** 2 + (cx[None, :] - sx) ** 2 <= r * r
         mask[row0:row1, col0:col1] |= inside
     return mask
+
+
+def in_image(xy, T_map_camera, P, width, height, margin, ground_z=0.0):
+    """bool (n,): whether map points (x, y, ``ground_z``) project into the image of a camera at
+    ``T_map_camera`` (4x4, optical frame) with projection ``P`` (3x4), at least ``margin`` px
+    inside its border (``width`` x ``height``), and lie in front of it."""
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    world = np.column_stack([xy, np.full(len(xy), ground_z), np.ones(len(xy))])
+    u, v, w = np.asarray(P, dtype=float) @ (np.linalg.inv(T_map_camera) @ world.T)
+    front = w > 1e-6
+    w = np.where(front, w, 1.0)
+    u, v = u / w, v / w
+    return front & (u >= margin) & (u <= width - margin) & (v >= margin) & (v <= height - margin)
+
+
+def paths_reach(state, point, radius, start, end, min_speed=0.0):
+    """Whether a track's constant-velocity mean path passes within ``radius`` of ``point`` (x, y)
+    between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y, vx, vy).
+    A track slower than ``min_speed`` counts as standing where it is. Closed form: the path's
+    closest approach to the point, its time clipped to the window."""
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    offset, velocity = state[:, :2] - np.asarray(point, dtype=float), state[:, 2:].copy()
+    speed2 = np.einsum("ij,ij->i", velocity, velocity)
+    velocity[speed2 < min_speed ** 2] = 0.0
+    tau = np.clip(-np.einsum("ij,ij->i", offset, velocity) / np.maximum(speed2, 1e-12), start, end)
+    closest = offset + velocity * tau[:, None]
+    return bool((np.einsum("ij,ij->i", closest, closest) <= radius * radius).any())
 
 
 def _cell(value, origin, resolution):

@@ -68,6 +68,8 @@ class LandingCommander:
             map_timeout=get_param("map_timeout", 3.0, float, *positive),
             descent=get_param("descent", "auto_land", str, lambda v: v in DESCENTS, "one of " + ", ".join(DESCENTS)),
             descent_rate=get_param("descent_rate", 1.0, float, *positive),
+            land_speed=get_param("land_speed", 0.7, float, *positive),
+            touchdown_margin=get_param("touchdown_margin", 2.0, float, *nonneg),
             offboard_warmup=get_param("offboard_warmup", 1.0, float, lambda v: v >= 1.0,
                                       ">= 1.0 (PX4 wants the stream for 1 s before OFFBOARD)"),
             request_interval=get_param("request_interval", 1.0, float, *positive),
@@ -85,6 +87,7 @@ class LandingCommander:
         self.prediction_sigma = get_param("prediction_sigma", 2.0, float, *nonneg)
         self.prediction_max_std = get_param("prediction_max_std", 0.5, float, *positive)
         self.person_radius = get_param("person_radius", 0.4, float, *nonneg)
+        self.path_min_speed = get_param("path_min_speed", 0.5, float, *nonneg)
         self.map_timeout = fsm_config.map_timeout
         self.tracks_msg = None
 
@@ -150,6 +153,14 @@ class LandingCommander:
             rospy.logerr_throttle_identical(5.0, f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
         self.tracks_msg = (msg.header.stamp, arrays)
+        stamp, state, radius = msg.header.stamp.to_sec(), arrays[1], self.search_config.safety_dist
+
+        def paths_reach(point, start, end):
+            if start - stamp > self.map_timeout:
+                return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
+            return tracking.paths_reach(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+        with self.lock:
+            self.fsm.on_tracks(paths_reach)
 
     def predicted(self, shape, meta, origin, stamp):
         """bool mask of the cells the tracked people may reach within prediction_horizon."""

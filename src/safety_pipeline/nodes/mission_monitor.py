@@ -13,6 +13,7 @@ before the (last) descent with the ground-truth people of that moment (for the m
 launch down with it.
 """
 import json
+import math
 import os
 import signal
 import xmlrpc.client
@@ -22,13 +23,16 @@ import rosgraph
 import rosnode
 import rospkg
 import rospy
+from geometry_msgs.msg import PoseStamped
 from mavros_msgs.msg import ExtendedState
 from nav_msgs.msg import OccupancyGrid
 from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import String
 
 from safety_pipeline import conversions
-from safety_pipeline.core.monitor import Intrusion, MissionEnd, ModuleTimings, near_cells
+from safety_pipeline.core.landing_fsm import PREDICTED_INTRUSION
+from safety_pipeline.core.monitor import (Intrusion, MissionEnd, ModuleTimings, near_cells, time_to_touchdown,
+                                          touchdown_speed)
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
@@ -55,6 +59,11 @@ class MissionMonitor:
         walker = get_param("intruder", "", str)
         trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
                             "APPROACH or DESCEND")
+        self.intrude_timing = get_param("intrude_timing", "now", str, lambda v: v in ("now", "touchdown"),
+                                        "now or touchdown")
+        self.land_speed = get_param("land_speed", 0.7, float, lambda v: v > 0, "> 0 m/s")
+        self.approach_speed = get_param("approach_speed", 3.0, float, lambda v: v > 0, "> 0 m/s")
+        self.sent_speed = None   # the timed intruder's current speed
         radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
         self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
         self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
@@ -74,6 +83,7 @@ class MissionMonitor:
         self.grid = None         # (array, GridMeta) of the last occupancy_output before the descent
         self.predicted = None    # (array, GridMeta) of the commander's latest predicted cells (with predict)
         self.people = np.zeros((0, 2))
+        self.vehicle = None      # the vehicle's (x, y, z) in the local frame
         self.bad_grids = 0
         self.goal_pub = rospy.Publisher("sim/walker_goal", Person, queue_size=1, latch=True)
         for module, topic, kind in MODULES:
@@ -84,6 +94,7 @@ class MissionMonitor:
             rospy.Subscriber(topic, numpy_msg(OccupancyGrid), self.on_grid, callback_args=topic, queue_size=1,
                              buff_size=2 ** 26)
         rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
+        rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=1)
         rospy.Subscriber("mission_driver/status", String, self.on_status, queue_size=10)
         rospy.on_shutdown(lambda: self.finish("shutdown"))
         self.timer = rospy.Timer(rospy.Duration(0.1), self.on_tick)
@@ -150,14 +161,36 @@ class MissionMonitor:
         elif targets is not None and targets.header.stamp != msg.header.stamp:
             active = self.intrusion.active  # the targets of this map have not arrived: keep the last
         predicted, radius = self.predicted, self.intrusion.safety_radius
-        near = None if predicted is None else lambda point: near_cells(*predicted, point, radius)
+        # The commander's prediction gave the goal up: its predicted cells reach it, or its
+        # predicted paths until touchdown did (the reason it gives).
+        near = None if predicted is None else \
+            lambda point: PREDICTED_INTRUSION in msg.reason or near_cells(*predicted, point, radius)
         goal = self.intrusion.on_commander(rospy.get_time(), msg.state, active, near)  # when it reacted
+        intrusion = self.intrusion
+        timed = self.intrude_timing == "touchdown" and intrusion.position is not None and self.vehicle is not None
         if goal is not None:
-            person = Person(name=self.intrusion.walker)
-            person.position.x, person.position.y = goal
-            self.goal_pub.publish(person)
-            rospy.loginfo("mission_monitor: %s sent to (%.2f, %.2f) in %s", self.intrusion.walker,
-                          goal[0], goal[1], msg.state)
+            self.send(goal, msg.state, self.timed_speed(goal, msg.state) if timed and goal != intrusion.start else None)
+        elif timed and intrusion.goal is not None and intrusion.intrusion_time is None and not intrusion.preempted \
+                and msg.state in ("APPROACH", "DESCEND") and active is not None \
+                and math.dist(active, intrusion.goal) < 0.5:
+            # The walker on its way to the target: its speed follows the vehicle's progress.
+            speed = self.timed_speed(intrusion.goal, msg.state)
+            if self.sent_speed is None or abs(speed - self.sent_speed) > 0.05:
+                self.send(intrusion.goal, msg.state, speed)
+
+    def timed_speed(self, goal, state):
+        time_left = time_to_touchdown(self.vehicle, goal, state == "APPROACH", self.approach_speed, self.land_speed)
+        return touchdown_speed(self.intrusion.position, goal, time_left)
+
+    def send(self, goal, state, speed):
+        """Send the intruder to ``goal``, at ``speed`` (m/s) or None: its own."""
+        person = Person(name=self.intrusion.walker)
+        person.position.x, person.position.y = goal
+        person.velocity.x = speed or 0.0
+        self.sent_speed = speed
+        self.goal_pub.publish(person)
+        rospy.loginfo("mission_monitor: %s sent to (%.2f, %.2f) in %s%s", self.intrusion.walker, goal[0], goal[1],
+                      state, f" at {speed:.2f} m/s" if speed else "")
 
     def _descending(self):
         return bool(self.states) and self.states[-1][1] in ("DESCEND", "LANDED")
@@ -184,6 +217,10 @@ class MissionMonitor:
         for person in msg.people:
             if person.name == self.intrusion.walker:
                 self.intrusion.on_walker(msg.header.stamp.to_sec(), (person.position.x, person.position.y))
+
+    def on_pose(self, msg):
+        p = msg.pose.position
+        self.vehicle = (p.x, p.y, p.z)
 
     def on_extended_state(self, msg):
         self.end.on_landed_state(rospy.get_time(), msg.landed_state)

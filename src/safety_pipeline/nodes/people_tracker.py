@@ -1,22 +1,24 @@
 """people_tracker: tracks the people of the point cloud generator's ``PointCloud`` (see README).
 
 Every cloud is transformed into ``~frame_id`` through tf2 at its stamp and handed to the core
-``Tracker`` (core/tracking.py); the confirmed tracks go out on ``~tracks`` and as velocity arrows
-on ``~markers``.
+``Tracker`` (core/tracking.py), with the view of the camera of ``camera_info`` at that stamp (a
+track out of view coasts instead of dying); the confirmed tracks go out on ``~tracks`` and as
+velocity arrows on ``~markers``.
 """
 import math
 
+import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Point
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import CameraInfo, PointCloud2
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import Tracker, TrackerConfig
+from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image
 from safety_pipeline.msg import Tracks
-from safety_pipeline.nodes.params import get_param
+from safety_pipeline.nodes.params import ParameterError, get_param
 from safety_pipeline.sim.camera import transform
 
 LOG_PERIOD = 5.0   # s between repeated log lines of one kind
@@ -34,50 +36,81 @@ class PeopleTracker:
             measurement_noise=get_param("measurement_noise", 0.2, float, *positive),
             initial_velocity_std=get_param("initial_velocity_std", 1.5, float, *positive),
             max_position_std=get_param("max_position_std", 2.0, float, *positive),
-            max_velocity_std=get_param("max_velocity_std", 2.0, float, *positive))
+            max_velocity_std=get_param("max_velocity_std", 2.0, float, *positive),
+            max_coast=get_param("max_coast", 15.0, float, *positive))
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
-        self.tracker = Tracker(self.config)
+        self.view_margin = get_param("view_margin", 10.0, float, lambda v: v >= 0, ">= 0 px")
+        try:
+            self.tracker = Tracker(self.config)
+        except ValueError as error:
+            raise ParameterError(f"parameter ~{error}") from error
+        self.camera_info = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tracks_pub = rospy.Publisher("~tracks", Tracks, queue_size=5)
         self.markers_pub = rospy.Publisher("~markers", MarkerArray, queue_size=1)
         self.cloud_sub = rospy.Subscriber("PointCloud", PointCloud2, self.on_cloud, queue_size=5)
+        self.info_sub = rospy.Subscriber("camera_info", CameraInfo, self.on_camera_info, queue_size=1)
+
+    def on_camera_info(self, msg):
+        if len(msg.P) != 12 or not all(math.isfinite(v) for v in msg.P) or msg.P[0] <= 0 \
+                or msg.width == 0 or msg.height == 0 or not msg.header.frame_id:
+            rospy.logerr_throttle_identical(LOG_PERIOD, f"people_tracker: dropped camera_info on "
+                                            f"{self.info_sub.resolved_name}: no usable P, size or frame_id")
+            return
+        self.camera_info = msg
 
     def on_cloud(self, msg):
         try:
             points = conversions.cloud_to_array(msg, ("x", "y", "z"))
-            points = self.to_frame(points, msg.header)
+            if not msg.header.frame_id:
+                raise conversions.ConversionError("cloud has no frame_id")
+            T = self.lookup(msg.header.frame_id, msg.header.stamp, "cloud")
+            points = points @ T[:3, :3].T + T[:3, 3]
         except conversions.ConversionError as error:
             rospy.logerr_throttle_identical(LOG_PERIOD, f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: {error}")
             return
+        in_view = self.view(msg.header.stamp)
         stamp = msg.header.stamp.to_sec()
         if self.tracker.time is not None and stamp < self.tracker.time:
             # A bag played again or a simulation restarted: the old tracks mean nothing now.
             rospy.logwarn(f"people_tracker: cloud stamp {stamp:.3f} s is before the previous "
                           f"{self.tracker.time:.3f} s (time went back): tracks reset")
             self.tracker = Tracker(self.config)
-        tracks = self.tracker.step(points, stamp)
+        tracks = self.tracker.step(points, stamp, in_view)
         header = Header(stamp=msg.header.stamp, frame_id=self.frame_id)
         self.tracks_pub.publish(conversions.tracks_to_msg(tracks.ids, tracks.state, tracks.covariance,
                                                           tracks.hits, tracks.unseen, header))
         self.markers_pub.publish(self.markers(header, tracks))
 
-    def to_frame(self, points, header):
-        """(N, 3) points of a cloud in ~frame_id; raises ConversionError naming the problem."""
-        if not header.frame_id:
-            raise conversions.ConversionError("cloud has no frame_id")
-        if header.frame_id == self.frame_id:
-            return points
+    def lookup(self, frame, stamp, what):
+        """4x4 transform of ``frame`` into ~frame_id at ``stamp``; raises ConversionError naming the problem."""
+        if frame == self.frame_id:
+            return np.eye(4)
         try:
-            tf = self.tf_buffer.lookup_transform(self.frame_id, header.frame_id, header.stamp,
-                                                 rospy.Duration(self.tf_timeout))
+            tf = self.tf_buffer.lookup_transform(self.frame_id, frame, stamp, rospy.Duration(self.tf_timeout))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
             raise conversions.ConversionError(
-                f"cannot transform cloud frame '{header.frame_id}' to '{self.frame_id}': {error}") from error
+                f"cannot transform {what} frame '{frame}' to '{self.frame_id}': {error}") from error
         t, q = tf.transform.translation, tf.transform.rotation
-        T = transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
-        return points @ T[:3, :3].T + T[:3, 3]
+        return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
+
+    def view(self, stamp):
+        """in_view(xy) of the camera at ``stamp`` (ground: z = 0 of ~frame_id), or None without a
+        camera_info or its transform (then every track counts as seen by the camera)."""
+        info = self.camera_info
+        if info is None:
+            rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: no camera_info on {self.info_sub.resolved_name} yet: "
+                                   f"tracks not seen for max_age die even out of view")
+            return None
+        try:
+            T = self.lookup(info.header.frame_id, stamp, "camera_info")
+        except conversions.ConversionError as error:
+            rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: {error}: tracks not seen for max_age die even out of view")
+            return None
+        P = np.reshape(info.P, (3, 4))
+        return lambda xy: in_image(xy, T, P, info.width, info.height, self.view_margin)
 
     @staticmethod
     def markers(header, tracks):

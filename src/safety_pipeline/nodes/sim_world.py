@@ -62,7 +62,7 @@ class SimWorld:
         self.due = {"camera": 0.0, "people": 0.0}
         self.bad_poses = 0
         self.lock = threading.Lock()
-        self.redirects = []  # (name, goal) from sim/walker_goal, applied by the loop between steps
+        self.redirects = []  # (name, goal, speed) from sim/walker_goal, applied by the loop between steps
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.image_pubs = [rospy.Publisher(f"stereo/{side}/image_raw", Image, queue_size=2)
@@ -143,21 +143,24 @@ class SimWorld:
             self.T_map_base = transform(values[:3], values[3:])
 
     def on_walker_goal(self, msg):
-        """A walker (by name) sent to a new goal, e.g. an intruder walking onto a landing target."""
+        """A walker (by name) sent to a new goal, e.g. an intruder walking onto a landing target; the
+        magnitude of ``velocity``, when not zero, is its new walking speed."""
         goal = (msg.position.x, msg.position.y)
-        if not all(math.isfinite(v) for v in goal):
-            rospy.logerr(f"sim_world: ignored walker goal for {msg.name!r}: position is not finite")
+        speed = math.hypot(msg.velocity.x, msg.velocity.y)
+        if not all(math.isfinite(v) for v in goal + (speed,)):
+            rospy.logerr(f"sim_world: ignored walker goal for {msg.name!r}: position or velocity is not finite")
             return
         with self.lock:
-            self.redirects.append((msg.name, goal))
+            self.redirects.append((msg.name, goal, speed or None))
 
     def _apply_redirects(self):
         with self.lock:
             redirects, self.redirects = self.redirects, []
-        for name, goal in redirects:
+        for name, goal, speed in redirects:
             try:
-                self.world.crowd.redirect(name, goal)
-                rospy.loginfo(f"sim_world: walker {name!r} heads for ({goal[0]:.2f}, {goal[1]:.2f})")
+                self.world.crowd.redirect(name, goal, speed)
+                rospy.loginfo(f"sim_world: walker {name!r} heads for ({goal[0]:.2f}, {goal[1]:.2f})"
+                              + (f" at {speed:.2f} m/s" if speed else ""))
             except (KeyError, ValueError) as error:
                 rospy.logerr(f"sim_world: ignored walker goal: {error.args[0]}")
 

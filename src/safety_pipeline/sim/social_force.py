@@ -164,14 +164,19 @@ class Crowd:
         self.yaw[movers] = np.where(moving, np.arctan2(velocity[:, 1], velocity[:, 0]), self.yaw[movers])
         self._advance_waypoints(movers)
 
-    def redirect(self, name, goal):
-        """Send the walker ``name`` to ``goal`` (x, y) and stop it there; KeyError for an unknown name,
-        ValueError for a standing person (standing people are obstacles, not walkers)."""
+    def redirect(self, name, goal, speed=None):
+        """Send the walker ``name`` to ``goal`` (x, y) and stop it there, at ``speed`` (m/s, > 0) when
+        given, else at its own; KeyError for an unknown name, ValueError for a standing person
+        (standing people are obstacles, not walkers) or a speed that is not positive."""
         if name not in self.names:
             raise KeyError(f"no person named {name!r}")
         i = self.names.index(name)
         if not self.walking[i]:
             raise ValueError(f"{name!r} is a standing person, not a walker")
+        if speed is not None:
+            if not speed > 0:
+                raise ValueError(f"speed for {name!r} must be > 0 m/s, got {speed!r}")
+            self.speed[i] = speed
         self.waypoints[i, 0] = goal
         self.waypoint_count[i] = 1
         self.target[i] = 0
