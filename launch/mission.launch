@@ -20,6 +20,8 @@
   <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
   <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
   <arg name="intrude_timing" default="now" doc="now: the intruder walks at its own speed | touchdown: at the speed that brings it onto the target as the vehicle touches down"/>
+  <arg name="paced_walker" default="" doc="walker whose speed the monitor sets so it reaches paced_goal as the vehicle touches down (empty: none)"/>
+  <arg name="paced_goal" default="[0.0, 0.0]" doc="[x, y] the paced walker walks to"/>
   <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
   <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
   <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
@@ -67,6 +69,8 @@
     <param name="intruder" type="str" value="$(arg intruder)"/>
     <param name="intrude_on" value="$(arg intrude_on)"/>
     <param name="intrude_timing" value="$(arg intrude_timing)"/>
+    <param name="paced_walker" type="str" value="$(arg paced_walker)"/>
+    <rosparam param="paced_goal" subst_value="true">$(arg paced_goal)</rosparam>
     <param name="safety_radius" value="$(arg safety_dist)"/>
     <param name="fault" type="str" value="$(arg fault)"/>
     <param name="freeze_duration" value="$(arg freeze_duration)"/>

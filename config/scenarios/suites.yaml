@@ -14,6 +14,8 @@ scenarios:
   # A walker sent onto the target as the descent begins, timed to arrive at touchdown.
   intruder_late: {file: intruder_late.yaml, max_duration: 100,
                   args: {intruder: stroller, intrude_on: DESCEND, intrude_timing: touchdown}}
+  # A pedestrian on a footpath to the spot, paced to reach it at touchdown, unseen during the descent.
+  footpath: {file: footpath.yaml, max_duration: 120, args: {paced_walker: pedestrian, paced_goal: "[12.75, 10.0]"}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults (issue 7): the map stops arriving during the descent -> abort, never land on a stale map.
@@ -30,5 +32,6 @@ suites:
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
   # Issue 8's comparison (run_scenarios --suite walkers --compare predict): walking crowds and intruders.
-  walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late]
+  walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late,
+            footpath]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

@@ -332,10 +332,10 @@ class Walker:
         self.clock, self.start, self.velocity, self.radius, self.t0 = clock, start, velocity, radius, clock()
         self.calls = []
 
-    def __call__(self, point, start, end):
-        self.calls.append((start - self.clock(), end - self.clock()))
+    def __call__(self, point, start, end, choosing):
+        self.calls.append((start - self.clock(), end - self.clock(), choosing))
         state = [[*self.start, *self.velocity]]
-        return paths_reach(state, point, self.radius, start - self.t0, end - self.t0)
+        return paths_reach(state, point, self.radius + 0.5 * choosing, start - self.t0, end - self.t0)
 
 
 def test_target_a_walker_reaches_before_touchdown_is_not_chosen():
@@ -345,7 +345,7 @@ def test_target_a_walker_reaches_before_touchdown_is_not_chosen():
     h.fsm.on_tracks(Walker(h.clock, (17.0, 0.0), (-1.0, 0.0)))
     h.engaged_in_offboard()
     assert h.fsm.target == (0.0, 6.0)
-    assert h.fsm.paths_reach.calls[0] == pytest.approx((0.0, 10.0 / 0.7 + 2.0))
+    assert h.fsm.paths_reach.calls[0] == pytest.approx((0.0, 10.0 / 0.7 + 2.0, True))
 
 
 def test_walker_predicted_at_the_target_aborts_the_descent_and_the_approach_retargets():
@@ -388,12 +388,30 @@ def test_approach_retargets_when_a_walker_is_predicted_at_the_target():
     assert h.fsm.reason == "retarget: " + PREDICTED_INTRUSION and command.setpoint == (0.0, 6.0, 10.0)
 
 
+def test_a_new_target_keeps_the_margin_from_a_path_a_chosen_one_only_the_radius():
+    h = Harness()
+    # Eastward along y = -2.3: 2.3 m from (5, 0), within the radius + 0.5 m margin but not the radius.
+    h.fsm.on_tracks(Walker(h.clock, (-10.0, -2.3), (1.0, 0.0)))
+    h.engaged_in_offboard()
+    assert h.fsm.target == (0.0, 6.0)                # (5, 0) refused as a new target
+    h.fsm.on_tracks(None)
+    h.map()
+    h.tick()
+    h.blocked.add((0, 6))
+    h.map()
+    h.tick()
+    assert h.fsm.target == (5.0, 0.0)
+    h.fsm.on_tracks(Walker(h.clock, (-10.0, -2.3), (1.0, 0.0)))
+    h.tick()
+    assert h.fsm.state == APPROACH and h.fsm.target == (5.0, 0.0)   # kept: the path stays 2.3 m off
+
+
 def test_offboard_descent_times_touchdown_by_descent_rate():
     h = Harness(descent="offboard", descent_rate=2.0, touchdown_margin=1.0)
     walker = Walker(h.clock, (30.0, 30.0), (0.0, 0.0))
     h.fsm.on_tracks(walker)
     h.engaged_in_offboard()
-    assert walker.calls[0] == pytest.approx((0.0, 10.0 / 2.0 + 1.0))
+    assert walker.calls[0] == pytest.approx((0.0, 10.0 / 2.0 + 1.0, True))
 
 
 def test_unseen_target_is_never_chosen_for_approach():

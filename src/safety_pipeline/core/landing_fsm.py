@@ -87,7 +87,7 @@ class LandingStateMachine:
         self.targets = []            # (x, y) of the latest map, best first
         self.is_free = None          # is_free(x, y) on the latest map
         self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
-        self.paths_reach = None      # paths_reach((x, y), start, end): a person predicted within the radius
+        self.paths_reach = None      # paths_reach((x, y), start, end, choosing): a person predicted near
         self.last_map_time = None
         self.last_observation_time = None
         self.fcu = FcuStatus()
@@ -115,8 +115,9 @@ class LandingStateMachine:
         self.is_free, self.unobstructed = is_free, unobstructed
 
     def on_tracks(self, paths_reach):
-        """The tracked people's predicted paths: ``paths_reach((x, y), start, end)`` tells whether one
-        comes within the safety radius of (x, y) between clock times ``start`` and ``end``."""
+        """The tracked people's predicted paths: ``paths_reach((x, y), start, end, choosing)`` tells
+        whether one comes within the safety radius of (x, y) between clock times ``start`` and
+        ``end`` (``choosing`` a new target: within the radius plus the search's selection margin)."""
         self.paths_reach = paths_reach
 
     def engage(self):
@@ -305,27 +306,27 @@ class LandingStateMachine:
         return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
     def _target_valid(self):
-        return self.target is not None and self._usable(self.target)
+        return self.target is not None and self._usable(self.target, choosing=False)
 
     def _valid_target(self):
         for target in self.targets:
-            if self._usable(target):
+            if self._usable(target, choosing=True):
                 return target
         return None
 
-    def _usable(self, target):
+    def _usable(self, target, choosing):
         """Free on the latest map, and no person predicted there during a descent from the approach altitude."""
         return self.is_free is not None and self.is_free(*target) \
-            and not self._predicted_intrusion(target, self.config.approach_altitude)
+            and not self._predicted_intrusion(target, self.config.approach_altitude, choosing)
 
-    def _predicted_intrusion(self, target, altitude):
-        """Whether a tracked person is predicted within the radius of ``target`` before a descent from
-        ``altitude`` touches down (plus touchdown_margin)."""
+    def _predicted_intrusion(self, target, altitude, choosing=False):
+        """Whether a tracked person is predicted near ``target`` before a descent from ``altitude``
+        touches down (plus touchdown_margin)."""
         if self.paths_reach is None:
             return False
         speed = self.config.descent_rate if self.config.descent == "offboard" else self.config.land_speed
         now = self.clock()
-        return self.paths_reach(target, now, now + max(altitude, 0.0) / speed + self.config.touchdown_margin)
+        return self.paths_reach(target, now, now + max(altitude, 0.0) / speed + self.config.touchdown_margin, choosing)
 
 
 def _distance(a, b):

@@ -153,11 +153,13 @@ class LandingCommander:
             rospy.logerr_throttle_identical(5.0, f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
         self.tracks_msg = (msg.header.stamp, arrays)
-        stamp, state, radius = msg.header.stamp.to_sec(), arrays[1], self.search_config.safety_dist
+        stamp, state, config = msg.header.stamp.to_sec(), arrays[1], self.search_config
 
-        def paths_reach(point, start, end):
+        def paths_reach(point, start, end, choosing):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
+            # As in the search: a new target keeps selection_margin more, a chosen one stays within the radius.
+            radius = config.safety_dist + (config.selection_margin if choosing else 0.0)
             return tracking.paths_reach(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
         with self.lock:
             self.fsm.on_tracks(paths_reach)

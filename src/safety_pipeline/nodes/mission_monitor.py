@@ -63,7 +63,13 @@ class MissionMonitor:
                                         "now or touchdown")
         self.land_speed = get_param("land_speed", 0.7, float, lambda v: v > 0, "> 0 m/s")
         self.approach_speed = get_param("approach_speed", 3.0, float, lambda v: v > 0, "> 0 m/s")
-        self.sent_speed = None   # the timed intruder's current speed
+        self.paced_walker = get_param("paced_walker", "", str)
+        self.paced_goal = tuple(get_param("paced_goal", [0.0, 0.0], list,
+                                          lambda v: len(v) == 2 and all(isinstance(c, (int, float)) and math.isfinite(c)
+                                                                        for c in v), "[x, y] of finite numbers"))
+        self.paced_position = None  # the paced walker's latest position
+        self.sent_speed = {}        # walker -> the speed it was last sent at (0: its own)
+        self.active = None          # the commander's active target (x, y) of its latest update
         radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
         self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
         self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
@@ -150,16 +156,14 @@ class MissionMonitor:
             self.inject_fault()
         if not self.states or self.states[-1][1] != msg.state:
             self.states.append((rospy.get_time(), msg.state, msg.reason))
+        targets = self.targets
+        if targets is not None and targets.header.stamp == msg.header.stamp:
+            ok = 0 <= targets.active_index < len(targets.targets)
+            self.active = (targets.targets[targets.active_index].x, targets.targets[targets.active_index].y) if ok else None
+        active = self.active   # when the targets of this map have not arrived: the last
+        self.pace(msg.state, active)
         if self.intrusion is None:
             return
-        active = None
-        targets = self.targets
-        if targets is not None and targets.header.stamp == msg.header.stamp and 0 <= targets.active_index < len(
-                targets.targets):
-            target = targets.targets[targets.active_index]
-            active = (target.x, target.y)
-        elif targets is not None and targets.header.stamp != msg.header.stamp:
-            active = self.intrusion.active  # the targets of this map have not arrived: keep the last
         predicted, radius = self.predicted, self.intrusion.safety_radius
         # The commander's prediction gave the goal up: its predicted cells reach it, or its
         # predicted paths until touchdown did (the reason it gives).
@@ -169,27 +173,42 @@ class MissionMonitor:
         intrusion = self.intrusion
         timed = self.intrude_timing == "touchdown" and intrusion.position is not None and self.vehicle is not None
         if goal is not None:
-            self.send(goal, msg.state, self.timed_speed(goal, msg.state) if timed and goal != intrusion.start else None)
+            speed = self.timed_speed(intrusion.position, goal, active, msg.state) if timed and goal != intrusion.start \
+                else None
+            self.send(intrusion.walker, goal, msg.state, speed)
         elif timed and intrusion.goal is not None and intrusion.intrusion_time is None and not intrusion.preempted \
                 and msg.state in ("APPROACH", "DESCEND") and active is not None \
                 and math.dist(active, intrusion.goal) < 0.5:
             # The walker on its way to the target: its speed follows the vehicle's progress.
-            speed = self.timed_speed(intrusion.goal, msg.state)
-            if self.sent_speed is None or abs(speed - self.sent_speed) > 0.05:
-                self.send(intrusion.goal, msg.state, speed)
+            speed = self.timed_speed(intrusion.position, intrusion.goal, active, msg.state)
+            if abs(speed - self.sent_speed.get(intrusion.walker, -1.0)) > 0.05:
+                self.send(intrusion.walker, intrusion.goal, msg.state, speed)
 
-    def timed_speed(self, goal, state):
-        time_left = time_to_touchdown(self.vehicle, goal, state == "APPROACH", self.approach_speed, self.land_speed)
-        return touchdown_speed(self.intrusion.position, goal, time_left)
+    def pace(self, state, active):
+        """The paced walker walks on to paced_goal at the speed that brings it there as the vehicle
+        touches down on its active target, whichever that is."""
+        walker = self.paced_position
+        if walker is None or self.vehicle is None or active is None or state not in ("APPROACH", "DESCEND") \
+                or math.dist(walker, self.paced_goal) < 0.5:
+            return
+        speed = self.timed_speed(walker, self.paced_goal, active, state)
+        if abs(speed - self.sent_speed.get(self.paced_walker, -1.0)) > 0.05:
+            self.send(self.paced_walker, self.paced_goal, state, speed)
 
-    def send(self, goal, state, speed):
-        """Send the intruder to ``goal``, at ``speed`` (m/s) or None: its own."""
-        person = Person(name=self.intrusion.walker)
+    def timed_speed(self, walker, goal, target, state):
+        """m/s for a walker at ``walker`` to reach ``goal`` as the vehicle touches down on ``target``."""
+        time_left = time_to_touchdown(self.vehicle, target or goal, state == "APPROACH", self.approach_speed,
+                                      self.land_speed)
+        return touchdown_speed(walker, goal, time_left)
+
+    def send(self, name, goal, state, speed):
+        """Send walker ``name`` to ``goal``, at ``speed`` (m/s) or None: its own."""
+        person = Person(name=name)
         person.position.x, person.position.y = goal
         person.velocity.x = speed or 0.0
-        self.sent_speed = speed
+        self.sent_speed[name] = speed or 0.0
         self.goal_pub.publish(person)
-        rospy.loginfo("mission_monitor: %s sent to (%.2f, %.2f) in %s%s", self.intrusion.walker, goal[0], goal[1],
+        rospy.loginfo("mission_monitor: %s sent to (%.2f, %.2f) in %s%s", name, goal[0], goal[1],
                       state, f" at {speed:.2f} m/s" if speed else "")
 
     def _descending(self):
@@ -212,11 +231,12 @@ class MissionMonitor:
     def on_people(self, msg):
         if not self._descending():
             self.people = np.array([(p.position.x, p.position.y) for p in msg.people]).reshape(-1, 2)
-        if self.intrusion is None:
-            return
         for person in msg.people:
-            if person.name == self.intrusion.walker:
-                self.intrusion.on_walker(msg.header.stamp.to_sec(), (person.position.x, person.position.y))
+            position = (person.position.x, person.position.y)
+            if person.name == self.paced_walker:
+                self.paced_position = position
+            if self.intrusion is not None and person.name == self.intrusion.walker:
+                self.intrusion.on_walker(msg.header.stamp.to_sec(), position)
 
     def on_pose(self, msg):
         p = msg.pose.position
