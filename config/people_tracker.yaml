@@ -1,6 +1,6 @@
 # people_tracker defaults (see README, section people_tracker, for every parameter).
 min_hits: 4                   # consecutive detections that confirm a track
-max_age: 2.0                  # s without a detection before a track is deleted
+max_age: 3.0                  # s without a detection before a track is deleted
 gate: 3.5                     # Mahalanobis distance (sigmas) beyond which a detection cannot join a track
 merge_radius: 0.5             # m, detections (and tracks) closer than this are one person
 process_noise: 0.4            # m/s^2, std of the white acceleration of the constant-velocity model
@@ -9,6 +9,6 @@ initial_velocity_std: 1.5     # m/s, velocity std of a new track
 max_position_std: 2.0         # m, cap of a track's position std (long gaps)
 max_velocity_std: 2.0         # m/s, cap of a track's velocity std
 max_coast: 15.0               # s an unseen confirmed track out of the camera's view is kept (>= max_age)
-view_margin: 10.0             # px inside the image border a track must project to count as in view
+view_margin: 2.0              # m inside the image border a detection must lie to be tracked; a track counts as in view 2 x this inside
 frame_id: map                 # frame of the tracks (the clouds are transformed into it)
 tf_timeout: 0.1               # s to wait for the cloud's transform

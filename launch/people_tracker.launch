@@ -2,7 +2,7 @@
   <!-- The people tracker: constant-velocity Kalman tracks of the point cloud generator's people,
        in the map frame; see README. Every tunable is an arg (defaults = config/people_tracker.yaml). -->
   <arg name="min_hits" default="4" doc="consecutive detections that confirm a track"/>
-  <arg name="max_age" default="2.0" doc="s without a detection before a track is deleted"/>
+  <arg name="max_age" default="3.0" doc="s without a detection before a track is deleted"/>
   <arg name="gate" default="3.5" doc="Mahalanobis distance (sigmas) beyond which a detection cannot join a track"/>
   <arg name="merge_radius" default="0.5" doc="m, detections (and tracks) closer than this are one person"/>
   <arg name="process_noise" default="0.4" doc="m/s^2, std of the white acceleration"/>
@@ -11,7 +11,7 @@
   <arg name="max_position_std" default="2.0" doc="m, cap of a track's position std"/>
   <arg name="max_velocity_std" default="2.0" doc="m/s, cap of a track's velocity std"/>
   <arg name="max_coast" default="15.0" doc="s an unseen confirmed track out of the camera's view is kept (>= max_age)"/>
-  <arg name="view_margin" default="10.0" doc="px inside the image border a track must project to count as in view"/>
+  <arg name="view_margin" default="2.0" doc="m (on the ground) inside the image border a detection must lie to be tracked; a track counts as in view 2 x this inside"/>
   <arg name="frame_id" default="map" doc="frame of the tracks"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
   <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (x, y, z) of the people"/>

@@ -15,7 +15,7 @@ scenarios:
   intruder_late: {file: intruder_late.yaml, max_duration: 100,
                   args: {intruder: stroller, intrude_on: DESCEND, intrude_timing: touchdown}}
   # A pedestrian on a footpath to the spot, paced to reach it at touchdown, unseen during the descent.
-  footpath: {file: footpath.yaml, max_duration: 120, args: {paced_walker: pedestrian, paced_goal: "[12.75, 10.0]"}}
+  footpath: {file: footpath.yaml, max_duration: 120, args: {paced_walker: pedestrian, paced_goal: "[14.0, 10.0]"}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults (issue 7): the map stops arriving during the descent -> abort, never land on a stale map.

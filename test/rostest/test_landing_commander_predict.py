@@ -83,11 +83,14 @@ class TestPredict(unittest.TestCase):
             self.assertGreater(path_distance(target.x, target.y), SAFETY + 0.4,
                                f"target ({target.x}, {target.y}) lies near the walker's path")
         self.assertGreater(predictive[0].distance, paper[0].distance)
-        # ~predicted: the walker's path over the horizon (3 s at 1.5 m/s: x -5 .. -0.5), nothing far off
+        # ~predicted: the walker's widened path over the horizon (3 s at 1.5 m/s: x -5 .. -0.5), then
+        # its mean path until a descent from 10 m would touch down (16.3 s: to the grid's edge),
+        # body-radius wide; nothing behind it or beside it
         mask = np.array(self.predicted[-1].data).reshape(40, 40)
         self.assertEqual(set(np.unique(mask)), {0, 100})
-        for x, marked in ((-5.0, True), (-0.5, True), (6.0, False), (-12.0, False)):
-            self.assertEqual(mask[META.world_to_cell(x, 0.5)] == 100, marked, f"predicted cell at x = {x}")
+        for x, y, marked in ((-5.0, 0.5, True), (-0.5, 0.5, True), (-0.5, 1.6, True), (6.0, 0.5, True),
+                             (18.0, 0.5, True), (6.0, 1.6, False), (-12.0, 0.5, False)):
+            self.assertEqual(mask[META.world_to_cell(x, y)] == 100, marked, f"predicted cell at ({x}, {y})")
 
     def check_prediction_not_used(self, mode, log_text):
         type(self).tracks = mode

@@ -332,45 +332,33 @@ class Walker:
         self.clock, self.start, self.velocity, self.radius, self.t0 = clock, start, velocity, radius, clock()
         self.calls = []
 
-    def __call__(self, point, start, end, choosing):
-        self.calls.append((start - self.clock(), end - self.clock(), choosing))
+    def __call__(self, point, start, end):
+        self.calls.append((start - self.clock(), end - self.clock()))
         state = [[*self.start, *self.velocity]]
-        return paths_reach(state, point, self.radius + 0.5 * choosing, start - self.t0, end - self.t0)
+        return paths_reach(state, point, self.radius, start - self.t0, end - self.t0)
 
 
-def test_target_a_walker_reaches_before_touchdown_is_not_chosen():
-    h = Harness()
-    # 12 m east of (5, 0) at 1 m/s westward: there in 12 s, within the 2 m radius after 10 s; a
-    # descent from 10 m at 0.7 m/s takes 14.3 s (+ 2 s margin).
-    h.fsm.on_tracks(Walker(h.clock, (17.0, 0.0), (-1.0, 0.0)))
-    h.engaged_in_offboard()
-    assert h.fsm.target == (0.0, 6.0)
-    assert h.fsm.paths_reach.calls[0] == pytest.approx((0.0, 10.0 / 0.7 + 2.0, True))
-
-
-def test_walker_predicted_at_the_target_aborts_the_descent_and_the_approach_retargets():
-    h = Harness()
+def descending(**config):
+    h = Harness(**config)
     h.engaged_in_offboard()
     h.pose = (5.0, 0.0, 10.0)
     h.tick()
-    h.tick(mode=AUTO_LAND)
+    h.tick(mode=AUTO_LAND if h.fsm.config.descent == "auto_land" else OFFBOARD)
     assert h.fsm.state == DESCEND
+    return h
+
+
+def test_walker_predicted_at_the_target_aborts_the_descent():
+    h = descending()
     h.pose = (5.0, 0.0, 4.2)                         # 6 s left, 8 s with the margin
     h.fsm.on_tracks(Walker(h.clock, (14.0, 0.0), (-1.0, 0.0)))   # in the radius after 7 s: aborts
     command = h.tick()
     assert h.fsm.state == ABORT and h.fsm.reason == PREDICTED_INTRUSION and command.mode == OFFBOARD
-    h.tick(mode=OFFBOARD)
-    h.pose = (5.0, 0.0, 9.9)
-    command = h.tick()
-    assert h.fsm.state == APPROACH and command.setpoint == (0.0, 6.0, 10.0)
+    assert h.fsm.paths_reach.calls[-1] == pytest.approx((0.0, 4.2 / 0.7 + 2.0))
 
 
 def test_walker_beyond_touchdown_and_margin_lets_the_descent_go_on():
-    h = Harness()
-    h.engaged_in_offboard()
-    h.pose = (5.0, 0.0, 10.0)
-    h.tick()
-    h.tick(mode=AUTO_LAND)
+    h = descending()
     h.pose = (5.0, 0.0, 2.1)                         # 3 s left, 5 s with the margin
     h.fsm.on_tracks(Walker(h.clock, (14.0, 0.0), (-1.0, 0.0)))   # in the radius only after 7 s
     h.tick()
@@ -379,39 +367,22 @@ def test_walker_beyond_touchdown_and_margin_lets_the_descent_go_on():
     assert h.fsm.state == LANDED
 
 
-def test_approach_retargets_when_a_walker_is_predicted_at_the_target():
+def test_the_choice_and_the_approach_leave_predicted_paths_to_the_map():
     h = Harness()
+    walker = Walker(h.clock, (17.0, 0.0), (-1.0, 0.0))
+    h.fsm.on_tracks(walker)
     h.engaged_in_offboard()
-    assert h.fsm.target == (5.0, 0.0)
-    h.fsm.on_tracks(Walker(h.clock, (5.0, -9.0), (0.0, 1.0)))
-    command = h.tick()
-    assert h.fsm.reason == "retarget: " + PREDICTED_INTRUSION and command.setpoint == (0.0, 6.0, 10.0)
-
-
-def test_a_new_target_keeps_the_margin_from_a_path_a_chosen_one_only_the_radius():
-    h = Harness()
-    # Eastward along y = -2.3: 2.3 m from (5, 0), within the radius + 0.5 m margin but not the radius.
-    h.fsm.on_tracks(Walker(h.clock, (-10.0, -2.3), (1.0, 0.0)))
-    h.engaged_in_offboard()
-    assert h.fsm.target == (0.0, 6.0)                # (5, 0) refused as a new target
-    h.fsm.on_tracks(None)
-    h.map()
-    h.tick()
-    h.blocked.add((0, 6))
-    h.map()
-    h.tick()
-    assert h.fsm.target == (5.0, 0.0)
-    h.fsm.on_tracks(Walker(h.clock, (-10.0, -2.3), (1.0, 0.0)))
-    h.tick()
-    assert h.fsm.state == APPROACH and h.fsm.target == (5.0, 0.0)   # kept: the path stays 2.3 m off
+    assert h.fsm.target == (5.0, 0.0) and walker.calls == []
 
 
 def test_offboard_descent_times_touchdown_by_descent_rate():
-    h = Harness(descent="offboard", descent_rate=2.0, touchdown_margin=1.0)
+    h = descending(descent="offboard", descent_rate=2.0, touchdown_margin=1.0)
     walker = Walker(h.clock, (30.0, 30.0), (0.0, 0.0))
     h.fsm.on_tracks(walker)
-    h.engaged_in_offboard()
-    assert walker.calls[0] == pytest.approx((0.0, 10.0 / 2.0 + 1.0, True))
+    h.pose = (5.0, 0.0, 8.0)
+    h.tick()
+    assert h.fsm.state == DESCEND and walker.calls[-1] == pytest.approx((0.0, 8.0 / 2.0 + 1.0))
+    assert h.fsm.touchdown_in(-0.5) == 1.0
 
 
 def test_unseen_target_is_never_chosen_for_approach():

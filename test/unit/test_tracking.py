@@ -9,8 +9,8 @@ import yaml
 from std_msgs.msg import Header
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, paths_reach,
-                                            predicted_cells)
+from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, path_cells,
+                                            paths_reach, predicted_cells)
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World
@@ -83,12 +83,16 @@ def test_out_of_view_tracks_coast_until_max_coast():
 def test_in_image_of_a_downward_camera():
     camera = StereoCamera()
     T = optical_pose(vehicle_pose(0.0, 0.0, 10.0, 0.0), (0.0, 0.0, 0.0))
-    # at 10 m the 640 px width (tan 0.825 = 1.09) spans 10.9 m either side, the 480 px height 8.2 m
-    points = [(0.0, 0.0), (0.0, 10.0), (0.0, 11.5), (7.5, 0.0), (9.0, 0.0), (-7.5, -10.0)]
-    inside = in_image(points, T, camera.P(), camera.width, camera.height, margin=10.0)
-    assert inside.tolist() == [True, True, False, True, False, True]
+    # at 10 m the 640 px width (tan 0.825 = 1.09) spans 10.9 m either side of the ground point
+    # below, the 480 px height 8.2 m; a 2 m band inside the border leaves 8.9 m and 6.2 m
+    points = [(0.0, 0.0, 0.0), (0.0, 8.5, 0.0), (0.0, 9.5, 0.0), (5.9, 0.0, 0.0), (6.5, 0.0, 0.0),
+              (-5.9, -8.5, 0.0), (0.0, 9.5, 5.0)]
+    inside = in_image(points, T, camera.P(), camera.width, camera.height, margin=2.0)
+    # the last: at 5 m of height (5 m deep) the band is 2 m at that depth, the view 5.45 m wide
+    assert inside.tolist() == [True, True, False, True, False, True, False]
+    assert in_image([(0.0, 10.5, 0.0)], T, camera.P(), camera.width, camera.height, 0.0).all()
     below = optical_pose(vehicle_pose(0.0, 0.0, -1.0, 0.0), (0.0, 0.0, 0.0))   # the ground behind the camera
-    assert not in_image([(0.0, 0.0)], below, camera.P(), camera.width, camera.height, 10.0).any()
+    assert not in_image([(0.0, 0.0, 0.0)], below, camera.P(), camera.width, camera.height, 2.0).any()
 
 
 def test_nan_points_are_ignored():
@@ -293,6 +297,21 @@ def test_paths_reach_within_the_window_only():
     standing = [[4.0, 4.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]]
     assert paths_reach(standing, (1.0, 2.5), 2.0, 0.0, 5.0) and not paths_reach(standing[:1], (1.0, 2.5), 2.0, 0.0, 5.0)
     assert not paths_reach(np.zeros((0, 4)), (0.0, 0.0), 2.0, 0.0, 5.0)
+
+
+def test_path_cells_cover_the_moving_paths_within_the_window():
+    # 0.5 m cells over x, y in [0, 20); one walker eastward along y = 5.1 from x = 2 at 1 m/s, one standing
+    tracks = [[2.0, 5.1, 1.0, 0.0], [15.0, 15.0, 0.1, 0.0]]
+    mask = path_cells(tracks, 2.0, 10.0, (40, 40), 0.5, 0.0, 0.0, radius=1.0, min_speed=0.5)
+    rows, cols = np.nonzero(mask)
+    x, y = (cols + 0.5) * 0.5, (rows + 0.5) * 0.5
+    distance = np.hypot(np.maximum(np.maximum(4.0 - x, x - 12.0), 0.0), y - 5.1)   # to the segment x 4..12
+    assert (distance <= 1.0 + 1e-9).all()
+    cx, cy = np.meshgrid((np.arange(40) + 0.5) * 0.5, (np.arange(40) + 0.5) * 0.5)
+    every = np.hypot(np.maximum(np.maximum(4.0 - cx, cx - 12.0), 0.0), cy - 5.1) <= 1.0
+    assert np.array_equal(mask, every)                 # exactly the cells near the path, none near the standing one
+    assert not path_cells(tracks, 0.0, 5.0, (40, 40), 0.5, 30.0, 30.0, 1.0, 0.5).any()   # off the grid
+    assert paths_reach(tracks, (12.0, 6.0), 1.0, 2.0, 10.0, 0.5) and not paths_reach(tracks, (13.5, 5.1), 1.0, 2.0, 10.0, 0.5)
 
 
 def test_tracks_message_round_trip_and_bad_tracks():

@@ -23,11 +23,11 @@ The machine never arms and never takes off: it engages only when armed and not o
 the landed state unknown (no extended_state, e.g. the authors' bags) only the pilot's own switch to
 OFFBOARD engages, not ``engage()`` nor ``auto_engage``.
 Prediction (beyond the paper, optional): with ``on_tracks`` given the tracked people's paths, a
-target is also refused, in every state, when a person's predicted path comes within the safety
-radius of it between now and the expected touchdown (altitude / descent speed) plus
-``touchdown_margin``. The descent's own re-check only sees what the sinking camera sees, and near
-the ground it sees less than the safety radius: a walker arriving in the last seconds is caught
-only by prediction.
+descent also aborts when a person's predicted path comes within the safety radius of the target
+between now and the expected touchdown (altitude / descent speed, :meth:`touchdown_in`). The
+descent's own re-check only sees what the sinking camera sees, and near the ground it sees less
+than the safety radius: a walker arriving in the last seconds is caught only by prediction. (The
+choice of targets and the approach leave those paths to the map: the commander marks them there.)
 Time comes from the injected ``clock`` (seconds), so every transition is testable.
 """
 import math
@@ -87,7 +87,7 @@ class LandingStateMachine:
         self.targets = []            # (x, y) of the latest map, best first
         self.is_free = None          # is_free(x, y) on the latest map
         self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
-        self.paths_reach = None      # paths_reach((x, y), start, end, choosing): a person predicted near
+        self.paths_reach = None      # paths_reach((x, y), start, end): a person predicted within the radius
         self.last_map_time = None
         self.last_observation_time = None
         self.fcu = FcuStatus()
@@ -115,9 +115,8 @@ class LandingStateMachine:
         self.is_free, self.unobstructed = is_free, unobstructed
 
     def on_tracks(self, paths_reach):
-        """The tracked people's predicted paths: ``paths_reach((x, y), start, end, choosing)`` tells
-        whether one comes within the safety radius of (x, y) between clock times ``start`` and
-        ``end`` (``choosing`` a new target: within the radius plus the search's selection margin)."""
+        """The tracked people's predicted paths: ``paths_reach((x, y), start, end)`` tells whether one
+        comes within the safety radius of (x, y) between clock times ``start`` and ``end``."""
         self.paths_reach = paths_reach
 
     def engage(self):
@@ -189,8 +188,8 @@ class LandingStateMachine:
             replacement = self._valid_target()
             if replacement is None:
                 return self._to_hold(pose, "target lost, no candidate")
-            self.reason = "retarget" if not self.is_free(*self.target) else "retarget: " + PREDICTED_INTRUSION
             self.target = replacement
+            self.reason = "retarget"
         setpoint = (self.target[0], self.target[1], self.config.approach_altitude)
         if fcu.mode == OFFBOARD and _distance(pose, setpoint) <= self.config.arrival_tolerance:
             self._enter(DESCEND, "arrived")
@@ -208,7 +207,8 @@ class LandingStateMachine:
         # less and less around the target, and what it no longer sees expires to unknown).
         if not self.unobstructed(*self.target):
             return self._to_abort(pose, "target unsafe during descent")
-        if self._predicted_intrusion(self.target, pose[2]):
+        now = self.clock()
+        if self.paths_reach is not None and self.paths_reach(self.target, now, now + self.touchdown_in(pose[2])):
             return self._to_abort(pose, PREDICTED_INTRUSION)
         if self.config.descent == "offboard":
             z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (self.clock() - self.descent_start))
@@ -306,27 +306,19 @@ class LandingStateMachine:
         return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
     def _target_valid(self):
-        return self.target is not None and self._usable(self.target, choosing=False)
+        return self.target is not None and self.is_free is not None and self.is_free(*self.target)
 
     def _valid_target(self):
         for target in self.targets:
-            if self._usable(target, choosing=True):
+            if self.is_free is not None and self.is_free(*target):
                 return target
         return None
 
-    def _usable(self, target, choosing):
-        """Free on the latest map, and no person predicted there during a descent from the approach altitude."""
-        return self.is_free is not None and self.is_free(*target) \
-            and not self._predicted_intrusion(target, self.config.approach_altitude, choosing)
-
-    def _predicted_intrusion(self, target, altitude, choosing=False):
-        """Whether a tracked person is predicted near ``target`` before a descent from ``altitude``
-        touches down (plus touchdown_margin)."""
-        if self.paths_reach is None:
-            return False
+    def touchdown_in(self, altitude):
+        """s until a descent from ``altitude`` touches down (AUTO.LAND at ``land_speed``, an offboard
+        descent at ``descent_rate``), plus ``touchdown_margin``."""
         speed = self.config.descent_rate if self.config.descent == "offboard" else self.config.land_speed
-        now = self.clock()
-        return self.paths_reach(target, now, now + max(altitude, 0.0) / speed + self.config.touchdown_margin, choosing)
+        return max(altitude, 0.0) / speed + self.config.touchdown_margin
 
 
 def _distance(a, b):

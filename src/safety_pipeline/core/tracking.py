@@ -29,9 +29,10 @@ Tracker
 Predicted occupancy
     :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon:
     its constant-velocity path widened by its body radius plus ``sigma`` standard deviations of
-    the predicted position (the covariance propagated along the path). :func:`paths_reach` asks
-    whether a mean path comes near one point over a time window (the landing commander's check of
-    its target until the expected touchdown, seconds beyond what the discs cover).
+    the predicted position (the covariance propagated along the path). :func:`path_cells` marks
+    the cells near each moving track's mean path over a time window and :func:`paths_reach` asks
+    whether one comes near a point (the landing commander's search and descent check until the
+    expected touchdown, seconds beyond what the discs cover).
 """
 from dataclasses import dataclass
 
@@ -48,7 +49,7 @@ class TrackerConfig:
     """Parameters of the tracker (the people_tracker node's ~parameters of the same names)."""
 
     min_hits: int = 4                 # consecutive matches that confirm a track
-    max_age: float = 2.0              # s without a match before a track is deleted
+    max_age: float = 3.0              # s without a match before a track is deleted
     gate: float = 3.5                 # Mahalanobis distance (sigmas) beyond which a pair is refused
     merge_radius: float = 0.5         # m, detections (and tracks) closer than this are one person
     process_noise: float = 0.4        # m/s^2, std of the white acceleration of the CV model
@@ -298,31 +299,68 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
     return mask
 
 
-def in_image(xy, T_map_camera, P, width, height, margin, ground_z=0.0):
-    """bool (n,): whether map points (x, y, ``ground_z``) project into the image of a camera at
-    ``T_map_camera`` (4x4, optical frame) with projection ``P`` (3x4), at least ``margin`` px
-    inside its border (``width`` x ``height``), and lie in front of it."""
-    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    world = np.column_stack([xy, np.full(len(xy), ground_z), np.ones(len(xy))])
-    u, v, w = np.asarray(P, dtype=float) @ (np.linalg.inv(T_map_camera) @ world.T)
+def in_image(points, T_map_camera, P, width, height, margin):
+    """bool (n,): whether map points (n, 3) lie in front of a camera at ``T_map_camera`` (4x4,
+    optical frame) with projection ``P`` (3x4) and project into its ``width`` x ``height`` image
+    at least ``margin`` metres (at the point's depth) inside the border."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    camera = np.linalg.inv(T_map_camera) @ np.column_stack([points, np.ones(len(points))]).T
+    u, v, w = np.asarray(P, dtype=float) @ camera
     front = w > 1e-6
     w = np.where(front, w, 1.0)
-    u, v = u / w, v / w
-    return front & (u >= margin) & (u <= width - margin) & (v >= margin) & (v <= height - margin)
+    u, v, band = u / w, v / w, P[0][0] * margin / w
+    return front & (u >= band) & (u <= width - band) & (v >= band) & (v <= height - band)
 
 
 def paths_reach(state, point, radius, start, end, min_speed=0.0):
     """Whether a track's constant-velocity mean path passes within ``radius`` of ``point`` (x, y)
     between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y, vx, vy).
-    A track slower than ``min_speed`` counts as standing where it is. Closed form: the path's
-    closest approach to the point, its time clipped to the window."""
+    A track slower than ``min_speed`` counts as standing where it is."""
+    first, last = _segments(state, start, end, min_speed)
+    return bool((_distance2(np.asarray(point, dtype=float)[None], first, last) <= radius * radius).any())
+
+
+def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius, min_speed=0.0):
+    """bool (h, w) grid of the cells whose centre lies within ``radius`` of a track's mean path
+    between ``start`` and ``end`` s after the tracks' time, tracks slower than ``min_speed`` left
+    out (the search's map holds them where they stand). Grid convention of
+    :mod:`safety_pipeline.conversions` (row = y, column = x)."""
+    height, width = shape
+    mask = np.zeros((height, width), bool)
     state = np.asarray(state, dtype=float).reshape(-1, 4)
-    offset, velocity = state[:, :2] - np.asarray(point, dtype=float), state[:, 2:].copy()
-    speed2 = np.einsum("ij,ij->i", velocity, velocity)
-    velocity[speed2 < min_speed ** 2] = 0.0
-    tau = np.clip(-np.einsum("ij,ij->i", offset, velocity) / np.maximum(speed2, 1e-12), start, end)
-    closest = offset + velocity * tau[:, None]
-    return bool((np.einsum("ij,ij->i", closest, closest) <= radius * radius).any())
+    moving = np.hypot(state[:, 2], state[:, 3]) >= max(min_speed, 1e-9)
+    for first, last in zip(*_segments(state[moving], start, end, 0.0)):
+        low, high = np.minimum(first, last) - radius, np.maximum(first, last) + radius
+        row0, col0 = max(_cell(low[1], origin_y, resolution), 0), max(_cell(low[0], origin_x, resolution), 0)
+        row1 = min(_cell(high[1], origin_y, resolution) + 1, height)
+        col1 = min(_cell(high[0], origin_x, resolution) + 1, width)
+        if row0 >= row1 or col0 >= col1:
+            continue
+        cy, cx = np.meshgrid(origin_y + (np.arange(row0, row1) + 0.5) * resolution,
+                             origin_x + (np.arange(col0, col1) + 0.5) * resolution, indexing="ij")
+        centres = np.column_stack([cx.ravel(), cy.ravel()])
+        near = _distance2(centres, first[None], last[None])[:, 0] <= radius * radius
+        mask[row0:row1, col0:col1] |= near.reshape(cy.shape)
+    return mask
+
+
+def _segments(state, start, end, min_speed):
+    """(n, 2) first and last points of each track's mean path over [start, end] s; a track slower
+    than ``min_speed`` stays where it is."""
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    velocity = state[:, 2:].copy()
+    velocity[np.einsum("ij,ij->i", velocity, velocity) < min_speed ** 2] = 0.0
+    return state[:, :2] + velocity * start, state[:, :2] + velocity * end
+
+
+def _distance2(points, first, last):
+    """(m, n) squared distances from points (m, 2) to the segments first (n, 2) -> last (n, 2)."""
+    direction = last - first                                            # (n, 2)
+    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)
+    offset = points[:, None, :] - first[None]                           # (m, n, 2)
+    along = np.clip(np.einsum("mni,ni->mn", offset, direction) / length2, 0.0, 1.0)
+    gap = offset - along[..., None] * direction[None]
+    return np.einsum("mni,mni->mn", gap, gap)
 
 
 def _cell(value, origin, resolution):

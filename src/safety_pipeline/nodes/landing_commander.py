@@ -153,19 +153,34 @@ class LandingCommander:
             rospy.logerr_throttle_identical(5.0, f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
         self.tracks_msg = (msg.header.stamp, arrays)
-        stamp, state, config = msg.header.stamp.to_sec(), arrays[1], self.search_config
+        stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
+        radius = self.search_config.safety_dist
 
-        def paths_reach(point, start, end, choosing):
+        def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
-            # As in the search: a new target keeps selection_margin more, a chosen one stays within the radius.
-            radius = config.safety_dist + (config.selection_margin if choosing else 0.0)
-            return tracking.paths_reach(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+            reach = tracking.paths_reach(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+            if reach:   # the descent aborts: say who
+                who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
+                       for i, (x, y, vx, vy) in zip(ids, state)
+                       if tracking.paths_reach((x, y, vx, vy), point, radius, start - stamp, end - stamp,
+                                               self.path_min_speed)]
+                rospy.loginfo_throttle(1.0, "landing_commander: target (%.2f, %.2f) reached before touchdown (%.1f s) by %s"
+                                       % (point[0], point[1], end - start, "; ".join(who)))
+            return reach
         with self.lock:
             self.fsm.on_tracks(paths_reach)
 
+    def moving_tracks(self):
+        """'n of m' tracks of the latest tracks message at least path_min_speed fast."""
+        if self.tracks_msg is None:
+            return "no"
+        speeds = np.hypot(*self.tracks_msg[1][1][:, 2:].T)
+        return f"{int((speeds >= self.path_min_speed).sum())} of {len(speeds)}"
+
     def predicted(self, shape, meta, origin, stamp):
-        """bool mask of the cells the tracked people may reach within prediction_horizon."""
+        """bool mask of the cells the tracked people may reach: within prediction_horizon (widened by
+        their uncertainty), and along their mean paths until a touchdown (moving tracks)."""
         if self.tracks_msg is None:
             return np.zeros(shape, bool)
         tracks_stamp, (_ids, state, covariance) = self.tracks_msg
@@ -173,9 +188,13 @@ class LandingCommander:
         if lead > self.map_timeout:
             rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
             return np.zeros(shape, bool)
-        return tracking.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
-                                        *origin, lead=lead, person_radius=self.person_radius,
-                                        sigma=self.prediction_sigma, max_std=self.prediction_max_std)
+        discs = tracking.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
+                                         *origin, lead=lead, person_radius=self.person_radius,
+                                         sigma=self.prediction_sigma, max_std=self.prediction_max_std)
+        # and each moving track's mean path until a descent from the approach altitude would touch down
+        touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
+        return discs | tracking.path_cells(state, lead, lead + touchdown, shape, meta.resolution, *origin,
+                                           radius=self.person_radius, min_speed=self.path_min_speed)
 
     def on_engage(self, _request):
         with self.lock:
@@ -310,7 +329,9 @@ class LandingCommander:
             command = self.fsm.step(fcu, pose[0] if pose else None)
             state, reason = self.fsm.state, self.fsm.reason
         if (state, reason) != self.last_state:
-            rospy.loginfo("landing_commander: state %s (%s)", state, reason)
+            target = "" if self.fsm.target is None else " target (%.2f, %.2f)" % self.fsm.target
+            tracks = "" if not self.predict else f", {self.moving_tracks()} moving tracks"
+            rospy.loginfo("landing_commander: state %s (%s)%s%s", state, reason, target, tracks)
             self.last_state = (state, reason)
         if command.setpoint is not None:
             setpoint = PoseStamped()

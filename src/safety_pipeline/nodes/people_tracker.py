@@ -5,6 +5,7 @@ Every cloud is transformed into ``~frame_id`` through tf2 at its stamp and hande
 track out of view coasts instead of dying); the confirmed tracks go out on ``~tracks`` and as
 velocity arrows on ``~markers``.
 """
+import functools
 import math
 
 import numpy as np
@@ -29,7 +30,7 @@ class PeopleTracker:
         positive = (lambda v: v > 0, "> 0")
         self.config = TrackerConfig(
             min_hits=get_param("min_hits", 4, int, lambda v: v >= 1, ">= 1"),
-            max_age=get_param("max_age", 2.0, float, *positive),
+            max_age=get_param("max_age", 3.0, float, *positive),
             gate=get_param("gate", 3.5, float, *positive),
             merge_radius=get_param("merge_radius", 0.5, float, *positive),
             process_noise=get_param("process_noise", 0.4, float, *positive),
@@ -40,7 +41,7 @@ class PeopleTracker:
             max_coast=get_param("max_coast", 15.0, float, *positive))
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
-        self.view_margin = get_param("view_margin", 10.0, float, lambda v: v >= 0, ">= 0 px")
+        self.view_margin = get_param("view_margin", 2.0, float, lambda v: v >= 0, ">= 0 m")
         try:
             self.tracker = Tracker(self.config)
         except ValueError as error:
@@ -72,6 +73,13 @@ class PeopleTracker:
             rospy.logerr_throttle_identical(LOG_PERIOD, f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: {error}")
             return
         in_view = self.view(msg.header.stamp)
+        if in_view is not None:
+            # A person in the border band may be cut by it: its box centre, so its point, moves
+            # with the cut (up to 1 m/s of false velocity on a standing person), so it is not tracked
+            # there; and a track counts as seen by the camera (so dies after max_age unseen) only a
+            # band further in, where the detector finds people reliably.
+            points = points[in_view(points, self.view_margin)]
+            in_view = functools.partial(in_view, margin=2.0 * self.view_margin)
         stamp = msg.header.stamp.to_sec()
         if self.tracker.time is not None and stamp < self.tracker.time:
             # A bag played again or a simulation restarted: the old tracks mean nothing now.
@@ -97,8 +105,10 @@ class PeopleTracker:
         return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
 
     def view(self, stamp):
-        """in_view(xy) of the camera at ``stamp`` (ground: z = 0 of ~frame_id), or None without a
-        camera_info or its transform (then every track counts as seen by the camera)."""
+        """in_view(points, margin) of the camera at ``stamp``, for (n, 3) map points or (n, 2) ground
+        points (z = 0 of ~frame_id), at least ``margin`` m inside the image border; or None without
+        a camera_info or its transform (then every track counts as seen by the camera and every
+        detection is used)."""
         info = self.camera_info
         if info is None:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: no camera_info on {self.info_sub.resolved_name} yet: "
@@ -110,7 +120,13 @@ class PeopleTracker:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: {error}: tracks not seen for max_age die even out of view")
             return None
         P = np.reshape(info.P, (3, 4))
-        return lambda xy: in_image(xy, T, P, info.width, info.height, self.view_margin)
+
+        def in_view(points, margin):
+            points = np.asarray(points, dtype=float)
+            if points.shape[1] == 2:
+                points = np.column_stack([points, np.zeros(len(points))])
+            return in_image(points, T, P, info.width, info.height, margin)
+        return in_view
 
     @staticmethod
     def markers(header, tracks):
