@@ -2,7 +2,9 @@
 """Drives the real people_tracker: clouds (x, y, z, confidence) at 10 Hz in the left optical frame
 of a camera 12 m above the ground (static tf map -> stereo_cam_optical), two walkers at 0.9 m/s
 and a standing person, every cloud with a NaN point and a duplicate; then malformed clouds and
-clouds in an unknown frame; then a bad parameter."""
+clouds in an unknown frame; then a bad parameter; then, with the camera's camera_info, people at the
+image border: one in the outer band (never tracked), one a band further in (tracked, then coasting
+when the clouds empty) and one at the centre (dies after max_age)."""
 import subprocess
 import unittest
 
@@ -13,13 +15,14 @@ import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from rosgraph_msgs.msg import Log
 from scipy.spatial.transform import Rotation
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import CameraInfo, PointCloud2
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.msg import Tracks
-from safety_pipeline.sim.camera import optical_pose, vehicle_pose
+from safety_pipeline.core.tracking import in_image
+from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from rostest_helpers import wait_for
 
 T_MAP_OPTICAL = optical_pose(vehicle_pose(10.0, 5.0, 12.0, 0.3), (0.0, 0.0, 0.0))
@@ -27,6 +30,21 @@ FRAME = "stereo_cam_optical"
 VELOCITY = np.array([[0.9, 0.0], [0.0, -0.9], [0.0, 0.0]])
 START = np.array([[4.0, 2.0], [14.0, 10.0], [10.0, 6.0]])
 RATE = 10.0
+CAMERA = StereoCamera()
+VIEW_MARGIN, MAX_AGE = 2.0, 3.0   # the node's defaults
+HEIGHT = 0.9                      # m, of the people's points
+
+
+def across_border(low, high, low_z, high_z):
+    """A ground point along the image's horizontal axis from the centre below the camera whose point
+    at height ``low_z`` lies at least ``low`` m inside the image border (at its depth) and whose
+    point at ``high_z`` lies less than ``high`` m inside."""
+    centre, right = T_MAP_OPTICAL[:2, 3], T_MAP_OPTICAL[:2, 0] / np.linalg.norm(T_MAP_OPTICAL[:2, 0])
+    inside = lambda p, z, margin: in_image([np.append(p, z)], T_MAP_OPTICAL, CAMERA.P(), CAMERA.width,
+                                           CAMERA.height, margin)[0]
+    found = [centre + d * right for d in np.arange(0.0, 30.0, 0.05)
+             if inside(centre + d * right, low_z, low) and not inside(centre + d * right, high_z, high)]
+    return found[len(found) // 2]
 
 
 def truth(t):
@@ -39,7 +57,9 @@ class CloudSource:
     def __init__(self):
         self.rng = np.random.default_rng(0)
         self.extra = None
+        self.fixed = None          # (n, 2) standing people instead of the walkers; empty: nobody
         self.pub = rospy.Publisher("/PointCloud", PointCloud2, queue_size=10)
+        self.info_pub = None
         transform = TransformStamped()
         transform.header.stamp = rospy.Time.now()
         transform.header.frame_id, transform.child_frame_id = "map", FRAME
@@ -59,9 +79,16 @@ class CloudSource:
         header = Header(stamp=now, frame_id=FRAME)
         if self.extra is not None:
             self.pub.publish(self.extra(header))
-        ground = truth(now.to_sec() - self.start) + self.rng.normal(0.0, 0.05, (3, 2))
-        ground = np.vstack([ground, ground[2] + [0.15, 0.0]])       # the standing person seen twice
-        world = np.column_stack([ground, np.full(len(ground), 0.9), np.ones(len(ground))])
+        if self.info_pub is not None:
+            info = CameraInfo(header=Header(stamp=now, frame_id=FRAME), width=CAMERA.width, height=CAMERA.height)
+            info.P = CAMERA.P().ravel().tolist()
+            self.info_pub.publish(info)
+        if self.fixed is None:
+            ground = truth(now.to_sec() - self.start) + self.rng.normal(0.0, 0.05, (3, 2))
+            ground = np.vstack([ground, ground[2] + [0.15, 0.0]])       # the standing person seen twice
+        else:
+            ground = self.fixed + self.rng.normal(0.0, 0.05, self.fixed.shape)
+        world = np.column_stack([ground, np.full(len(ground), HEIGHT), np.ones(len(ground))])
         optical = (np.linalg.inv(T_MAP_OPTICAL) @ world.T).T[:, :3]
         points = np.vstack([optical, [np.nan, np.nan, np.nan]])
         cloud = np.column_stack([points, np.full(len(points), 0.8)])
@@ -131,6 +158,24 @@ class TestPeopleTracker(unittest.TestCase):
                                 capture_output=True, text=True, timeout=30)
         self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
         self.assertIn("parameter ~min_hits = 0 is out of range", result.stdout + result.stderr)
+
+    def test_5_border_band_and_coasting_out_of_view(self):
+        outer = across_border(0.0, VIEW_MARGIN, HEIGHT, HEIGHT)      # in the image, in the untracked band
+        coasting = across_border(VIEW_MARGIN, 2 * VIEW_MARGIN, HEIGHT, 0.0)   # tracked, then out of view
+        centre = T_MAP_OPTICAL[:2, 3]
+        self.source.info_pub = rospy.Publisher("/stereo/left/camera_info", CameraInfo, queue_size=2)
+        self.source.fixed = np.array([outer, coasting, centre])
+        near = lambda msg, p: [t.id for t in msg.tracks if np.hypot(t.position.x - p[0], t.position.y - p[1]) < 0.5]
+        wait_for(lambda: near(self.tracks[-1], coasting) and near(self.tracks[-1], centre), 10.0,
+                 "tracks of the people in view")
+        rospy.sleep(1.0)
+        self.assertEqual(near(self.tracks[-1], outer), [], "a person in the border band is tracked")
+        coasting_id = near(self.tracks[-1], coasting)
+        self.source.fixed = np.zeros((0, 2))                  # nobody detected any more
+        rospy.sleep(MAX_AGE + 1.5)
+        last = self.tracks[-1]
+        self.assertEqual(near(last, centre), [], "the unseen person in view is still tracked")
+        self.assertEqual(near(last, coasting), coasting_id, "the person at the border did not coast")
 
 
 if __name__ == "__main__":
