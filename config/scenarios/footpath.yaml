@@ -2,7 +2,7 @@
 # where it is. A pedestrian walks west along y = 10 m from x = 76 m towards that spot; the survey
 # flies over it (x = 50 m) before the vehicle turns back. From the approach on, the mission monitor
 # sets its speed (run_scenarios: footpath, paced_walker) so that it reaches (14, 10) as the vehicle
-# touches down, whichever target the commander lands on: about 1 m/s, faster than the sinking
+# touches down, whichever target the commander lands on: 0.8-1.2 m/s, faster than the sinking
 # camera's view shrinks (0.7 m/s x 1.09), so the camera does not see it during the descent. The
 # paper's commander cannot know it is coming; one that tracked it during the survey can.
 # Format: README, section sim_world -> Scenario files.

@@ -2,7 +2,7 @@
 # and its target lies a few metres aside, west of it; the walker `stroller` stands 10 m west of those targets until the
 # mission monitor sends it onto the commander's active target when the descent begins, at the speed
 # that brings it there as the vehicle touches down (run_scenarios: intruder_late,
-# intrude_timing:=touchdown; 0.4-0.7 m/s here). It enters the safety radius in the last seconds of
+# intrude_timing:=touchdown; 0.3-0.7 m/s here). It enters the safety radius in the last seconds of
 # the descent, below 3 m, when the sinking camera no longer sees the whole radius.
 # Format: README, section sim_world -> Scenario files.
 ground:
