@@ -10,7 +10,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, path_cells,
-                                            paths_reach, predicted_cells)
+                                            paths_reach, paths_reaching, predicted_cells)
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World
@@ -91,6 +91,9 @@ def test_in_image_of_a_downward_camera():
     # the last: at 5 m of height (5 m deep) the band is 2 m at that depth, the view 5.45 m wide
     assert inside.tolist() == [True, True, False, True, False, True, False]
     assert in_image([(0.0, 10.5, 0.0)], T, camera.P(), camera.width, camera.height, 0.0).all()
+    ground = [p[:2] for p in points[:6]]                # (n, 2): ground points at z = 0, the same answers
+    assert in_image(ground, T, camera.P(), camera.width, camera.height, 2.0).tolist() == inside.tolist()[:6]
+    assert in_image(np.zeros((0, 2)), T, camera.P(), camera.width, camera.height, 2.0).shape == (0,)
     below = optical_pose(vehicle_pose(0.0, 0.0, -1.0, 0.0), (0.0, 0.0, 0.0))   # the ground behind the camera
     assert not in_image([(0.0, 0.0, 0.0)], below, camera.P(), camera.width, camera.height, 2.0).any()
 
@@ -312,6 +315,8 @@ def test_path_cells_cover_the_moving_paths_within_the_window():
     assert np.array_equal(mask, every)                 # exactly the cells near the path, none near the standing one
     assert not path_cells(tracks, 0.0, 5.0, (40, 40), 0.5, 30.0, 30.0, 1.0, 0.5).any()   # off the grid
     assert paths_reach(tracks, (12.0, 6.0), 1.0, 2.0, 10.0, 0.5) and not paths_reach(tracks, (13.5, 5.1), 1.0, 2.0, 10.0, 0.5)
+    assert paths_reaching(tracks, (12.0, 6.0), 1.0, 2.0, 10.0, 0.5).tolist() == [True, False]   # which track
+    assert paths_reaching(tracks, (15.0, 15.5), 1.0, 2.0, 10.0, 0.5).tolist() == [False, True]  # standing there
 
 
 def test_tracks_message_round_trip_and_bad_tracks():

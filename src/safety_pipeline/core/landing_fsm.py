@@ -211,7 +211,7 @@ class LandingStateMachine:
         if self.paths_reach is not None and self.paths_reach(self.target, now, now + self.touchdown_in(pose[2])):
             return self._to_abort(pose, PREDICTED_INTRUSION)
         if self.config.descent == "offboard":
-            z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (self.clock() - self.descent_start))
+            z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (now - self.descent_start))
             return self._offboard((self.target[0], self.target[1], z))
         # The stream goes on during AUTO.LAND so that an abort can switch back to OFFBOARD at once.
         return self._request((self.target[0], self.target[1], pose[2]), AUTO_LAND, wait_for_stream=False)

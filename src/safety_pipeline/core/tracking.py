@@ -300,10 +300,13 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
 
 
 def in_image(points, T_map_camera, P, width, height, margin):
-    """bool (n,): whether map points (n, 3) lie in front of a camera at ``T_map_camera`` (4x4,
-    optical frame) with projection ``P`` (3x4) and project into its ``width`` x ``height`` image
-    at least ``margin`` metres (at the point's depth) inside the border."""
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    """bool (n,): whether map points (n, 3), or ground points (n, 2) at z = 0, lie in front of a
+    camera at ``T_map_camera`` (4x4, optical frame) with projection ``P`` (3x4) and project into its
+    ``width`` x ``height`` image at least ``margin`` metres (at the point's depth) inside the border."""
+    points = np.asarray(points, dtype=float)
+    points = points.reshape(-1, points.shape[-1]) if points.size else np.zeros((0, 3))
+    if points.shape[1] == 2:
+        points = np.column_stack([points, np.zeros(len(points))])
     camera = np.linalg.inv(T_map_camera) @ np.column_stack([points, np.ones(len(points))]).T
     u, v, w = np.asarray(P, dtype=float) @ camera
     front = w > 1e-6
@@ -312,12 +315,17 @@ def in_image(points, T_map_camera, P, width, height, margin):
     return front & (u >= band) & (u <= width - band) & (v >= band) & (v <= height - band)
 
 
-def paths_reach(state, point, radius, start, end, min_speed=0.0):
-    """Whether a track's constant-velocity mean path passes within ``radius`` of ``point`` (x, y)
-    between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y, vx, vy).
-    A track slower than ``min_speed`` counts as standing where it is."""
+def paths_reaching(state, point, radius, start, end, min_speed=0.0):
+    """bool (n,): whether each track's constant-velocity mean path passes within ``radius`` of
+    ``point`` (x, y) between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y,
+    vx, vy). A track slower than ``min_speed`` counts as standing where it is."""
     first, last = _segments(state, start, end, min_speed)
-    return bool((_distance2(np.asarray(point, dtype=float)[None], first, last) <= radius * radius).any())
+    return _distance2(np.asarray(point, dtype=float)[None], first, last)[0] <= radius * radius
+
+
+def paths_reach(state, point, radius, start, end, min_speed=0.0):
+    """Whether any track's mean path comes within ``radius`` of ``point`` (see :func:`paths_reaching`)."""
+    return bool(paths_reaching(state, point, radius, start, end, min_speed).any())
 
 
 def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius, min_speed=0.0):

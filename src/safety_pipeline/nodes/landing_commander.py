@@ -159,15 +159,13 @@ class LandingCommander:
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
-            reach = tracking.paths_reach(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
-            if reach:   # the descent aborts: say who
+            reach = tracking.paths_reaching(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+            if reach.any():   # the descent aborts: say who
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
-                       for i, (x, y, vx, vy) in zip(ids, state)
-                       if tracking.paths_reach((x, y, vx, vy), point, radius, start - stamp, end - stamp,
-                                               self.path_min_speed)]
+                       for i, (x, y, vx, vy) in zip(ids[reach], state[reach])]
                 rospy.loginfo_throttle(1.0, "landing_commander: target (%.2f, %.2f) reached before touchdown (%.1f s) by %s"
                                        % (point[0], point[1], end - start, "; ".join(who)))
-            return reach
+            return bool(reach.any())
         with self.lock:
             self.fsm.on_tracks(paths_reach)
 
@@ -175,7 +173,8 @@ class LandingCommander:
         """'n of m' tracks of the latest tracks message at least path_min_speed fast."""
         if self.tracks_msg is None:
             return "no"
-        speeds = np.hypot(*self.tracks_msg[1][1][:, 2:].T)
+        _stamp, (_ids, state, _covariance) = self.tracks_msg
+        speeds = np.hypot(state[:, 2], state[:, 3])
         return f"{int((speeds >= self.path_min_speed).sum())} of {len(speeds)}"
 
     def predicted(self, shape, meta, origin, stamp):

@@ -78,7 +78,7 @@ class PeopleTracker:
             # with the cut (up to 1 m/s of false velocity on a standing person), so it is not tracked
             # there; and a track counts as seen by the camera (so dies after max_age unseen) only a
             # band further in, where the detector finds people reliably.
-            points = points[in_view(points, self.view_margin)]
+            points = points[in_view(points, margin=self.view_margin)]
             in_view = functools.partial(in_view, margin=2.0 * self.view_margin)
         stamp = msg.header.stamp.to_sec()
         if self.tracker.time is not None and stamp < self.tracker.time:
@@ -105,10 +105,10 @@ class PeopleTracker:
         return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
 
     def view(self, stamp):
-        """in_view(points, margin) of the camera at ``stamp``, for (n, 3) map points or (n, 2) ground
-        points (z = 0 of ~frame_id), at least ``margin`` m inside the image border; or None without
-        a camera_info or its transform (then every track counts as seen by the camera and every
-        detection is used)."""
+        """in_view(points, margin) of the camera at ``stamp`` (core ``in_image``: (n, 3) map points or
+        (n, 2) ground points at z = 0 of ~frame_id, at least ``margin`` m inside the image border);
+        or None without a camera_info or its transform (then every track counts as seen by the camera
+        and every detection is used)."""
         info = self.camera_info
         if info is None:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: no camera_info on {self.info_sub.resolved_name} yet: "
@@ -119,14 +119,8 @@ class PeopleTracker:
         except conversions.ConversionError as error:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: {error}: tracks not seen for max_age die even out of view")
             return None
-        P = np.reshape(info.P, (3, 4))
-
-        def in_view(points, margin):
-            points = np.asarray(points, dtype=float)
-            if points.shape[1] == 2:
-                points = np.column_stack([points, np.zeros(len(points))])
-            return in_image(points, T, P, info.width, info.height, margin)
-        return in_view
+        return functools.partial(in_image, T_map_camera=T, P=np.reshape(info.P, (3, 4)), width=info.width,
+                                 height=info.height)
 
     @staticmethod
     def markers(header, tracks):
