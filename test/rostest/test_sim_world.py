@@ -110,14 +110,19 @@ class TestSimWorld(unittest.TestCase):
         pose.header.frame_id = "map"
         pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = 40.0, 10.0, 20.0
         pose.pose.orientation.w = 1.0
-        moved = None
+        moved, pose_stamps = None, set()
         deadline = rospy.get_time() + 20.0
         while moved is None and rospy.get_time() < deadline:
+            # Off the sim clock's 0.05 s grid, so an image stamped with the sim time cannot match.
+            pose.header.stamp = rospy.Time.now() - rospy.Duration(0.025)
+            pose_stamps.add(pose.header.stamp)
             publisher.publish(pose)
-            candidate = conversions.image_to_array(left.next())
+            image = left.next()
+            candidate = conversions.image_to_array(image)
             if np.abs(candidate.astype(int) - default).mean() > 10.0:
                 moved = candidate
         self.assertIsNotNone(moved, "the image did not follow the vehicle pose")
+        self.assertIn(image.header.stamp, pose_stamps, "the image is not stamped with the pose it shows")
         bad = PoseStamped()
         bad.header.frame_id = "odom"
         bad.pose.orientation.w = 1.0

@@ -58,6 +58,7 @@ class SimWorld:
         self.world = World(scenario, camera, self.mount_xyz, 1.0 / physics_rate)
         self.camera = camera
         self.T_map_base = vehicle_pose(x, y, z, yaw)
+        self.pose_stamp = None  # stamp of the pose T_map_base came from; None: the default pose
         self.periods = {"camera": 1.0 / self.camera_rate, "people": 1.0 / people_rate}
         self.due = {"camera": 0.0, "people": 0.0}
         self.bad_poses = 0
@@ -141,6 +142,7 @@ class SimWorld:
             return
         with self.lock:
             self.T_map_base = transform(values[:3], values[3:])
+            self.pose_stamp = msg.header.stamp if not msg.header.stamp.is_zero() else None
 
     def on_walker_goal(self, msg):
         """A walker (by name) sent to a new goal, e.g. an intruder walking onto a landing target; the
@@ -202,8 +204,10 @@ class SimWorld:
 
     def publish_images(self, stamp):
         with self.lock:
-            T_map_base = self.T_map_base
-        header = Header(stamp=stamp, frame_id=self.frames["optical"])
+            T_map_base, pose_stamp = self.T_map_base, self.pose_stamp
+        # Stamped at the pose they are rendered from, so tf at the image stamp is the rendered pose
+        # even while the attitude changes fast (a braking tilt moved people metres otherwise).
+        header = Header(stamp=stamp if pose_stamp is None else pose_stamp, frame_id=self.frames["optical"])
         images = self.world.render(T_map_base)
         for right, image, image_pub, info_pub in zip((False, True), images, self.image_pubs, self.info_pubs):
             image_pub.publish(conversions.array_to_image(image, "bgr8", header))
