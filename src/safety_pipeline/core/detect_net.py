@@ -32,7 +32,11 @@ class CentreNet(nn.Module):
     def __init__(self, width=24):
         super().__init__()
         self.width = width
-        self.down4 = nn.Sequential(_conv(3, 12, 2), _conv(12, width, 2), _separable(width))
+        self.down2 = _conv(3, 12, 2)
+        self.down4 = nn.Sequential(_conv(12, width, 2), _separable(width))
+        # The stride-2 features folded into stride 4 (each cell's 2x2 of them side by side), so the
+        # head sees sub-cell detail: a person of 5-10 px spans only 1-3 cells.
+        self.detail = nn.Conv2d(4 * 12, width, 1)
         self.down8 = nn.Sequential(_conv(width, 2 * width, 2), _separable(2 * width),
                                    _separable(2 * width, 2), _separable(2 * width, 4))
         self.lateral = nn.Conv2d(2 * width, width, 1)
@@ -42,6 +46,7 @@ class CentreNet(nn.Module):
             self.head[-1].bias[0] = -torch.log(torch.tensor((1 - HEAT_PRIOR) / HEAT_PRIOR))
 
     def forward(self, x):
-        f4 = self.down4(x - 0.5)
+        f2 = self.down2(x - 0.5)
+        f4 = self.down4(f2)
         f8 = self.lateral(self.down8(f4))
-        return self.head(f4 + F.interpolate(f8, size=f4.shape[-2:], mode="nearest"))
+        return self.head(f4 + self.detail(F.pixel_unshuffle(f2, 2)) + F.interpolate(f8, size=f4.shape[-2:], mode="nearest"))
