@@ -2,8 +2,9 @@
 
 CenterNet-style (Zhou et al. 2019, "Objects as Points"), cut down for a CPU: a stride-4 feature
 map (plain 3x3 convolutions to stride 4, depthwise-separable blocks after) plus a stride-8 context
-branch and the stride-2 features (folded into stride 4) added to it, and five output maps at stride 4: the person-centre logit, the centre's
-sub-cell offset (x, y, in cells) and the log of the box width and height (in cells). People seen
+branch and the stride-2 features (folded into stride 4) added to it, and five output maps at
+stride 4: the person-centre logit, the centre's sub-cell offset (x, y, in cells) and the log of the
+box width and height (in cells). People seen
 from 5-30 m are 4-100 px, so one stride-4 cell is at most about the size of the smallest person.
 """
 import torch
@@ -49,4 +50,5 @@ class CentreNet(nn.Module):
         f2 = self.down2(x - 0.5)
         f4 = self.down4(f2)
         f8 = self.lateral(self.down8(f4))
-        return self.head(f4 + self.detail(F.pixel_unshuffle(f2, 2)) + F.interpolate(f8, size=f4.shape[-2:], mode="nearest"))
+        context = F.interpolate(f8, size=f4.shape[-2:], mode="nearest")
+        return self.head(f4 + self.detail(F.pixel_unshuffle(f2, 2)) + context)

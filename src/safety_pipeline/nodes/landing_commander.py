@@ -160,12 +160,13 @@ class LandingCommander:
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
             reach = tracking.paths_reaching(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
-            if reach.any():   # the descent aborts: say who
+            reached = bool(reach.any())
+            if reached:   # the descent aborts: say who
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
                        for i, (x, y, vx, vy) in zip(ids[reach], state[reach])]
                 rospy.loginfo_throttle(1.0, "landing_commander: target (%.2f, %.2f) reached before touchdown (%.1f s) by %s"
                                        % (point[0], point[1], end - start, "; ".join(who)))
-            return bool(reach.any())
+            return reached
         with self.lock:
             self.fsm.on_tracks(paths_reach)
 
