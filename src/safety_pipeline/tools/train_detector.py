@@ -1,12 +1,12 @@
 """train_detector: trains the builtin person detector on seeded renders of the embedded simulator.
 
 Renders ``--scenes`` training scenes (:mod:`.detector_data`, scene seeds from ``--seed``, ground
-seeds 1000-1039; the evaluation uses others), then trains :class:`CentreNet` on random 256 x 256
-crops (half of them centred on a person, random flips) with the CenterNet losses: a focal loss
-on the centre heatmap (Gaussian targets, no loss inside "ignore" boxes) and an L1 loss on the
-centre offset and log box size around each person's centre cell. AdamW with a one-cycle schedule, a
-fixed number of iterations (reproducible for a seed on a given thread count), then the weights
-(state dict plus the recipe) are written to ``--output``.
+seeds 1000-1039; the evaluation uses others), then trains :class:`CentreNet` on random square
+crops of ``--crop`` px (half of them holding a person, random flips) with the CenterNet losses: a
+focal loss on the centre heatmap (Gaussian targets, no loss inside "ignore" boxes) and L1 and GIoU
+losses on the centre offset and log box size around each person's centre cell. AdamW with a
+one-cycle schedule, a fixed number of iterations (reproducible for a seed on a given thread
+count), then the weights (state dict plus the recipe) are written to ``--output``.
 """
 import argparse
 import json
@@ -21,7 +21,6 @@ from safety_pipeline.core.detect_net import STRIDE, CentreNet
 from safety_pipeline.tools.detector_data import SceneMaker
 
 TRAIN_GROUND_SEEDS = range(1000, 1040)
-CROP = 256
 REGRESSION_HEAT = 0.3  # Gaussian level down to which a person's cells learn its box
 GIOU_WEIGHT = 2.0
 
@@ -96,24 +95,25 @@ def losses(output, heat, weight, reg, mask):
     return focal, l1, box
 
 
-def crop(rng, scene):
-    """A random CROP x CROP window of the left image (centred on a person half of the time)."""
+def crop(rng, scene, size):
+    """A random ``size`` x ``size`` window of the left image (half of the time one holding a
+    person, somewhere within the middle 80 % of the window)."""
     h, w = scene.left.shape[:2]
     real = np.flatnonzero(~scene.ignore)
     if real.size and rng.random() < 0.5:
         b = scene.boxes[rng.choice(real)]
-        cx, cy = (b[0] + b[2]) / 2 + rng.uniform(-100, 100), (b[1] + b[3]) / 2 + rng.uniform(-100, 100)
-        x0, y0 = int(np.clip(cx - CROP / 2, 0, w - CROP)), int(np.clip(cy - CROP / 2, 0, h - CROP))
+        cx, cy = (b[:2] + b[2:]) / 2 + rng.uniform(-0.4, 0.4, 2) * size
+        x0, y0 = int(np.clip(cx - size / 2, 0, w - size)), int(np.clip(cy - size / 2, 0, h - size))
     else:
-        x0, y0 = int(rng.integers(0, w - CROP + 1)), int(rng.integers(0, h - CROP + 1))
-    image = scene.left[y0:y0 + CROP, x0:x0 + CROP]
-    boxes = np.clip(scene.boxes - [x0, y0, x0, y0], 0, CROP)
+        x0, y0 = int(rng.integers(0, w - size + 1)), int(rng.integers(0, h - size + 1))
+    image = scene.left[y0:y0 + size, x0:x0 + size]
+    boxes = np.clip(scene.boxes - [x0, y0, x0, y0], 0, size)
     inside = (boxes[:, 2] > boxes[:, 0]) & (boxes[:, 3] > boxes[:, 1])
     full = np.prod(scene.boxes[:, 2:] - scene.boxes[:, :2], axis=1)
     ignore = scene.ignore | (np.prod(boxes[:, 2:] - boxes[:, :2], axis=1) < 0.5 * full)
     boxes, ignore = boxes[inside], ignore[inside]
-    # Flips: box coordinates put pixel centres on integers (the renderer's K), so pixel p -> CROP - 1 - p.
-    last = CROP - 1
+    # Flips: box coordinates put pixel centres on integers (the renderer's K), so pixel p -> size - 1 - p.
+    last = size - 1
     if rng.random() < 0.5:
         image, boxes = image[:, ::-1], np.column_stack([last - boxes[:, 2], boxes[:, 1], last - boxes[:, 0], boxes[:, 3]])
     if rng.random() < 0.5:
@@ -126,8 +126,9 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, required=True, help="weights file to write (.pt)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenes", type=int, default=1000)
-    parser.add_argument("--iterations", type=int, default=11000)
+    parser.add_argument("--iterations", type=int, default=16000)
     parser.add_argument("--batch", type=int, default=8)
+    parser.add_argument("--crop", type=int, default=192, help="side of the square training crops (px)")
     parser.add_argument("--lr", type=float, default=3e-3)
     parser.add_argument("--width", type=int, default=32, help="CentreNet channels at stride 4")
     parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
@@ -149,9 +150,9 @@ def main(argv=None):
     model.train()
     running = None
     for step in range(1, args.iterations + 1):
-        batch = [crop(rng, scenes[rng.integers(len(scenes))]) for _ in range(args.batch)]
+        batch = [crop(rng, scenes[rng.integers(len(scenes))], args.crop) for _ in range(args.batch)]
         images = torch.from_numpy(np.stack([b[0] for b in batch])).permute(0, 3, 1, 2).float() / 255.0
-        maps = [torch.from_numpy(np.stack(t)) for t in zip(*(targets(b[1], b[2], CROP) for b in batch))]
+        maps = [torch.from_numpy(np.stack(t)) for t in zip(*(targets(b[1], b[2], args.crop) for b in batch))]
         focal, l1, box = losses(model(images), *maps)
         optimiser.zero_grad()
         (focal + l1 + GIOU_WEIGHT * box).backward()
