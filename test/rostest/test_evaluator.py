@@ -162,19 +162,21 @@ class TestEvaluator(unittest.TestCase):
         rospy.sleep(0.5)
         bad_grid = conversions.array_to_grid(np.full((10, 10), 100, np.int8), META)
         bad_grid.data = bad_grid.data[:-3]
-        self.world.publish_map(grid_msg=bad_grid)
         rotated = conversions.array_to_grid(np.full((10, 10), 100, np.int8), META)
         rotated.info.origin.orientation.z, rotated.info.origin.orientation.w = math.sin(0.3), math.cos(0.3)
-        self.world.publish_map(grid_msg=rotated)
         other_frame = conversions.array_to_grid(np.full((10, 10), 100, np.int8), GridMeta(1.0, -5.0, -5.0, "odom"))
-        self.world.publish_map(grid_msg=other_frame)
-        self.world.people_pub.publish(self.world.people_msg(frame="odom", position=(5.5, 2.5)))
-        self.world.people_pub.publish(self.world.people_msg(position=(math.nan, 2.5)))
-        self.world.pose_pub.publish(self.world.pose_msg((math.inf, 0.0, 1.0)))
-        for text in ("dropped map on /occupancy_output: grid data length 97",
-                     "dropped map on /occupancy_output: grid origin is rotated",
-                     "dropped map in frame 'odom'", "dropped people in frame 'odom'",
-                     "dropped people: a position is not finite", "dropped pose: position (inf"):
+        # One at a time: the node's map queue holds 2, so maps sent back to back may be dropped
+        # unread on a loaded machine (CI saw the first one go so).
+        for send, text in (
+                (lambda: self.world.publish_map(grid_msg=bad_grid), "dropped map on /occupancy_output: grid data length 97"),
+                (lambda: self.world.publish_map(grid_msg=rotated), "dropped map on /occupancy_output: grid origin is rotated"),
+                (lambda: self.world.publish_map(grid_msg=other_frame), "dropped map in frame 'odom'"),
+                (lambda: self.world.people_pub.publish(self.world.people_msg(frame="odom", position=(5.5, 2.5))),
+                 "dropped people in frame 'odom'"),
+                (lambda: self.world.people_pub.publish(self.world.people_msg(position=(math.nan, 2.5))),
+                 "dropped people: a position is not finite"),
+                (lambda: self.world.pose_pub.publish(self.world.pose_msg((math.inf, 0.0, 1.0))), "dropped pose: position (inf")):
+            send()
             wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
         count = len(self.stats["evaluator"])
         rospy.sleep(0.5)
