@@ -159,6 +159,7 @@ class TestEvaluator(unittest.TestCase):
 
     def test_2_bad_input_is_dropped_with_a_log_line_and_the_node_keeps_serving(self):
         self.world.maps_paused = True
+        self.addCleanup(setattr, self.world, "maps_paused", False)   # the later tests need maps again
         rospy.sleep(0.5)
         bad_grid = conversions.array_to_grid(np.full((10, 10), 100, np.int8), META)
         bad_grid.data = bad_grid.data[:-3]
@@ -167,16 +168,17 @@ class TestEvaluator(unittest.TestCase):
         other_frame = conversions.array_to_grid(np.full((10, 10), 100, np.int8), GridMeta(1.0, -5.0, -5.0, "odom"))
         # One at a time: the node's map queue holds 2, so maps sent back to back may be dropped
         # unread on a loaded machine (CI saw the first one go so).
-        for send, text in (
-                (lambda: self.world.publish_map(grid_msg=bad_grid), "dropped map on /occupancy_output: grid data length 97"),
-                (lambda: self.world.publish_map(grid_msg=rotated), "dropped map on /occupancy_output: grid origin is rotated"),
-                (lambda: self.world.publish_map(grid_msg=other_frame), "dropped map in frame 'odom'"),
-                (lambda: self.world.people_pub.publish(self.world.people_msg(frame="odom", position=(5.5, 2.5))),
-                 "dropped people in frame 'odom'"),
-                (lambda: self.world.people_pub.publish(self.world.people_msg(position=(math.nan, 2.5))),
-                 "dropped people: a position is not finite"),
-                (lambda: self.world.pose_pub.publish(self.world.pose_msg((math.inf, 0.0, 1.0))), "dropped pose: position (inf")):
-            send()
+        world = self.world
+        for grid, text in ((bad_grid, "dropped map on /occupancy_output: grid data length 97"),
+                           (rotated, "dropped map on /occupancy_output: grid origin is rotated"),
+                           (other_frame, "dropped map in frame 'odom'")):
+            world.publish_map(grid_msg=grid)
+            wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
+        for publisher, message, text in (
+                (world.people_pub, world.people_msg(frame="odom", position=(5.5, 2.5)), "dropped people in frame 'odom'"),
+                (world.people_pub, world.people_msg(position=(math.nan, 2.5)), "dropped people: a position is not finite"),
+                (world.pose_pub, world.pose_msg((math.inf, 0.0, 1.0)), "dropped pose: position (inf")):
+            publisher.publish(message)
             wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
         count = len(self.stats["evaluator"])
         rospy.sleep(0.5)
@@ -184,7 +186,6 @@ class TestEvaluator(unittest.TestCase):
         stats = self.last()
         self.assertAlmostEqual(stats.iou, 8 / 27, places=9)                # the bad maps changed nothing
         self.assertAlmostEqual(stats.nearest_person_distance, 3.0, places=6)
-        self.world.maps_paused = False
 
     def test_3_descent_and_touchdown_give_the_distance_the_success_and_the_summary(self):
         with self.world.lock:

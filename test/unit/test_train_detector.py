@@ -11,14 +11,12 @@ from safety_pipeline.core.detection import make_detector
 from safety_pipeline.tools.train_detector import _boxes, crop, losses, main, targets
 
 
-def scene_with_people(boxes, ignore=None):
+def scene_with_people(boxes):
     """A grey 640x480 image with each box (pixel centres on integers, inclusive) painted white."""
     left = np.full((480, 640, 3), 90, np.uint8)
     for x0, y0, x1, y1 in boxes:
         left[y0:y1 + 1, x0:x1 + 1] = 255
-    boxes = np.asarray(boxes, float)
-    return SimpleNamespace(left=left, boxes=boxes,
-                           ignore=np.zeros(len(boxes), bool) if ignore is None else np.asarray(ignore))
+    return SimpleNamespace(left=left, boxes=np.asarray(boxes, float), ignore=np.zeros(len(boxes), bool))
 
 
 def test_crops_and_flips_keep_every_box_on_its_person():
@@ -39,7 +37,7 @@ def test_crops_and_flips_keep_every_box_on_its_person():
             # a grey ring just outside the box (where the crop has one): the box is not too small
             ring = white[max(y0 - 1, 0):y1 + 2, max(x0 - 1, 0):x1 + 2].sum()
             assert ring == inside.size, "the person reaches outside its box"
-    assert seen > 100  # half of the crops are centred on a person
+    assert seen > 100  # half of the crops hold a person
 
 
 def test_targets_put_the_peak_and_the_box_on_the_person():

@@ -4,8 +4,8 @@ CenterNet-style (Zhou et al. 2019, "Objects as Points"), cut down for a CPU: a s
 map (plain 3x3 convolutions to stride 4, depthwise-separable blocks after) plus a stride-8 context
 branch and the stride-2 features (folded into stride 4) added to it, and five output maps at
 stride 4: the person-centre logit, the centre's sub-cell offset (x, y, in cells) and the log of the
-box width and height (in cells). People seen
-from 5-30 m are 4-100 px, so one stride-4 cell is at most about the size of the smallest person.
+box width and height (in cells). People seen from 5-30 m are 4-100 px, so one stride-4 cell is at
+most about the size of the smallest person.
 """
 import torch
 from torch import nn

@@ -8,9 +8,10 @@ the commander first engages (HOLD, APPROACH or DESCEND), and records when its re
 publishes again), sends an intruder walker onto the landing commander's active target (core
 ``Intrusion``; with ``~intrude_timing: touchdown`` at the speed that brings it there at touchdown)
 and measures the commander's reaction, paces ``~paced_walker`` to reach ``~paced_goal`` at
-touchdown, and ends the mission ``~linger`` s after touchdown or at ``~max_duration`` (sim time): it writes its summary JSON, and beside it (``.npz``) the last ``occupancy_output``
-before the (last) descent with the ground-truth people of that moment (for the mission figure), and shuts down; launched ``required``, it takes the whole
-launch down with it.
+touchdown, and ends the mission ``~linger`` s after touchdown or at ``~max_duration`` (sim time):
+it writes its summary JSON, and beside it (``.npz``) the last ``occupancy_output`` before the
+(last) descent with the ground-truth people of that moment (for the mission figure), and shuts
+down; launched ``required``, it takes the whole launch down with it.
 """
 import json
 import math
