@@ -4,6 +4,7 @@ short run writes a checkpoint that the builtin detector loads."""
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 import torch
 
 from safety_pipeline.core.detect_net import STRIDE
@@ -84,3 +85,11 @@ def test_a_short_run_writes_a_checkpoint_the_builtin_detector_loads(tmp_path):
     boxes = make_detector("builtin", out, confidence=0.5).detect([np.zeros((48, 64, 3), np.uint8)])
     assert len(boxes) == 1
 
+
+
+@pytest.mark.parametrize("size", ["100", "512", "0"])
+def test_a_bad_crop_stops_the_run_naming_it(tmp_path, capsys, size):
+    with pytest.raises(SystemExit):
+        main(["--output", str(tmp_path / "never.pt"), "--crop", size])
+    assert f"--crop {size}: must be a positive multiple of 8" in capsys.readouterr().err
+    assert not (tmp_path / "never.pt").exists()

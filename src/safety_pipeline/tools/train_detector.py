@@ -139,6 +139,10 @@ def main(argv=None):
     start = time.monotonic()
 
     maker = SceneMaker(TRAIN_GROUND_SEEDS)
+    shorter = min(maker.camera.width, maker.camera.height)
+    if args.crop % 8 or not 0 < args.crop <= shorter:  # the net needs sides divisible by 8
+        parser.error(f"--crop {args.crop}: must be a positive multiple of 8 no larger than the image's "
+                     f"shorter side ({shorter} px)")
     scenes = [maker.make(args.seed * 1_000_003 + i) for i in range(args.scenes)]
     people = sum(int((~s.ignore).sum()) for s in scenes)
     print(f"rendered {len(scenes)} scenes ({people} people) in {time.monotonic() - start:.0f} s", flush=True)
