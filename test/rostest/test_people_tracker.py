@@ -164,6 +164,10 @@ class TestPeopleTracker(unittest.TestCase):
         coasting = across_border(VIEW_MARGIN, 2 * VIEW_MARGIN, HEIGHT, 0.0)   # tracked, then out of view
         centre = T_MAP_OPTICAL[:2, 3]
         self.source.info_pub = rospy.Publisher("/stereo/left/camera_info", CameraInfo, queue_size=2)
+        # The people appear once the node has the camera's view (in CI the subscription once came
+        # up after the tracks were born, and the border person's track did not coast).
+        wait_for(lambda: self.source.info_pub.get_num_connections() > 0, 10.0, "the tracker's camera_info subscription")
+        rospy.sleep(0.5)
         self.source.fixed = np.array([outer, coasting, centre])
         near = lambda msg, p: [t.id for t in msg.tracks if np.hypot(t.position.x - p[0], t.position.y - p[1]) < 0.5]
         wait_for(lambda: near(self.tracks[-1], coasting) and near(self.tracks[-1], centre), 10.0,
