@@ -7,9 +7,9 @@ import onnx
 import pytest
 from onnx import TensorProto, helper, numpy_helper
 
-from safety_pipeline.core.detection import DetectorError, OnnxDetector, decode_yolov8, letterbox, make_detector
+from safety_pipeline.core.detection import (DetectorError, OnnxDetector, decode_yolov8, iou_matrix, letterbox,
+                                            make_detector)
 from safety_pipeline.tools.detector_data import SceneMaker
-from safety_pipeline.tools.eval_detector import iou_matrix
 
 from conftest import REPO
 
@@ -133,3 +133,38 @@ def test_builtin_detector_finds_people_on_fresh_renders():
     # IoU 0.5; below these bounds it is broken, not just a little worse.
     assert hits >= 0.7 * people, (hits, people)
     assert false <= 0.35 * people, (false, people)
+
+
+def centrenet_maps(people, shape=(12, 16)):
+    """CentreNet output (OUTPUTS, h, w), heat and 3x3 peaks with each ``(cell (i, j), heat, box in
+    cells (cx, cy, w, h))`` written at its cell; heat 0.01 and a 1-cell box elsewhere."""
+    from safety_pipeline.core.detect_net import OUTPUTS
+    out = np.zeros((OUTPUTS,) + shape, np.float32)
+    heat = np.full(shape, 0.01, np.float32)
+    for (i, j), h, (cx, cy, w, bh) in people:
+        heat[i, j] = h
+        out[1:, i, j] = cx - j, cy - i, np.log(w), np.log(bh)
+    padded = np.pad(heat, 1, constant_values=-1)
+    around = np.max([padded[a:a + shape[0], b:b + shape[1]] for a in range(3) for b in range(3)], axis=0)
+    return out, heat, heat == around
+
+
+def test_builtin_decode_finds_a_neighbour_hidden_by_the_peak_and_votes_the_boxes():
+    detector = make_detector("builtin", str(WEIGHTS), confidence=0.3)
+    # Two people side by side, one cell apart: only the first is a 3x3 peak.
+    out, heat, peak = centrenet_maps([((5, 5), 0.9, (5.0, 5.0, 1.5, 2.0)), ((5, 6), 0.8, (6.4, 5.0, 1.2, 2.0))])
+    assert peak[5, 5] and not peak[5, 6]
+    boxes = detector.decode(out, heat, peak, 1.0, (64, 48))
+    assert len(boxes) == 2, boxes
+    np.testing.assert_allclose(boxes.scores, [0.9, 0.4], rtol=1e-6)  # the hidden one at half its heat
+    np.testing.assert_allclose(boxes.xyxy[1], np.array([6.4 - 0.6, 4.0, 6.4 + 0.6, 6.0]) * 4, atol=1e-4)
+    # A neighbour cell repeating the peak's person is suppressed; but it votes for the kept box.
+    out, heat, peak = centrenet_maps([((5, 5), 0.9, (5.0, 5.0, 2.0, 2.0)), ((5, 6), 0.6, (5.3, 5.0, 2.0, 2.0))])
+    boxes = detector.decode(out, heat, peak, 1.0, (64, 48))
+    assert len(boxes) == 1
+    vote = (0.9 * 5.0 + 0.6 * 5.3) / 1.5  # the heat-weighted mean centre
+    np.testing.assert_allclose(boxes.xyxy[0], np.array([vote - 1, 4.0, vote + 1, 6.0]) * 4, atol=1e-4)
+    # A box overlapping the kept one by less than VOTE_IOU does not move it.
+    out, heat, peak = centrenet_maps([((5, 5), 0.9, (5.0, 5.0, 2.0, 2.0)), ((5, 6), 0.6, (6.0, 5.0, 2.0, 2.0))])
+    boxes = detector.decode(out, heat, peak, 1.0, (64, 48))
+    np.testing.assert_allclose(boxes.xyxy[0], np.array([4.0, 4.0, 6.0, 6.0]) * 4, atol=1e-4)

@@ -5,7 +5,8 @@ BGR uint8 images (both images of a stereo pair, run as one batch where the backe
 returns one :class:`Boxes` per image. Backends:
 
 - ``builtin``: :class:`~safety_pipeline.core.detect_net.CentreNet` trained by ``train_detector``
-  (torch), decoded CenterNet-style (3x3 max-pool peaks of the centre heatmap);
+  (torch): every cell of the centre heatmap proposes its box, scored by its heat (at half weight
+  unless it is a 3x3 peak), then NMS and box voting (:meth:`BuiltinDetector.decode`);
 - ``onnx``: a YOLOv8 detection model exported to ONNX (output ``[N, 4 + classes, anchors]``, boxes
   as centre x, centre y, width, height in input pixels), run by onnxruntime with letterbox, class
   filter and NMS; no ultralytics needed;
@@ -22,6 +23,10 @@ import numpy as np
 
 BACKENDS = ("builtin", "onnx", "ultralytics")
 LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
+# Builtin decoding (chosen on validation renders of the training distribution, models/MODEL_CARD.md)
+NON_PEAK_WEIGHT = 0.5  # score of a cell that is not a 3x3 heat peak, relative to its heat
+VOTE_IOU = 0.6         # a kept box becomes the heat-weighted mean of the cell boxes overlapping it this much
+VOTE_FLOOR = 0.05      # heat from which a cell's box votes (or the confidence, if lower)
 
 
 class DetectorError(RuntimeError):
@@ -44,6 +49,16 @@ class Boxes:
 
     def select(self, keep):
         return Boxes(self.xyxy[keep], self.scores[keep], self.classes[keep])
+
+
+def iou_matrix(a, b):
+    """IoU of every corner box in ``a`` (n, 4) with every one in ``b`` (m, 4): (n, m)."""
+    a, b = np.asarray(a, float).reshape(-1, 4), np.asarray(b, float).reshape(-1, 4)
+    lt = np.maximum(a[:, None, :2], b[None, :, :2])
+    rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
+    inter = np.prod(np.clip(rb - lt, 0, None), axis=2)
+    area = lambda x: np.prod(x[:, 2:] - x[:, :2], axis=1)
+    return inter / np.maximum(area(a)[:, None] + area(b)[None] - inter, 1e-9)
 
 
 def nms(boxes, confidence, iou_thresh, max_detections):
@@ -91,7 +106,7 @@ class BuiltinDetector:
         self.torch, self.stride = torch, 2 * STRIDE  # the net needs sides divisible by 8
         self.device = torch.device(device)
         self.dtype = torch.float16 if half else torch.float32
-        self.model = model.eval().to(self.device, self.dtype)
+        self.model = model.for_inference().to(self.device, self.dtype)
         self.names = list(checkpoint.get("classes", ["person"]))
         self.confidence, self.iou_thresh = confidence, iou_thresh
         self.max_detections, self.img_size = max_detections, img_size
@@ -110,25 +125,39 @@ class BuiltinDetector:
         pad_h, pad_w = -size[1] % self.stride, -size[0] % self.stride
         batch = np.stack([np.pad(f, ((0, pad_h), (0, pad_w), (0, 0)), mode="edge") for f in frames])
         with torch.inference_mode():
-            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0
+            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0  # NHWC memory: channels-last
             out = self.model(x).float()
             heat = torch.sigmoid(out[:, 0])
-            peaks = heat * (torch.nn.functional.max_pool2d(heat[:, None], 3, 1, 1)[:, 0] == heat)
-            out, peaks = out.cpu().numpy(), peaks.cpu().numpy()
-        return [self._decode(o, p, scale, (w, h)) for o, p in zip(out, peaks)]
+            peak = torch.nn.functional.max_pool2d(heat[:, None], 3, 1, 1)[:, 0] == heat
+            out, heat, peak = out.cpu().numpy(), heat.cpu().numpy(), peak.cpu().numpy()
+        return [self.decode(*maps, scale, (w, h)) for maps in zip(out, heat, peak)]
 
-    def _decode(self, out, peaks, scale, size):
+    def decode(self, out, heat, peak, scale, size):
+        """One image's boxes from CentreNet's output ``out`` (OUTPUTS, h, w), its ``heat`` (the
+        sigmoid of the centre logit) and ``peak`` (the cells that are 3x3 heat maxima).
+
+        Every cell proposes the box it regresses (trained so: TTFNet-style, each cell of a person's
+        Gaussian core learns that person's box). A peak scores its heat, any other cell half its
+        heat, so that the peaks come first and the other cells add the boxes that the 3x3 peaks hide
+        (people standing close) at lower scores. After NMS each kept box is replaced by the
+        heat-weighted mean of the cell boxes (heat from VOTE_FLOOR) overlapping it by VOTE_IOU or
+        more: its neighbours' estimates of the same person tighten it.
+        """
         from safety_pipeline.core.detect_net import STRIDE
-        flat = peaks.ravel()
-        candidates = np.flatnonzero(flat >= self.confidence)
-        candidates = candidates[np.argsort(-flat[candidates], kind="stable")][:self.max_detections]
-        iy, ix = np.unravel_index(candidates, peaks.shape)
+        iy, ix = np.nonzero(heat >= min(self.confidence, VOTE_FLOOR))
         cx, cy = (ix + out[1, iy, ix]) * STRIDE, (iy + out[2, iy, ix]) * STRIDE
         bw, bh = np.exp(out[3, iy, ix]) * STRIDE, np.exp(out[4, iy, ix]) * STRIDE
         xyxy = np.column_stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2]) / scale
         xyxy = np.clip(xyxy, 0, [size[0], size[1], size[0], size[1]]).astype(np.float32)
-        boxes = Boxes(xyxy, flat[candidates].astype(np.float32), np.zeros(len(candidates), np.int64))
-        return nms(boxes, self.confidence, self.iou_thresh, self.max_detections)
+        weight = heat[iy, ix]
+        scores = (weight * np.where(peak[iy, ix], 1.0, NON_PEAK_WEIGHT)).astype(np.float32)
+        proposed = scores >= self.confidence
+        boxes = nms(Boxes(xyxy[proposed], scores[proposed], np.zeros(int(proposed.sum()), np.int64)),
+                    self.confidence, self.iou_thresh, self.max_detections)
+        if len(boxes):  # each kept box votes for itself (its heat is at least its score)
+            votes = (iou_matrix(boxes.xyxy, xyxy) >= VOTE_IOU) * weight[None]
+            boxes.xyxy = ((votes @ xyxy) / votes.sum(axis=1, keepdims=True)).astype(np.float32)
+        return boxes
 
 
 def letterbox(image, size):

@@ -24,7 +24,7 @@ import rospkg
 import torch
 from scipy.optimize import linear_sum_assignment
 
-from safety_pipeline.core.detection import make_detector
+from safety_pipeline.core.detection import iou_matrix, make_detector
 from safety_pipeline.core.stereo import StereoGeometry, StereoMatcher
 from safety_pipeline.tools.detector_data import SceneMaker
 
@@ -33,15 +33,6 @@ EVAL_GROUND_SEEDS = range(2000, 2010)
 IOUS = np.linspace(0.5, 0.95, 10)
 GATE = 1.5  # m: a point further from every person is a false point
 PAPER = "paper Table II, YOLOv8 on Okutama: precision 0.80-0.82, mAP50 0.77-0.81 (different data: real aerial video)"
-
-
-def iou_matrix(a, b):
-    a, b = np.asarray(a, float).reshape(-1, 4), np.asarray(b, float).reshape(-1, 4)
-    lt = np.maximum(a[:, None, :2], b[None, :, :2])
-    rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
-    inter = np.prod(np.clip(rb - lt, 0, None), axis=2)
-    area = lambda x: np.prod(x[:, 2:] - x[:, :2], axis=1)
-    return inter / np.maximum(area(a)[:, None] + area(b)[None] - inter, 1e-9)
 
 
 def match_image(pred, scores, gt, ignore, threshold):
