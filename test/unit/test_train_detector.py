@@ -3,6 +3,7 @@ the heat peak and the box where the person is, the losses vanish on a perfect pr
 short run writes a checkpoint that the builtin detector loads."""
 from types import SimpleNamespace
 
+import cv2
 import numpy as np
 import pytest
 import torch
@@ -12,12 +13,19 @@ from safety_pipeline.core.detection import make_detector
 from safety_pipeline.tools.train_detector import _boxes, crop, losses, main, targets
 
 
-def scene_with_people(boxes):
-    """A grey 640x480 image with each box (pixel centres on integers, inclusive) painted white."""
+def scene_with_people(boxes, diagonal=None):
+    """A grey 640x480 image with each box (pixel centres on integers, inclusive) painted white, and
+    optionally a ``diagonal`` person: a convex polygon (k, 2), painted white too."""
     left = np.full((480, 640, 3), 90, np.uint8)
+    outlines = []
     for x0, y0, x1, y1 in boxes:
         left[y0:y1 + 1, x0:x1 + 1] = 255
-    return SimpleNamespace(left=left, boxes=np.asarray(boxes, float), ignore=np.zeros(len(boxes), bool))
+        outlines.append([np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.float32)])
+    if diagonal is not None:
+        cv2.fillConvexPoly(left, np.round(diagonal).astype(np.int32), (255, 255, 255))
+        outlines.append([np.asarray(diagonal, np.float32)])
+        boxes = list(boxes) + [np.concatenate([diagonal.min(0), diagonal.max(0)])]
+    return SimpleNamespace(left=left, boxes=np.asarray(boxes, float), outlines=outlines, ignore=np.zeros(len(boxes), bool))
 
 
 def test_crops_and_flips_keep_every_box_on_its_person():
@@ -39,6 +47,27 @@ def test_crops_and_flips_keep_every_box_on_its_person():
             ring = white[max(y0 - 1, 0):y1 + 2, max(x0 - 1, 0):x1 + 2].sum()
             assert ring == inside.size, "the person reaches outside its box"
     assert seen > 100  # half of the crops hold a person
+
+
+def test_a_person_cut_by_the_crop_gets_the_box_of_its_part_inside():
+    # A person lying across the crop's border (an oblique view): the crop's box must be the box of
+    # its pixels inside the crop, not its whole box clipped (which would cover empty ground).
+    diagonal = np.array([[300.0, 200.0], [310.0, 195.0], [370.0, 285.0], [360.0, 290.0]])
+    scene = scene_with_people([], diagonal)
+    rng = np.random.default_rng(5)
+    cut = 0
+    for _ in range(300):
+        image, boxes, ignore = crop(rng, scene, 96)
+        white = np.argwhere(image[..., 0] == 255)
+        if len(boxes) == 0 or len(white) < 20 or len(white) == int(np.sum(scene.left[..., 0] == 255)):
+            continue  # the person is not in the crop, or barely, or whole
+        cut += 1
+        (y0, x0), (y1, x1) = white.min(0), white.max(0)
+        if boxes[0, 0] > boxes[0, 2]:  # flipped: compare in the flipped frame
+            boxes[0] = boxes[0, [2, 1, 0, 3]]
+        np.testing.assert_allclose(np.sort(boxes[0, [0, 2]]), [x0, x1], atol=1.5)
+        np.testing.assert_allclose(np.sort(boxes[0, [1, 3]]), [y0, y1], atol=1.5)
+    assert cut >= 20
 
 
 def test_targets_put_the_peak_and_the_box_on_the_person():

@@ -4,17 +4,19 @@ A scene is a random crowd (standing people, social-force walkers stepped for a f
 groups), a ground texture seed, a vehicle pose (altitude, heading, a small tilt) and a lighting
 change (exposure, colour temperature, gamma, sensor noise) applied to both images alike. The
 boxes are the pixel extents of each person's body solids (the renderer's own geometry) in the left
-image; people cut by the image border keep their visible part, or are marked ``ignore`` when less
-than half of them is inside.
+image; people cut by the image border get the box of the part of their solids inside it (their
+outlines are kept, for the training crops to do the same), and are marked ``ignore`` when that box
+is less than half of their whole one.
 """
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, transform
-from safety_pipeline.sim.renderer import HEAD_RADIUS, StereoRenderer
+from safety_pipeline.sim.renderer import HEAD_RADIUS, OUTLINE, StereoRenderer
 from safety_pipeline.sim.spec import PersonSpec
 from safety_pipeline.sim.social_force import Crowd
 
@@ -22,6 +24,8 @@ MOUNT_XYZ = (0.01, 0.025, -0.035)  # sim_world's default camera mount
 VISIBLE = 0.5       # share of a box inside the image below which a person is "ignore"
 MIN_SIDE = 2.0      # px: smaller visible boxes are "ignore"
 MIN_SPACING = 0.6   # m between two people's feet
+# the head's outline: a 32-gon of unit radius, with vertices at its left, right, top and bottom
+HEAD_POLYGON = np.stack([np.cos(np.arange(32) * np.pi / 16), np.sin(np.arange(32) * np.pi / 16)], axis=1)
 
 
 @dataclass
@@ -29,6 +33,7 @@ class Scene:
     left: np.ndarray          # BGR uint8
     right: np.ndarray
     boxes: np.ndarray         # (n, 4) x_min, y_min, x_max, y_max in the left image
+    outlines: list            # (n,) each person's solids as convex polygons (``person_outlines``)
     ignore: np.ndarray        # (n,) bool: too little of the person inside the image
     positions: np.ndarray     # (n, 2) feet on the ground, map frame
     T_map_optical: np.ndarray  # 4x4, left optical frame
@@ -81,30 +86,57 @@ def _lighting(rng, images):
     return out
 
 
-def person_boxes(renderer, T_map_optical, positions, yaws, ids):
-    """``(boxes (n, 4), visible share (n,))`` of each person in the left image of ``renderer``.
+def person_outlines(renderer, T_map_optical, positions, yaws, ids):
+    """Per person the image outlines of its solids in the left camera of ``renderer``: a list of
+    convex polygons (k, 2) (legs, torso: the hulls of their rings; the head: a 32-gon of its
+    radius), or ``None`` for a person behind or too near the camera (not drawn).
 
     Uses the renderer's body solids (``StereoRenderer._body_points``; the renderer has no public
-    call for it) projected through the left camera, the head sphere by its radius.
+    call for it) projected through the left camera.
     """
     camera = renderer.camera
     points = renderer._body_points(np.asarray(positions, float).reshape(-1, 2), np.asarray(yaws, float), ids)
     if len(points) == 0:
-        return np.zeros((0, 4)), np.zeros(0)
+        return []
     R_cw = T_map_optical[:3, :3].T
     p = points @ R_cw.T - R_cw @ T_map_optical[:3, 3]
     depth = np.maximum(p[..., 2], 1e-3)
-    u = camera.fx * p[..., 0] / depth + camera.K[0, 2]
-    v = camera.fx * p[..., 1] / depth + camera.K[1, 2]
+    uv = np.stack([camera.fx * p[..., 0] / depth + camera.K[0, 2], camera.fx * p[..., 1] / depth + camera.K[1, 2]], axis=2)
     scale = np.array([renderer.look(int(i))[0] for i in ids])
     head = camera.fx * HEAD_RADIUS * scale / depth[:, -2]
-    box = np.stack([np.minimum(u.min(1), u[:, -2] - head), np.minimum(v.min(1), v[:, -2] - head),
-                    np.maximum(u.max(1), u[:, -2] + head), np.maximum(v.max(1), v[:, -2] + head)], axis=1)
-    box[p[..., 2].min(1) <= 0.2] = np.nan  # behind or too near the camera: not drawn
-    clipped = np.clip(box, 0, [camera.width, camera.height, camera.width, camera.height])
-    area = lambda b: np.maximum(b[:, 2] - b[:, 0], 0) * np.maximum(b[:, 3] - b[:, 1], 0)
-    share = np.nan_to_num(area(clipped) / np.maximum(area(box), 1e-9))
-    return np.nan_to_num(clipped), share
+    rings = 2 * OUTLINE  # points of the legs, then of the torso (a bottom and a top ring each)
+    outlines = []
+    for i in range(len(points)):
+        if p[i, :, 2].min() <= 0.2:
+            outlines.append(None)
+            continue
+        solids = [cv2.convexHull(uv[i, k:k + rings].astype(np.float32)).reshape(-1, 2) for k in (0, rings)]
+        outlines.append(solids + [(uv[i, -2] + head[i] * HEAD_POLYGON).astype(np.float32)])
+    return outlines
+
+
+def visible_box(outline, window):
+    """The box (x0, y0, x1, y1) of what of a person's ``outline`` lies inside ``window`` (x0, y0, x1,
+    y1): the solids clipped to it, so a person cut by the border gets the box of its visible part
+    (not its whole box clipped, which for a person lying across the border covers empty ground);
+    NaNs if nothing is inside."""
+    rect = np.array([[window[0], window[1]], [window[2], window[1]], [window[2], window[3]], [window[0], window[3]]],
+                    np.float32)
+    low, high = [], []
+    for polygon in outline:
+        if polygon.min(0)[0] < window[0] or polygon.min(0)[1] < window[1] or polygon.max(0)[0] > window[2] \
+                or polygon.max(0)[1] > window[3]:
+            _area, polygon = cv2.intersectConvexConvex(polygon, rect)
+            if polygon is None or len(polygon) < 3:
+                continue
+            polygon = polygon.reshape(-1, 2)
+        low.append(polygon.min(0))
+        high.append(polygon.max(0))
+    return np.concatenate([np.min(low, 0), np.max(high, 0)]) if low else np.full(4, np.nan)
+
+
+def box_area(boxes):
+    return np.prod(np.maximum(boxes[:, 2:] - boxes[:, :2], 0), axis=1)
 
 
 class SceneMaker:
@@ -137,7 +169,13 @@ class SceneMaker:
         renderer = self._renderer(self.ground_seeds[rng.integers(len(self.ground_seeds))])
         ids = rng.choice(1 << 20, len(people), replace=False)  # a fresh look per person
         left, right = _lighting(rng, renderer.render(T_map_optical, crowd.position, crowd.yaw, ids))
-        boxes, share = person_boxes(renderer, T_map_optical, crowd.position, crowd.yaw, ids)
+        outlines = person_outlines(renderer, T_map_optical, crowd.position, crowd.yaw, ids)
+        image = (0, 0, self.camera.width, self.camera.height)
+        boxes = np.array([visible_box(o, image) if o is not None else np.full(4, np.nan) for o in outlines]).reshape(-1, 4)
+        keep = box_area(boxes) > 0  # in front of the camera and in view (NaN boxes compare False)
+        unbounded = (-np.inf, -np.inf, np.inf, np.inf)  # the whole person
+        whole = np.array([visible_box(o, unbounded) for o, k in zip(outlines, keep) if k])
+        boxes, outlines = boxes[keep], [o for o, k in zip(outlines, keep) if k]
+        share = box_area(boxes) / np.maximum(box_area(whole.reshape(-1, 4)), 1e-9)
         ignore = (share < VISIBLE) | (np.minimum(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]) < MIN_SIDE)
-        keep = share > 0
-        return Scene(left, right, boxes[keep], ignore[keep], crowd.position[keep].copy(), T_map_optical, self.camera)
+        return Scene(left, right, boxes, outlines, ignore, crowd.position[keep].copy(), T_map_optical, self.camera)

@@ -4,8 +4,9 @@ Held-out means scene seeds from EVAL_SEED_BASE, ground textures EVAL_GROUND_SEED
 scene seeds below 10^9 and ground seeds 1000-1039 (``train_detector``). Prints
 
 - precision and recall at the detector's confidence (IoU 0.5), mAP50 and mAP50-95 (COCO-style
-  101-point interpolation) on the left images of scenes at 5-30 m; boxes of people less than half
-  inside the image are "ignore" (a detection on one is neither a hit nor a false alarm);
+  101-point interpolation) on the left images of scenes at 5-30 m; people cut by the image border
+  have the box of their visible part (``detector_data``), "ignore" when it is less than half of
+  their whole box (a detection on one is neither a hit nor a false alarm);
 - CPU time per stereo pair at the camera's resolution (detect both images as one batch, match,
   triangulate), median and p95, with the node's torch thread count;
 - the horizontal error of the triangulated people against ground truth at 10 m altitude (points

@@ -18,7 +18,7 @@ import torch
 from torch.nn import functional as F
 
 from safety_pipeline.core.detect_net import STRIDE, CentreNet
-from safety_pipeline.tools.detector_data import SceneMaker
+from safety_pipeline.tools.detector_data import SceneMaker, box_area, visible_box
 
 TRAIN_GROUND_SEEDS = range(1000, 1040)
 REGRESSION_HEAT = 0.3  # Gaussian level down to which a person's cells learn its box
@@ -107,10 +107,13 @@ def crop(rng, scene, size):
     else:
         x0, y0 = int(rng.integers(0, w - size + 1)), int(rng.integers(0, h - size + 1))
     image = scene.left[y0:y0 + size, x0:x0 + size]
-    boxes = np.clip(scene.boxes - [x0, y0, x0, y0], 0, size)
-    inside = (boxes[:, 2] > boxes[:, 0]) & (boxes[:, 3] > boxes[:, 1])
-    full = np.prod(scene.boxes[:, 2:] - scene.boxes[:, :2], axis=1)
-    ignore = scene.ignore | (np.prod(boxes[:, 2:] - boxes[:, :2], axis=1) < 0.5 * full)
+    boxes = scene.boxes - [x0, y0, x0, y0]
+    overlapping = (boxes[:, 2] > 0) & (boxes[:, 0] < size) & (boxes[:, 3] > 0) & (boxes[:, 1] < size)
+    for k in np.flatnonzero(overlapping & ((boxes[:, :2] < 0) | (boxes[:, 2:] > size)).any(axis=1)):
+        # cut by the crop: the box of its solids' part inside (as the scene's boxes at the image border)
+        boxes[k] = visible_box(scene.outlines[k], (x0, y0, x0 + size, y0 + size)) - [x0, y0, x0, y0]
+    inside = overlapping & (box_area(boxes) > 0)  # NaN boxes (nothing inside) compare False
+    ignore = scene.ignore | (box_area(boxes) < 0.5 * box_area(scene.boxes))
     boxes, ignore = boxes[inside], ignore[inside]
     # Flips: box coordinates put pixel centres on integers (the renderer's K), so pixel p -> size - 1 - p.
     last = size - 1
@@ -126,7 +129,7 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, required=True, help="weights file to write (.pt)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenes", type=int, default=1000)
-    parser.add_argument("--iterations", type=int, default=16000)
+    parser.add_argument("--iterations", type=int, default=15000)
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--crop", type=int, default=192, help="side of the square training crops (px)")
     parser.add_argument("--lr", type=float, default=3e-3)
