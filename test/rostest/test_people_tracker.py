@@ -175,7 +175,7 @@ class TestPeopleTracker(unittest.TestCase):
         # A walker's track may have taken over a standing person's detections, with the walker's
         # velocity: after 1 s it can still be 0.4 m/s (core Tracker, offline), enough to carry the
         # border person's prediction back into view (it has +-0.5 m of room) before max_age; probably
-        # what failed two CI runs (sessions 10 and 11). After 3 s it is below 0.1 m/s.
+        # what failed a session-11 CI run. After 3 s it is below 0.1 m/s.
         rospy.sleep(3.0)
         self.assertEqual(near(self.tracks[-1], outer), [], "a person in the border band is tracked")
         coasting_id = near(self.tracks[-1], coasting)

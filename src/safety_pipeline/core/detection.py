@@ -51,14 +51,18 @@ class Boxes:
         return Boxes(self.xyxy[keep], self.scores[keep], self.classes[keep])
 
 
+def box_area(boxes):
+    """Areas of corner boxes (n, 4); an inverted side counts as 0, a NaN box gives NaN."""
+    return np.prod(np.maximum(boxes[:, 2:] - boxes[:, :2], 0), axis=1)
+
+
 def iou_matrix(a, b):
     """IoU of every corner box in ``a`` (n, 4) with every one in ``b`` (m, 4): (n, m)."""
     a, b = np.asarray(a, float).reshape(-1, 4), np.asarray(b, float).reshape(-1, 4)
     lt = np.maximum(a[:, None, :2], b[None, :, :2])
     rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
     inter = np.prod(np.clip(rb - lt, 0, None), axis=2)
-    area = lambda x: np.prod(x[:, 2:] - x[:, :2], axis=1)
-    return inter / np.maximum(area(a)[:, None] + area(b)[None] - inter, 1e-9)
+    return inter / np.maximum(box_area(a)[:, None] + box_area(b)[None] - inter, 1e-9)
 
 
 def nms(boxes, confidence, iou_thresh, max_detections):
@@ -125,7 +129,8 @@ class BuiltinDetector:
         pad_h, pad_w = -size[1] % self.stride, -size[0] % self.stride
         batch = np.stack([np.pad(f, ((0, pad_h), (0, pad_w), (0, 0)), mode="edge") for f in frames])
         with torch.inference_mode():
-            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0  # NHWC memory: channels-last
+            # NHWC memory permuted to NCHW: a channels-last tensor, as the inference net expects
+            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0
             out = self.model(x).float()
             heat = torch.sigmoid(out[:, 0])
             peak = torch.nn.functional.max_pool2d(heat[:, None], 3, 1, 1)[:, 0] == heat

@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from safety_pipeline.core.detection import box_area
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, transform
 from safety_pipeline.sim.renderer import HEAD_RADIUS, OUTLINE, StereoRenderer
 from safety_pipeline.sim.spec import PersonSpec
@@ -124,8 +125,7 @@ def visible_box(outline, window):
                     np.float32)
     low, high = [], []
     for polygon in outline:
-        if polygon.min(0)[0] < window[0] or polygon.min(0)[1] < window[1] or polygon.max(0)[0] > window[2] \
-                or polygon.max(0)[1] > window[3]:
+        if (polygon.min(0) < window[:2]).any() or (polygon.max(0) > window[2:]).any():  # cut by the window
             _area, polygon = cv2.intersectConvexConvex(polygon, rect)
             if polygon is None or len(polygon) < 3:
                 continue
@@ -133,10 +133,6 @@ def visible_box(outline, window):
         low.append(polygon.min(0))
         high.append(polygon.max(0))
     return np.concatenate([np.min(low, 0), np.max(high, 0)]) if low else np.full(4, np.nan)
-
-
-def box_area(boxes):
-    return np.prod(np.maximum(boxes[:, 2:] - boxes[:, :2], 0), axis=1)
 
 
 class SceneMaker:
@@ -173,9 +169,8 @@ class SceneMaker:
         image = (0, 0, self.camera.width, self.camera.height)
         boxes = np.array([visible_box(o, image) if o is not None else np.full(4, np.nan) for o in outlines]).reshape(-1, 4)
         keep = box_area(boxes) > 0  # in front of the camera and in view (NaN boxes compare False)
-        unbounded = (-np.inf, -np.inf, np.inf, np.inf)  # the whole person
-        whole = np.array([visible_box(o, unbounded) for o, k in zip(outlines, keep) if k])
         boxes, outlines = boxes[keep], [o for o, k in zip(outlines, keep) if k]
-        share = box_area(boxes) / np.maximum(box_area(whole.reshape(-1, 4)), 1e-9)
+        whole = np.array([visible_box(o, (-np.inf, -np.inf, np.inf, np.inf)) for o in outlines]).reshape(-1, 4)
+        share = box_area(boxes) / np.maximum(box_area(whole), 1e-9)
         ignore = (share < VISIBLE) | (np.minimum(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]) < MIN_SIDE)
         return Scene(left, right, boxes, outlines, ignore, crowd.position[keep].copy(), T_map_optical, self.camera)

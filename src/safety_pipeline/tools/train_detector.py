@@ -18,7 +18,8 @@ import torch
 from torch.nn import functional as F
 
 from safety_pipeline.core.detect_net import STRIDE, CentreNet
-from safety_pipeline.tools.detector_data import SceneMaker, box_area, visible_box
+from safety_pipeline.core.detection import box_area
+from safety_pipeline.tools.detector_data import SceneMaker, visible_box
 
 TRAIN_GROUND_SEEDS = range(1000, 1040)
 REGRESSION_HEAT = 0.3  # Gaussian level down to which a person's cells learn its box
