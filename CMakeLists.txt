@@ -53,6 +53,8 @@ install(DIRECTORY models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # == people tracker (Python) ==
 catkin_install_python(PROGRAMS scripts/people_tracker scripts/bench_tracking
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# == real stack (Python): the vehicle pose in tf, the camera mount ==
+catkin_install_python(PROGRAMS scripts/pose_tf scripts/static_transform DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # == temporal octomap (C++) ==
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -105,4 +107,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
   add_rostest(test/rostest/temporal_octomap.test)
   add_rostest(test/rostest/temporal_octomap_sim_time.test)
+  # == real stack tests ==
+  add_rostest(test/rostest/real_stack.test)
+  add_rostest(test/rostest/real_stack.test ARGS camera_convention:=body)
 endif()

@@ -45,6 +45,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>    <!-- pose_tf: other publishers of the vehicle pose -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosunit</test_depend>

@@ -1,9 +1,8 @@
 <launch>
   <!-- One simulated landing mission with the whole pipeline and its measurement (README: make demo,
-       run_scenarios): sim.launch (sim_world, vehicle_emulator, mavros_bridge, mission_driver,
-       point_cloud_generator, temporal_octomap), the landing commander, the evaluator and the
-       mission monitor, which ends the mission (touchdown + linger, or max_duration of sim time)
-       and takes the launch down with it. -->
+       run_scenarios): sim.launch (sim_world, vehicle_emulator, mavros_bridge, mission_driver and
+       safety_pipeline.launch's flight pipeline), the evaluator and the mission monitor, which ends
+       the mission (touchdown + linger, or max_duration of sim time) and takes the launch down with it. -->
   <arg name="scenario" default="$(find safety_pipeline)/config/scenarios/sp2.yaml" doc="scenario YAML or Gazebo SDF world"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (at most)"/>
   <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius, also the evaluator's and the intrusion's"/>
@@ -33,27 +32,19 @@
   <include file="$(find safety_pipeline)/launch/sim.launch">
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-    <arg name="point_cloud_generator" value="true"/>
-    <arg name="temporal_octomap" value="true"/>
-    <arg name="landing_commander" value="false"/>
-    <arg name="gcs_port" value="$(arg gcs_port)"/>
-    <arg name="vehicle_port" value="$(arg vehicle_port)"/>
-    <arg name="rviz" value="$(arg rviz)"/>
-    <arg name="rviz_config" value="$(arg rviz_config)"/>
-    <arg name="output" value="$(arg output)"/>
-  </include>
-  <include file="$(find safety_pipeline)/launch/landing_commander.launch">
+    <arg name="pipeline" value="true"/>
+    <arg name="method" value="$(eval 'predict' if predict else 'paper')"/>
     <arg name="safety_dist" value="$(arg safety_dist)"/>
     <arg name="safety_mode" value="$(arg safety_mode)"/>
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
     <arg name="selection_margin" value="$(arg selection_margin)"/>
-    <arg name="predict" value="$(arg predict)"/>
     <arg name="engage_on_offboard" value="false"/>
-    <arg name="output" value="$(arg output)"/>
-  </include>
-  <include if="$(arg predict)" file="$(find safety_pipeline)/launch/people_tracker.launch">
+    <arg name="gcs_port" value="$(arg gcs_port)"/>
+    <arg name="vehicle_port" value="$(arg vehicle_port)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include file="$(find safety_pipeline)/launch/evaluator.launch">

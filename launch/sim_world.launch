@@ -8,6 +8,9 @@
   <arg name="default_pose" default="[0.0, 0.0, 10.0, 0.0]" doc="x, y, z, yaw rendered before the first vehicle pose"/>
   <arg name="pose" default="/mavros/local_position/pose" doc="vehicle pose (PoseStamped, ENU, map)"/>
   <arg name="use_sim_time" default="true" doc="every node runs on the clock of sim_world"/>
+  <arg name="clock" default="$(eval 'sim' if arg('use_sim_time') else 'wall')" doc="sim (publish /clock) | wall (a camera driver on the wall clock)"/>
+  <arg name="publish_camera_tf" default="true" doc="false: the camera mount comes from another node (URDF, safety_pipeline.launch)"/>
+  <arg name="camera_convention" default="optical" doc="frame of the images: optical (REP 103) | body (the camera link, x forward)"/>
   <!-- Camera: empty keeps the scenario's camera section, else the authors' camera (640x480, 1.65 rad, 0.08 m, 20 Hz). -->
   <arg name="width" default=""/>
   <arg name="height" default=""/>
@@ -24,6 +27,9 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="physics_rate" value="$(arg physics_rate)"/>
     <param name="people_rate" value="$(arg people_rate)"/>
+    <param name="clock" value="$(arg clock)"/>
+    <param name="publish_camera_tf" value="$(arg publish_camera_tf)"/>
+    <param name="camera_convention" value="$(arg camera_convention)"/>
     <rosparam param="default_pose" subst_value="true">$(arg default_pose)</rosparam>
     <param name="width" value="$(arg width)" if="$(eval arg('width') != '')"/>
     <param name="height" value="$(arg height)" if="$(eval arg('height') != '')"/>

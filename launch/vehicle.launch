@@ -16,6 +16,7 @@
   <arg name="conn_timeout" default="1.5" doc="s without FCU messages -> connected false"/>
   <arg name="frame_id" default="map"/>
   <arg name="child_frame_id" default="base_link"/>
+  <arg name="publish_tf" default="true" doc="the bridge's tf frame_id -> child_frame_id (false: as stock MAVROS, local_position/tf/send: false)"/>
   <arg name="output" default="screen"/>
 
   <node if="$(arg emulator)" pkg="safety_pipeline" type="vehicle_emulator" name="vehicle_emulator"
@@ -34,5 +35,6 @@
     <param name="conn_timeout" value="$(arg conn_timeout)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="child_frame_id" value="$(arg child_frame_id)"/>
+    <param name="publish_tf" value="$(arg publish_tf)"/>
   </node>
 </launch>

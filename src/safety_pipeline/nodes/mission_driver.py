@@ -25,11 +25,12 @@ _ON_GROUND = ExtendedState.LANDED_STATE_ON_GROUND
 class MissionDriver:
     def __init__(self):
         scenario = get_param("scenario", "", str)
+        mission = get_param("mission", {}, dict)  # flown when there is no ~scenario
         try:
             if scenario:
                 mission = parse_mission(load_scenario(scenario).mission, f"{scenario}: mission")
             else:
-                mission = parse_mission(get_param("mission", {}, dict), "parameter ~mission")
+                mission = parse_mission(mission, "parameter ~mission")
         except (ScenarioError, MissionError) as error:
             raise ParameterError(str(error)) from error
         rate = get_param("rate", 20.0, float, lambda v: 5.0 <= v <= 100.0, "in 5..100 Hz")

@@ -7,6 +7,12 @@ not depend on how loaded the machine is. Renders the stereo pair of the downward
 vehicle pose (``mavros/local_position/pose``, the default pose before the first one), publishes
 both images with their camera_info, the static camera frames, the ground-truth people and
 their markers.
+
+With ``~clock: wall`` it plays a camera driver beside a real clock instead: no ``/clock``, every
+stamp is the wall time of ROS (``/use_sim_time`` false), as a real camera's are.
+``~publish_camera_tf: false`` leaves the camera mount to another node (a URDF, or
+safety_pipeline.launch), and ``~camera_convention: body`` stamps the images in the camera's body
+frame (x forward, z up: a Gazebo camera link), not its optical frame.
 """
 import math
 import threading
@@ -29,6 +35,8 @@ from safety_pipeline.sim.scenario import ScenarioError, load_scenario
 from safety_pipeline.sim.world import World
 
 PERSON_HEIGHT = 1.7  # m, of the markers
+CLOCKS = ("sim", "wall")
+CONVENTIONS = ("optical", "body")
 
 
 def _numbers(count):
@@ -55,6 +63,14 @@ class SimWorld:
         self.frames = {key: get_param(f"{key}_frame", default, str, lambda v: v != "", "a frame name")
                        for key, default in (("map", "map"), ("base", "base_link"), ("camera", "stereo_cam"),
                                             ("optical", "stereo_cam_optical"))}
+        clock = get_param("clock", "sim", str, lambda v: v in CLOCKS, "one of " + ", ".join(CLOCKS))
+        self.sim_clock = clock == "sim"
+        if not self.sim_clock and rospy.get_param("/use_sim_time", False):
+            raise ParameterError("parameter ~clock = 'wall' needs /use_sim_time false (nothing publishes /clock)")
+        publish_camera_tf = get_param("publish_camera_tf", True, bool)
+        convention = get_param("camera_convention", "optical", str, lambda v: v in CONVENTIONS,
+                               "one of " + ", ".join(CONVENTIONS))
+        self.image_frame = self.frames["optical" if convention == "optical" else "camera"]
         self.world = World(scenario, camera, self.mount_xyz, 1.0 / physics_rate)
         self.camera = camera
         self.T_map_base = vehicle_pose(x, y, z, yaw)
@@ -65,15 +81,17 @@ class SimWorld:
         self.lock = threading.Lock()
         self.redirects = []  # (name, goal, speed) from sim/walker_goal, applied by the loop between steps
 
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        if self.sim_clock:
+            self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.image_pubs = [rospy.Publisher(f"stereo/{side}/image_raw", Image, queue_size=2)
                            for side in ("left", "right")]
         self.info_pubs = [rospy.Publisher(f"stereo/{side}/camera_info", CameraInfo, queue_size=2)
                           for side in ("left", "right")]
         self.people_pub = rospy.Publisher("sim/people", People, queue_size=10)
         self.marker_pub = rospy.Publisher("sim/people_markers", MarkerArray, queue_size=2)
-        self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self.static_tf.sendTransform(self._static_transforms())
+        if publish_camera_tf:
+            self.static_tf = tf2_ros.StaticTransformBroadcaster()
+            self.static_tf.sendTransform(self._static_transforms())
         self.pose_sub = rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=1)
         self.goal_sub = rospy.Subscriber("sim/walker_goal", Person, self.on_walker_goal, queue_size=10)
         rospy.loginfo("sim_world: %s, %d people (%d walking), %dx%d camera at %.0f Hz, real time factor %.2f",
@@ -183,8 +201,11 @@ class SimWorld:
         while not rospy.is_shutdown():
             self._apply_redirects()
             world.step()
-            stamp = rospy.Time.from_sec(world.time)
-            self.clock_pub.publish(Clock(clock=stamp))
+            if self.sim_clock:
+                stamp = rospy.Time.from_sec(world.time)
+                self.clock_pub.publish(Clock(clock=stamp))
+            else:
+                stamp = rospy.Time.now()
             if self._due("people", world.time):
                 self.publish_people(stamp)
             if self._due("camera", world.time):
@@ -207,7 +228,7 @@ class SimWorld:
             T_map_base, pose_stamp = self.T_map_base, self.pose_stamp
         # Stamped at the pose they are rendered from, so tf at the image stamp is the rendered pose
         # even while the attitude changes fast (a braking tilt moved people metres otherwise).
-        header = Header(stamp=stamp if pose_stamp is None else pose_stamp, frame_id=self.frames["optical"])
+        header = Header(stamp=stamp if pose_stamp is None else pose_stamp, frame_id=self.image_frame)
         images = self.world.render(T_map_base)
         for right, image, image_pub, info_pub in zip((False, True), images, self.image_pubs, self.info_pubs):
             image_pub.publish(conversions.array_to_image(image, "bgr8", header))

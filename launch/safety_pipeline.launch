@@ -1,0 +1,141 @@
+<launch>
+  <!-- The flight pipeline on a real stack: PX4 SITL + Gazebo + MAVROS (the paper's setup) or a
+       vehicle, with the camera, tf and MAVROS as they come; nothing of the simulator. README: "Fly
+       it". point_cloud_generator -> temporal_octomap -> landing_commander (+ people_tracker with
+       method:=predict), the camera mount and, where MAVROS does not publish it, map -> base_link. -->
+
+  <!-- vehicle link -->
+  <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>
+  <arg name="vehicle" default="mavros" doc="mavros: a real MAVROS runs elsewhere | bridge: the package's pymavlink bridge runs as /mavros on fcu_url (a machine without MAVROS)"/>
+  <arg name="fcu_url" default="udp://:14540@127.0.0.1:14557" doc="the bridge's link (vehicle:=bridge), MAVROS syntax: udp://[bind]:port@[remote]:port, serial:///dev/ttyACM0:921600"/>
+  <arg name="use_sim_time" default="false" doc="true: every node on /clock (Gazebo); false leaves /use_sim_time alone"/>
+
+  <!-- frames -->
+  <arg name="map_frame" default="map" doc="MAVROS local frame (ENU)"/>
+  <arg name="base_frame" default="base_link" doc="vehicle frame (FLU)"/>
+  <arg name="pose_tf" default="auto" doc="map -> base_link from mavros/local_position/pose: auto (only while no other node publishes it) | true (always) | false (MAVROS local_position/tf/send: true or another source)"/>
+  <arg name="publish_camera_tf" default="true" doc="base_frame -> camera_frame -> optical_frame from the args below (false: a URDF publishes them)"/>
+  <arg name="camera_frame" default="stereo_cam" doc="camera body frame (x forward, z up)"/>
+  <arg name="optical_frame" default="stereo_cam_optical" doc="left camera optical frame (REP 103: z forward, x right, y down)"/>
+  <arg name="camera_xyz" default="[0.01, 0.025, -0.035]" doc="m, camera_frame's origin in base_frame"/>
+  <arg name="camera_rpy" default="[0.0, 1.5708, 0.0]" doc="rad, roll, pitch, yaw of camera_frame in base_frame (default: looking down)"/>
+
+  <!-- camera -->
+  <arg name="stereo" default="/stereo" doc="namespace of left/right image_raw and camera_info"/>
+  <arg name="camera_convention" default="optical" doc="frame of the images: optical (REP 103) | body (a camera link, x forward: the cloud comes out in it)"/>
+
+  <!-- point_cloud_generator -->
+  <arg name="point_cloud_generator" default="true" doc="false: the clouds come from elsewhere (a bag)"/>
+  <arg name="detector_backend" default="builtin" doc="builtin (trained on synthetic renders) | onnx (YOLOv8 ONNX export: real cameras) | ultralytics (.pt)"/>
+  <arg name="detector_weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
+  <arg name="detector_confidence" default="0.3" doc="detection score threshold"/>
+  <arg name="detector_device" default="cpu" doc="cpu | cuda"/>
+  <arg name="detector_threads" default="2" doc="torch CPU threads"/>
+  <arg name="detector_max_range" default="60.0" doc="m, farthest plausible stereo depth"/>
+
+  <!-- temporal_octomap -->
+  <arg name="temporal_octomap" default="true"/>
+  <arg name="octomap_resolution" default="0.5" doc="m, voxel edge and grid cell"/>
+  <arg name="octomap_lifetime" default="5.0" doc="s a map node lives without a new observation"/>
+  <arg name="octomap_max_range" default="30.0" doc="m from the camera; farther points are ignored"/>
+
+  <!-- landing_commander (+ people_tracker) -->
+  <arg name="landing_commander" default="true"/>
+  <arg name="method" default="predict" doc="predict: people_tracker runs and the commander avoids the people's predicted paths (recommended) | paper: the paper's commander (reproduction mode)"/>
+  <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied and unknown cell"/>
+  <arg name="safety_mode" default="kernel" doc="kernel (the paper's square) | clearance (disc)"/>
+  <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
+  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist a new target must be free"/>
+  <arg name="approach_altitude" default="10.0" doc="m, local z of the approach"/>
+  <arg name="map_timeout" default="3.0" doc="s without a fresh map: hold, never descend"/>
+  <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour); ~engage always does"/>
+  <arg name="auto_engage" default="false" doc="engage as soon as the vehicle is armed and airborne"/>
+  <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
+
+  <!-- evaluation (Gazebo ground truth) -->
+  <arg name="evaluate" default="false" doc="true: the evaluator against Gazebo's model states"/>
+  <arg name="model_states" default="/gazebo/model_states" doc="Gazebo's model states (evaluate)"/>
+  <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
+  <arg name="rviz" default="false" doc="true: rviz with the pipeline view (config/rviz/pipeline.rviz)"/>
+  <arg name="output" default="screen"/>
+
+  <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
+
+  <include if="$(eval vehicle == 'bridge')" file="$(find safety_pipeline)/launch/vehicle.launch">
+    <arg name="emulator" value="false"/>
+    <arg name="fcu_url" value="$(arg fcu_url)"/>
+    <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="child_frame_id" value="$(arg base_frame)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <node unless="$(eval pose_tf is False)" pkg="safety_pipeline" type="pose_tf" name="pose_tf" output="$(arg output)">
+    <param name="publish" type="str" value="$(arg pose_tf)"/>
+    <param name="frame_id" value="$(arg map_frame)"/>
+    <param name="child_frame_id" value="$(arg base_frame)"/>
+    <remap from="mavros/local_position/pose" to="$(arg mavros)/local_position/pose"/>
+  </node>
+  <group if="$(arg publish_camera_tf)">
+    <node pkg="safety_pipeline" type="static_transform" name="camera_mount_tf" output="$(arg output)">
+      <param name="frame_id" value="$(arg base_frame)"/>
+      <param name="child_frame_id" value="$(arg camera_frame)"/>
+      <rosparam param="xyz" subst_value="true">$(arg camera_xyz)</rosparam>
+      <rosparam param="rpy" subst_value="true">$(arg camera_rpy)</rosparam>
+    </node>
+    <node pkg="safety_pipeline" type="static_transform" name="camera_optical_tf" output="$(arg output)">
+      <param name="frame_id" value="$(arg camera_frame)"/>
+      <param name="child_frame_id" value="$(arg optical_frame)"/>
+      <rosparam param="rpy">[-1.5707963267948966, 0.0, -1.5707963267948966]</rosparam>
+    </node>
+  </group>
+
+  <include if="$(arg point_cloud_generator)" file="$(find safety_pipeline)/launch/point_cloud_generator.launch">
+    <arg name="backend" value="$(arg detector_backend)"/>
+    <arg name="weights" value="$(arg detector_weights)"/>
+    <arg name="confidence" value="$(arg detector_confidence)"/>
+    <arg name="device" value="$(arg detector_device)"/>
+    <arg name="threads" value="$(arg detector_threads)"/>
+    <arg name="max_range" value="$(arg detector_max_range)"/>
+    <arg name="ground_frame" value="$(arg map_frame)"/>
+    <arg name="stereo" value="$(arg stereo)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(arg temporal_octomap)" file="$(find safety_pipeline)/launch/temporal_octomap.launch">
+    <arg name="resolution" value="$(arg octomap_resolution)"/>
+    <arg name="lifetime" value="$(arg octomap_lifetime)"/>
+    <arg name="max_range" value="$(arg octomap_max_range)"/>
+    <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="camera_info" value="$(arg stereo)/left/camera_info"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(eval landing_commander is True and method == 'predict')" file="$(find safety_pipeline)/launch/people_tracker.launch">
+    <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="camera_info" value="$(arg stereo)/left/camera_info"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(arg landing_commander)" file="$(find safety_pipeline)/launch/landing_commander.launch">
+    <arg name="predict" value="$(eval method == 'predict')"/>
+    <arg name="safety_dist" value="$(arg safety_dist)"/>
+    <arg name="safety_mode" value="$(arg safety_mode)"/>
+    <arg name="selection" value="$(arg selection)"/>
+    <arg name="selection_margin" value="$(arg selection_margin)"/>
+    <arg name="approach_altitude" value="$(arg approach_altitude)"/>
+    <arg name="map_timeout" value="$(arg map_timeout)"/>
+    <arg name="engage_on_offboard" value="$(arg engage_on_offboard)"/>
+    <arg name="auto_engage" value="$(arg auto_engage)"/>
+    <arg name="land_to_base" value="$(arg land_to_base)"/>
+    <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
+    <arg name="mavros" value="$(arg mavros)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <include if="$(arg evaluate)" file="$(find safety_pipeline)/launch/evaluator.launch">
+    <arg name="safety_radius" value="$(arg safety_dist)"/>
+    <arg name="safety_mode" value="$(arg safety_mode)"/>
+    <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="model_states" value="$(arg model_states)"/>
+    <arg name="summary_path" value="$(arg summary_path)"/>
+    <arg name="mavros" value="$(arg mavros)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find safety_pipeline)/config/rviz/pipeline.rviz"/>
+</launch>
