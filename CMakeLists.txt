@@ -108,6 +108,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/temporal_octomap.test)
   add_rostest(test/rostest/temporal_octomap_sim_time.test)
   # == real stack tests ==
+  add_rostest(test/rostest/pose_tf.test)
   add_rostest(test/rostest/real_stack.test)
   add_rostest(test/rostest/real_stack.test ARGS camera_convention:=body)
 endif()
