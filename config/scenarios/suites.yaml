@@ -18,7 +18,7 @@ scenarios:
   footpath: {file: footpath.yaml, max_duration: 120, args: {paced_walker: pedestrian, paced_goal: "[14.0, 10.0]"}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
-  # Faults (issue 7): the map stops arriving during the descent -> abort, never land on a stale map.
+  # Faults: the map stops arriving during the descent -> abort, never land on a stale map.
   fault_map_stops: {file: no_people.yaml, expect: hold, max_duration: 60, args: {fault: stop_map}}
   # The bridge's link cut for 3 s during the approach (its process stopped): the vehicle loiters, the
   # commander resumes and lands.
@@ -31,7 +31,8 @@ suites:
   paper: [sp0, sp1_dense, sp2]
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
-  # Issue 8's comparison (run_scenarios --suite walkers --compare predict): walking crowds and intruders.
+  # Walking crowds and intruders: the paper's commander against prediction (run_scenarios --suite walkers
+  # --compare predict).
   walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late,
             footpath]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

@@ -65,7 +65,7 @@ def social_force(repeat):
     report("social-force step, 100 walking people (30 in groups)", median, p95, 1.0, cpu)
 
 
-# == MAVLink round trip (vehicle helper) ==
+# == MAVLink round trip (vehicle emulator) ==
 def _emulator_process(port, stop, rate):
     """The vehicle emulator in a process of its own (as the node is), on the wall clock."""
     from safety_pipeline.sim.mavlink_link import MavlinkEndpoint, UdpTransport

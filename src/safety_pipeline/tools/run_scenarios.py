@@ -4,7 +4,7 @@ Every run is ``roslaunch -p PORT safety_pipeline mission.launch`` on a free mast
 UDP ports, ``ROS_HOME`` in the run's folder and sim time; the evaluator's and the mission monitor's
 summaries become one row. A launch that fails, exits before the mission is over or runs past its
 wall-clock limit is a failed run with its reason, never a missing row. Prints a Table III-like
-table and the aggregate; writes the JSON of the issue (``--json``) and the figures (``--plots``).
+table and the aggregate; writes the runs' JSON (``--json``) and the figures (``--plots``).
 
 Scenarios and suites: ``config/scenarios/suites.yaml``. A scenario there may say ``expect: hold``
 (no safe spot: success = the vehicle never landed) and add mission.launch args (``args``). Seed 0
@@ -228,7 +228,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
 
 
 def summarise(rows):
-    """The issue's aggregate over all rows."""
+    """The aggregate over all rows (the figures of TARGETS)."""
     def values(key):
         return [r[key] for r in rows if r.get(key) is not None and math.isfinite(r[key])]
     mins, ious, valid, reactions = values("min_distance_m"), values("iou_final"), values("valid_percentage"), \
@@ -243,7 +243,7 @@ def summarise(rows):
             "reaction_s_median": statistics.median(reactions) if reactions else None}
 
 
-# The end-to-end issue's targets for `--suite all --seeds 5` (at least 50 missions).
+# The package's end-to-end targets for `--suite all --seeds 5` (at least 50 missions).
 TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_min", ">=", 2.0),
            ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
 
