@@ -14,7 +14,7 @@ unit: setup
 	@$(IN_ENV) python -m pytest -q test/unit
 
 lint:
-	@$(IN_ENV) catkin_lint -W1 --strict . compat/mavros_msgs
+	@$(IN_ENV) catkin_lint -W1 --strict . compat/*/
 
 # The README's first command: one headless SP2 mission with the whole pipeline (RVIZ=1: with rviz).
 DEMO_RTF ?= 1.0

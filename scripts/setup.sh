@@ -64,13 +64,13 @@ create_venv() {
   echo "$want" > "$VENV/.requirements.sha256"
 }
 
-# True when a real mavros_msgs (MAVROS) is visible outside this workspace.
-have_real_mavros_msgs() {
+# True when a real package named $1 (MAVROS's mavros_msgs, ...) is visible outside this workspace.
+have_real_package() {
   local strip="$WS"
   local rpp cpp
   rpp="$(tr ':' '\n' <<<"${ROS_PACKAGE_PATH:-}" | grep -v "^$strip" | paste -sd: -)"
   cpp="$(tr ':' '\n' <<<"${CMAKE_PREFIX_PATH:-}" | grep -v "^$strip" | paste -sd: -)"
-  ROS_PACKAGE_PATH="$rpp" CMAKE_PREFIX_PATH="$cpp" rospack find mavros_msgs >/dev/null 2>&1
+  ROS_PACKAGE_PATH="$rpp" CMAKE_PREFIX_PATH="$cpp" rospack find "$1" >/dev/null 2>&1
 }
 
 link_packages() {
@@ -85,12 +85,17 @@ link_packages() {
   for entry in "$REPO"/*; do
     ln -sfn "$entry" "$pkg/$(basename "$entry")"
   done
-  if have_real_mavros_msgs; then
-    say "workspace: real mavros_msgs found ($(rospack find mavros_msgs)); not building the compat subset"
-    rm -f "$WS/src/mavros_msgs"
-  else
-    ln -sfn "$REPO/compat/mavros_msgs" "$WS/src/mavros_msgs"
-  fi
+  # Each compat/ package is a wire-compatible subset, built only where the real one is missing.
+  local compat name
+  for compat in "$REPO"/compat/*/; do
+    name="$(basename "$compat")"
+    if have_real_package "$name"; then
+      say "workspace: real $name found ($(rospack find "$name")); not building the compat subset"
+      rm -f "$WS/src/$name"
+    else
+      ln -sfn "${compat%/}" "$WS/src/$name"
+    fi
+  done
 }
 
 # Everything whose change needs catkin_make: build files, interfaces, C++ and the script list.

@@ -1,11 +1,12 @@
 """The mavros_msgs in use (compat subset or real MAVROS) must be wire-compatible with MAVROS >= 1.5."""
 import rosbag
-from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.msg import ExtendedState, HomePosition, State
 from mavros_msgs.srv import CommandBool, SetMode
 
 MAVROS_MD5 = {
     State: "65cd0a9fff993b062b91e354554ec7e9",
     ExtendedState: "ae780b1800fe17b917369d21b90058bd",
+    HomePosition: "c1167922de8c97acdb0ec714c1dba774",
     SetMode: "e4f18fa93379f9ff1780d270ce110203",
     CommandBool: "e09abbb4e5bae6b558e5010966eb6e9e",
 }
