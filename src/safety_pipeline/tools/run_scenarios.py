@@ -147,8 +147,9 @@ def _read_json(path):
         return None
 
 
-def run_mission(run, folder, real_time_factor, extra_args):
-    """Fly one mission; returns its row (a failed row with ``reason`` when it did not finish)."""
+def run_mission(run, folder, real_time_factor, extra_args, preexec_fn=None):
+    """Fly one mission; returns its row (a failed row with ``reason`` when it did not finish).
+    ``preexec_fn`` runs in roslaunch's process before it starts (ray_runner: die with the worker)."""
     folder = Path(folder).resolve()   # ROS_HOME and the summary paths must not depend on the cwd
     folder.mkdir(parents=True, exist_ok=True)
     for stale in ("evaluation.json", "monitor.json", "monitor.npz"):   # of an earlier run in this folder
@@ -171,7 +172,8 @@ def run_mission(run, folder, real_time_factor, extra_args):
     with open(folder / "launch.log", "w") as log:
         log.write(" ".join(command) + "\n")
         log.flush()
-        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True,
+                                   preexec_fn=preexec_fn)
         try:
             process.wait(limit)
         except subprocess.TimeoutExpired:
@@ -342,18 +344,22 @@ class Progress:
             sys.stderr.flush()
 
 
-def run_all(runs, jobs, root, real_time_factor, extra_args):
-    progress = Progress(len(runs))
+def folder_name(index, run):
+    return f"{index:03d}_{run.label.replace('/', '_').replace('#', '_')}"
+
+
+def run_all(runs, jobs, root, real_time_factor, extra_args, progress):
     rows = [None] * len(runs)
+    node = {"host": socket.gethostname(), "pid": os.getpid()}
 
     def one(i):
         progress.update(started=1)
         run = runs[i]
         try:
-            rows[i] = run_mission(run, Path(root) / f"{i:03d}_{run.label.replace('/', '_').replace('#', '_')}",
-                                  real_time_factor, extra_args)
+            rows[i] = run_mission(run, Path(root) / folder_name(i, run), real_time_factor, extra_args)
         except Exception as error:  # a runner fault is still a row, with its reason
             rows[i] = make_row(run, None, None, f"runner error: {error!r}", None, 0.0, root)
+        rows[i].update(executor="local", node=node, attempts=1, lost=[])
         progress.update(row=rows[i])
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -374,9 +380,14 @@ def parse_args(argv):
                         help="extra mission.launch arg for every run (repeatable)")
     parser.add_argument("--compare", choices=sorted(COMPARISONS), help="run every mission once per variant")
     parser.add_argument("--out", type=Path, help="keep every run's folder (logs, summaries) here")
+    parser.add_argument("--ray", nargs="?", const="auto", metavar="ADDRESS",
+                        help="run each mission as a task on a Ray cluster: auto (the cluster this machine joined, "
+                             "the default), ray://HOST:10001, or local (start one here); --jobs is then unused")
+    parser.add_argument("--cpus-per-mission", type=float, default=2.0,
+                        help="Ray CPUs a mission takes (the detector and the renderer each want a core)")
     args = parser.parse_args(argv)
-    if args.seeds < 1 or args.jobs < 1 or not 0 < args.real_time_factor <= 100:
-        parser.error("--seeds and --jobs must be >= 1, --real-time-factor in (0, 100]")
+    if args.seeds < 1 or args.jobs < 1 or not 0 < args.real_time_factor <= 100 or args.cpus_per_mission <= 0:
+        parser.error("--seeds and --jobs must be >= 1, --real-time-factor in (0, 100], --cpus-per-mission > 0")
     if any(":=" not in a for a in args.arg):
         parser.error("--arg takes NAME:=VALUE")
     return args
@@ -391,9 +402,23 @@ def main(argv=None):
     extra = dict(a.split(":=", 1) for a in args.arg)
     root = args.out or Path(tempfile.mkdtemp(prefix="run_scenarios_"))
     root.mkdir(parents=True, exist_ok=True)
-    print(f"run_scenarios: {len(runs)} missions, {args.jobs} at a time, real time factor "
-          f"{args.real_time_factor}, folders in {root}", flush=True)
-    rows = run_all(runs, args.jobs, root, args.real_time_factor, extra)
+    progress = Progress(len(runs))
+    if args.ray:
+        from safety_pipeline.tools import ray_runner
+        try:
+            cluster = ray_runner.connect(args.ray)
+        except ray_runner.RayUnavailable as error:
+            print(f"run_scenarios: {error}", file=sys.stderr)
+            return 2
+        print(f"run_scenarios: {len(runs)} missions on Ray ({args.ray}: {cluster}), {args.cpus_per_mission:g} CPUs "
+              f"each, real time factor {args.real_time_factor}, folders in {root}", flush=True)
+        rows = ray_runner.run_all(runs, [folder_name(i, run) for i, run in enumerate(runs)], root,
+                                  args.real_time_factor, extra, args.cpus_per_mission, args.out is not None, progress,
+                                  lambda run, reason: make_row(run, None, None, reason, None, 0.0, root))
+    else:
+        print(f"run_scenarios: {len(runs)} missions, {args.jobs} at a time, real time factor "
+              f"{args.real_time_factor}, folders in {root}", flush=True)
+        rows = run_all(runs, args.jobs, root, args.real_time_factor, extra, progress)
     summary = summarise(rows)
     print(table(rows, summary))
     result = {"runs": rows, "summary": summary, "targets": check_targets(summary)}
