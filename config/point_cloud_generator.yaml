@@ -4,7 +4,7 @@ confidence: 0.3           # detection score threshold, (0, 1)
 iou_thresh: 0.5           # NMS overlap, (0, 1]
 max_detections: 300       # boxes per image
 img_size: 640             # longest image side fed to the network (YOLOv8: letterbox square)
-device: cpu               # cpu | cuda
+device: cpu               # cpu | cuda (a GPU index such as 0 is read as cuda, deprecated)
 half: false               # float16 (cuda only)
 classes: [0]              # class ids kept (YOLOv8 backends; COCO/Okutama person = 0); [] keeps all
 threads: 2                # torch CPU threads (0: torch's default)
@@ -21,3 +21,6 @@ ground_frame: map         # frame whose z = 0 plane is the ground
 point_heights: [-1.0, 3.0]  # m above the ground: triangulated points outside are implausible (wrong disparity)
 publish_image: false      # annotated left image on ~image
 queue_size: 5             # images per side waiting for their partner
+camera_convention: optical  # optical: images' frame_id is the left optical frame; body: a camera body frame (x forward)
+max_stamp_lead: 1.0       # s, images stamped further ahead of now are dropped (before any tf lookup)
+max_stamp_age: 30.0       # s, images stamped further behind now are dropped

@@ -7,7 +7,7 @@
   <arg name="iou_thresh" default="0.5" doc="NMS IoU"/>
   <arg name="max_detections" default="300" doc="boxes per image"/>
   <arg name="img_size" default="640" doc="longest side fed to the network (multiple of 32)"/>
-  <arg name="device" default="cpu" doc="cpu | cuda"/>
+  <arg name="device" default="cpu" doc="cpu | cuda (a GPU index such as 0 is read as cuda, deprecated)"/>
   <arg name="half" default="false" doc="float16 inference (cuda only)"/>
   <arg name="classes" default="[0]" doc="class ids kept by the YOLOv8 backends; [] keeps all"/>
   <arg name="threads" default="2" doc="torch CPU threads (0: torch's default)"/>
@@ -24,7 +24,14 @@
   <arg name="point_heights" default="[-1.0, 3.0]" doc="m above the ground: triangulated points outside are implausible"/>
   <arg name="publish_image" default="false" doc="annotated left image on ~image"/>
   <arg name="queue_size" default="5" doc="images per side waiting for their partner"/>
-  <arg name="stereo" default="/stereo" doc="namespace of left/right image_raw and camera_info"/>
+  <arg name="camera_convention" default="optical" doc="optical: the images' frame is the left optical frame (z forward, x right, y down); body: a camera body frame (x forward, y left, z up)"/>
+  <arg name="max_stamp_lead" default="1.0" doc="s, images stamped further ahead of now are dropped"/>
+  <arg name="max_stamp_age" default="30.0" doc="s, images stamped further behind now are dropped"/>
+  <arg name="stereo" default="/stereo" doc="namespace of the default left/right image_raw and camera_info topics"/>
+  <arg name="left_image" default="$(arg stereo)/left/image_raw" doc="left rectified image (sensor_msgs/Image)"/>
+  <arg name="right_image" default="$(arg stereo)/right/image_raw" doc="right rectified image"/>
+  <arg name="left_info" default="$(arg stereo)/left/camera_info" doc="left camera_info"/>
+  <arg name="right_info" default="$(arg stereo)/right/camera_info" doc="right camera_info"/>
   <arg name="cloud" default="/PointCloud" doc="output PointCloud2"/>
   <arg name="name" default="point_cloud_generator"/>
   <arg name="output" default="screen"/>
@@ -56,10 +63,13 @@
     <rosparam param="point_heights" subst_value="true">$(arg point_heights)</rosparam>
     <param name="publish_image" value="$(arg publish_image)"/>
     <param name="queue_size" value="$(arg queue_size)"/>
-    <remap from="stereo/left/image_raw" to="$(arg stereo)/left/image_raw"/>
-    <remap from="stereo/right/image_raw" to="$(arg stereo)/right/image_raw"/>
-    <remap from="stereo/left/camera_info" to="$(arg stereo)/left/camera_info"/>
-    <remap from="stereo/right/camera_info" to="$(arg stereo)/right/camera_info"/>
+    <param name="camera_convention" value="$(arg camera_convention)"/>
+    <param name="max_stamp_lead" value="$(arg max_stamp_lead)"/>
+    <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
+    <remap from="stereo/left/image_raw" to="$(arg left_image)"/>
+    <remap from="stereo/right/image_raw" to="$(arg right_image)"/>
+    <remap from="stereo/left/camera_info" to="$(arg left_info)"/>
+    <remap from="stereo/right/camera_info" to="$(arg right_info)"/>
     <remap from="PointCloud" to="$(arg cloud)"/>
   </node>
 </launch>

@@ -14,8 +14,8 @@ Point clouds
     numeric type, endianness and padding; ``array_to_cloud`` packs float32 fields.
 
 Images
-    ``image_to_array`` / ``array_to_image`` for ``bgr8``, ``rgb8`` and ``mono8`` without
-    cv_bridge (Debian's cv_bridge is built against numpy 1 and does not import under numpy 2).
+    ``image_to_array`` / ``array_to_image`` for ``bgr8``, ``rgb8``, ``mono8``, ``bgra8`` and
+    ``rgba8`` (ZED; conversion to the first three drops alpha) without cv_bridge (Debian's cv_bridge is built against numpy 1 and does not import under numpy 2).
 
 Every malformed input raises :class:`ConversionError` with a message naming what is wrong.
 """
@@ -194,24 +194,27 @@ def array_to_cloud(points, fields=("x", "y", "z"), header=None):
 
 # --------------------------------------------------------------------------- images
 
-_CHANNELS = {"bgr8": 3, "rgb8": 3, "mono8": 1}
+_CHANNELS = {"bgr8": 3, "rgb8": 3, "mono8": 1, "bgra8": 4, "rgba8": 4}
+_TARGETS = ("bgr8", "rgb8", "mono8")  # what image_to_array converts to
 
 
 def image_to_array(msg, desired_encoding="passthrough"):
-    """Image (bgr8, rgb8, mono8) -> uint8 array (H, W, 3) or (H, W).
+    """Image (bgr8, rgb8, mono8, bgra8, rgba8) -> uint8 array (H, W, channels) or (H, W).
 
-    ``desired_encoding`` 'passthrough' keeps the channel order; 'bgr8', 'rgb8' or 'mono8'
-    converts (colour to mono by the ITU-R BT.601 luma weights).
+    ``desired_encoding`` 'passthrough' keeps the channels as they are; 'bgr8', 'rgb8' or 'mono8'
+    converts (alpha dropped, colour to mono by the ITU-R BT.601 luma weights).
     """
     encoding = msg.encoding
     if encoding not in _CHANNELS:
         raise ConversionError(
             f"image encoding '{encoding}' is not supported (supported: {', '.join(_CHANNELS)})")
-    if desired_encoding != "passthrough" and desired_encoding not in _CHANNELS:
+    if desired_encoding != "passthrough" and desired_encoding not in _TARGETS:
         raise ConversionError(
-            f"desired encoding '{desired_encoding}' is not supported (supported: passthrough, {', '.join(_CHANNELS)})")
+            f"desired encoding '{desired_encoding}' is not supported (supported: passthrough, {', '.join(_TARGETS)})")
     channels = _CHANNELS[encoding]
     height, width, step = int(msg.height), int(msg.width), int(msg.step)
+    if width == 0 or height == 0:
+        raise ConversionError(f"image is empty: width {width}, height {height} (both must be > 0)")
     if step < width * channels:
         raise ConversionError(
             f"image step {step} is smaller than width x channels = {width} x {channels} for {encoding}")
@@ -227,6 +230,10 @@ def image_to_array(msg, desired_encoding="passthrough"):
 def _convert_channels(array, source, target):
     if source == target:
         return np.ascontiguousarray(array)
+    if source in ("bgra8", "rgba8"):  # drop alpha, then as its colour order
+        array, source = array[..., :3], source[:3] + "8"
+        if source == target:
+            return np.ascontiguousarray(array)
     if target == "mono8":
         rgb = array[..., ::-1] if source == "bgr8" else array
         luma = rgb.astype(np.float32) @ np.array([0.299, 0.587, 0.114], dtype=np.float32)
@@ -237,7 +244,7 @@ def _convert_channels(array, source, target):
 
 
 def array_to_image(array, encoding, header=None):
-    """uint8 array (H, W, 3) for bgr8/rgb8 or (H, W) for mono8 -> Image."""
+    """uint8 array (H, W, 3) for bgr8/rgb8, (H, W, 4) for bgra8/rgba8 or (H, W) for mono8 -> Image."""
     if encoding not in _CHANNELS:
         raise ConversionError(
             f"image encoding '{encoding}' is not supported (supported: {', '.join(_CHANNELS)})")

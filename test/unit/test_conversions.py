@@ -155,11 +155,12 @@ def test_array_to_cloud_rejects_wrong_shape():
 
 # ------------------------------------------------------------------ images
 
-@pytest.mark.parametrize("encoding, shape", [("bgr8", (5, 7, 3)), ("rgb8", (5, 7, 3)), ("mono8", (5, 7))])
+@pytest.mark.parametrize("encoding, shape", [("bgr8", (5, 7, 3)), ("rgb8", (5, 7, 3)), ("mono8", (5, 7)),
+                                             ("bgra8", (5, 7, 4)), ("rgba8", (5, 7, 4))])
 def test_image_round_trip(encoding, shape):
     array = np.random.default_rng(1).integers(0, 256, size=shape, dtype=np.uint8)
     msg = conversions.array_to_image(array, encoding, header=Header(frame_id="cam"))
-    assert msg.step == 7 * (3 if len(shape) == 3 else 1)
+    assert msg.step == 7 * (shape[2] if len(shape) == 3 else 1)
     np.testing.assert_array_equal(conversions.image_to_array(msg), array)
 
 
@@ -175,6 +176,18 @@ def test_image_channel_conversions():
     assert grey.shape == (2, 2, 3) and (grey == mono[..., None]).all()
 
 
+@pytest.mark.parametrize("encoding, colour", [("bgra8", [10, 20, 30]), ("rgba8", [30, 20, 10])])
+def test_four_channel_images_drop_alpha(encoding, colour):
+    """ZED cameras publish bgra8 (and rgba8): the alpha channel goes, the colour order is kept."""
+    pixels = np.array([[colour + [255], colour + [0]]], np.uint8)  # 1 x 2, blue 10 green 20 red 30
+    padded = np.hstack([pixels.reshape(1, 8), np.zeros((1, 4), np.uint8)])
+    msg = Image(height=1, width=2, encoding=encoding, step=12, data=padded.tobytes())
+    np.testing.assert_array_equal(conversions.image_to_array(msg, "bgr8"), [[[10, 20, 30]] * 2])
+    np.testing.assert_array_equal(conversions.image_to_array(msg, "rgb8"), [[[30, 20, 10]] * 2])
+    np.testing.assert_array_equal(conversions.image_to_array(msg, "mono8"), [[round(0.299 * 30 + 0.587 * 20 + 0.114 * 10)] * 2])
+    np.testing.assert_array_equal(conversions.image_to_array(msg), pixels)
+
+
 def test_image_with_row_padding():
     array = np.arange(2 * 3, dtype=np.uint8).reshape(2, 3)
     padded = np.hstack([array, np.full((2, 5), 255, np.uint8)])
@@ -187,6 +200,9 @@ def test_image_with_row_padding():
     (lambda m: setattr(m, "step", 5), "step 5 is smaller than width x channels = 2 x 3"),
     (lambda m: setattr(m, "data", m.data[:-1]), "data length 11 does not equal step x height = 6 x 2"),
     (lambda m: setattr(m, "height", 3), "data length 12 does not equal step x height = 6 x 3"),
+    (lambda m: (setattr(m, "height", 0), setattr(m, "width", 0), setattr(m, "step", 0), setattr(m, "data", b"")),
+     "image is empty: width 0, height 0"),
+    (lambda m: setattr(m, "width", 0), "image is empty: width 0, height 2"),
 ])
 def test_malformed_image_raises_naming_the_problem(mutate, message):
     msg = conversions.array_to_image(np.zeros((2, 2, 3), np.uint8), "bgr8")

@@ -7,8 +7,8 @@ import onnx
 import pytest
 from onnx import TensorProto, helper, numpy_helper
 
-from safety_pipeline.core.detection import (DetectorError, OnnxDetector, decode_yolov8, iou_matrix, letterbox,
-                                            make_detector)
+from safety_pipeline.core.detection import (BUILTIN_WARNING, DetectorError, OnnxDetector, decode_yolov8,
+                                            iou_matrix, letterbox, make_detector)
 from safety_pipeline.tools.detector_data import SceneMaker
 
 from conftest import REPO
@@ -83,6 +83,7 @@ def test_onnx_backend_letterbox_nms_and_batch(tmp_path):
     assert sorted(every.classes.tolist()) == [0, 0, 1, 2]
     capped = make_detector("onnx", str(path), confidence=0.25, max_detections=1, classes=None).detect(images[:1])[0]
     assert capped.scores.tolist() == pytest.approx([0.9])
+    assert detector.warning == ""  # no start-up caveat: the user's own model
 
 
 def test_onnx_half_needs_a_float16_export(tmp_path):
@@ -117,6 +118,8 @@ def test_ultralytics_backend_without_the_package_says_what_to_install(tmp_path):
 def test_builtin_detector_finds_people_on_fresh_renders():
     """Scene and ground seeds used neither by training nor by eval_detector."""
     detector = make_detector("builtin", str(WEIGHTS), confidence=0.3)
+    assert detector.warning == BUILTIN_WARNING  # the node shows it once at start-up
+    assert "synthetic renders" in BUILTIN_WARNING and "backend onnx" in BUILTIN_WARNING
     maker = SceneMaker(range(3000, 3003))
     hits = people = false = 0
     for seed in range(6):

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from safety_pipeline.core.detection import Boxes
-from safety_pipeline.core.stereo import (GeometryError, StereoGeometry, StereoMatcher, centres, intersect_plane,
-                                         match_boxes, refine_disparity, triangulate)
-from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
+from safety_pipeline.core.stereo import (GeometryError, StereoGeometry, StereoMatcher, centres, frame_from_optical,
+                                         intersect_plane, match_boxes, refine_disparity, triangulate)
+from safety_pipeline.sim.camera import BASE_TO_CAMERA, StereoCamera, optical_pose, transform, vehicle_pose
 from safety_pipeline.sim.renderer import StereoRenderer
 
 CAMERA = StereoCamera(baseline=0.12)
@@ -39,8 +39,6 @@ def test_geometry_from_camera_info_P():
         StereoGeometry.from_P(np.zeros(11), CAMERA.P(True))
     with pytest.raises(GeometryError, match="not a rectified projection"):
         StereoGeometry.from_P(np.zeros(12), CAMERA.P(True))
-    with pytest.raises(GeometryError, match="must be below"):
-        StereoGeometry.from_P(CAMERA.P(True), CAMERA.P())  # left and right swapped
     bad = CAMERA.P(True).copy()
     bad[1, 2] += 5  # another principal row: not rectified
     with pytest.raises(GeometryError, match="cy"):
@@ -214,3 +212,63 @@ def test_a_person_unmatched_in_both_images_gets_one_fallback_point():
     none = np.zeros((0, 2), np.int64)
     result = matcher.points(GEOMETRY, left, right, none, np.array([0, 1]), np.array([0]), np.zeros(0), T)
     assert result.fallback == 1 and result.left_index.tolist() == [0]  # the best left box; its twin and the right one dropped
+
+
+def test_right_P03_of_either_sign_gives_the_same_geometry():
+    """sensor_msgs/CameraInfo puts -fx * baseline in the right P[0,3]; some drivers write +fx * baseline."""
+    flipped = CAMERA.P(True).copy()
+    flipped[0, 3] = -flipped[0, 3]
+    assert flipped[0, 3] > 0
+    geometry = StereoGeometry.from_P(CAMERA.P(), flipped)
+    assert geometry.fx_baseline == pytest.approx(FB)
+    np.testing.assert_allclose(geometry.P_right, GEOMETRY.P_right)
+    point = np.array([[0.7, -0.4, 9.0]])
+    pixels = [(np.column_stack([point, [1.0]]) @ P.T)[:, :2] / point[:, 2:] for P in (GEOMETRY.P_left, GEOMETRY.P_right)]
+    np.testing.assert_allclose(triangulate(geometry, *pixels), point, atol=1e-9)
+    # a left camera with its own Tx: the baseline is the difference
+    shifted = [CAMERA.P().copy(), CAMERA.P(True).copy()]
+    for P in shifted:
+        P[0, 3] += 30.0
+    assert StereoGeometry.from_P(*shifted).fx_baseline == pytest.approx(FB)
+
+
+def test_zero_right_P03_names_P03_and_gazebo_hackbaseline():
+    with pytest.raises(GeometryError, match=r"right P\[0,3\] is 0.0 \(left 0.0\): no stereo baseline.*"
+                                            r"<hackBaseline>BASELINE_M</hackBaseline>"):
+        StereoGeometry.from_P(CAMERA.P(), CAMERA.P())
+
+
+def test_body_convention_turns_optical_axes_into_x_forward_y_left_z_up():
+    T = frame_from_optical("body")
+    np.testing.assert_array_equal(frame_from_optical("optical"), np.eye(4))
+    # optical z (forward) -> body x, optical x (right) -> body -y, optical y (down) -> body -z
+    R = T[:3, :3]
+    np.testing.assert_array_equal(R @ [0, 0, 1], [1, 0, 0])
+    np.testing.assert_array_equal(R @ [1, 0, 0], [0, -1, 0])
+    np.testing.assert_array_equal(R @ [0, 1, 0], [0, 0, -1])
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    # the simulator's camera: base_link -> stereo_cam (body, the authors' q = (0, 0.707, 0, 0.707)) -> optical
+    T_base_body = transform((0.1, 0.0, -0.05), BASE_TO_CAMERA)
+    T_base_optical = optical_pose(np.eye(4), (0.1, 0.0, -0.05))
+    np.testing.assert_allclose(T_base_body @ T, T_base_optical, atol=1e-12)
+    with pytest.raises(ValueError, match="not one of optical, body"):
+        frame_from_optical("ned")
+
+
+def test_ground_fallback_through_a_body_frame_lands_on_the_ground():
+    """The pose of the images' body frame in the ground frame, times frame_from_optical("body"), is the
+    optical pose: fallback points land on the plane and map back the same in either convention."""
+    T_map_base = vehicle_pose(1.0, 2.0, 10.0, 0.3)
+    T_map_body = T_map_base @ transform((0.0, 0.0, 0.0), BASE_TO_CAMERA)
+    T_map_optical = optical_pose(T_map_base, (0.0, 0.0, 0.0))
+    left = Boxes(np.array([box(200, 150), box(400, 300)], np.float32), np.array([0.8, 0.7], np.float32), np.zeros(2, int))
+    matcher = StereoMatcher(min_range=2.0, max_range=40.0, fallback_height=0.85)
+    none = np.zeros(0, np.int64)
+    results = [matcher.points(GEOMETRY, left, Boxes.empty(), np.zeros((0, 2), np.int64), np.arange(2), none,
+                              np.zeros(0), T) for T in (T_map_optical, T_map_body @ frame_from_optical("body"))]
+    np.testing.assert_allclose(results[0].points, results[1].points, atol=1e-9)
+    assert results[0].fallback == 2
+    body = results[1].points @ frame_from_optical("body")[:3, :3].T  # what the node publishes in the body frame
+    world = body @ T_map_body[:3, :3].T + T_map_body[:3, 3]
+    np.testing.assert_allclose(world[:, 2], 0.85, atol=1e-9)
+    assert np.all(body[:, 0] > 5.0)  # ahead of the camera: body x along the view

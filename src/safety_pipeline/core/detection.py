@@ -13,6 +13,7 @@ returns one :class:`Boxes` per image. Backends:
 - ``ultralytics``: a YOLOv8 ``.pt`` through the ultralytics package, when it is installed.
 
 Bad weights, a missing package or an unusable device raise :class:`DetectorError` naming the cause.
+Each detector's ``warning`` is a caveat to show once at start-up ("" when there is none).
 """
 import ast
 from dataclasses import dataclass
@@ -27,6 +28,9 @@ LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
 NON_PEAK_WEIGHT = 0.5  # score of a cell that is not a 3x3 heat peak, relative to its heat
 VOTE_IOU = 0.6         # a kept box becomes the heat-weighted mean of the cell boxes overlapping it this much
 VOTE_FLOOR = 0.05      # heat from which a cell's box votes (or the confidence, if lower)
+BUILTIN_WARNING = ("the builtin detector is trained on the simulator's synthetic renders only and is not meant "
+                   "for real cameras: there use a YOLOv8 model trained on real aerial images through backend onnx "
+                   "(README, point_cloud_generator: Your own YOLOv8 weights)")
 
 
 class DetectorError(RuntimeError):
@@ -91,6 +95,7 @@ def _check_weights(weights):
 
 class BuiltinDetector:
     """The project's CentreNet person detector (torch)."""
+    warning = BUILTIN_WARNING
 
     def __init__(self, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
                  device="cpu", half=False):
@@ -196,6 +201,7 @@ def decode_yolov8(output, confidence, classes=None):
 
 class OnnxDetector:
     """A YOLOv8 ONNX export through onnxruntime (letterbox, class filter, NMS)."""
+    warning = ""
 
     def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
                  device="cpu", half=False, classes=None):
@@ -256,6 +262,7 @@ def _names(text):
 
 class UltralyticsDetector:
     """A YOLOv8 ``.pt`` through the ultralytics package (the paper's way)."""
+    warning = ""
 
     def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
                  device="cpu", half=False, classes=None):

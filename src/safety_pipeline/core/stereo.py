@@ -1,8 +1,11 @@
 """Stereo matching of left/right detections and their triangulation (rectified pair, ROS-free).
 
 Geometry comes from the two CameraInfo ``P`` matrices of a rectified pair: a point at depth Z
-(left optical frame) appears in both images on the same row, ``(Tx_left - Tx_right) / Z`` pixels
-apart (the disparity, after removing each image's principal point), ``Tx = P[0, 3]``.
+(left optical frame) appears in both images on the same row, ``fx * baseline / Z`` pixels
+apart (the disparity, after removing each image's principal point). The baseline is
+``|Tx_right - Tx_left| / fx`` (``Tx = P[0, 3]``): sensor_msgs/CameraInfo gives the right camera
+``Tx = -fx * baseline``, some drivers the opposite sign; the right camera is taken on the left
+optical frame's +x either way.
 
 1. :func:`match_boxes` pairs detections one-to-one by the Hungarian method
    (``scipy.optimize.linear_sum_assignment``) over the pairs that satisfy the epipolar constraint
@@ -58,14 +61,18 @@ class StereoGeometry:
         if not (np.isclose(P[0][0, 0], P[1][0, 0]) and np.isclose(P[0][1, 1], P[1][1, 1])
                 and np.isclose(P[0][1, 2], P[1][1, 2])):
             raise GeometryError("left and right P differ in fx, fy or cy: not a rectified pair")
-        geometry = StereoGeometry(P[0], P[1])
-        if geometry.fx_baseline <= 0:
-            raise GeometryError(f"P[0, 3] of the right camera ({P[1][0, 3]}) must be below the left's "
-                                f"({P[0][0, 3]}): the right camera lies on the left optical frame's +x")
-        return geometry
+        fx_baseline = abs(P[1][0, 3] - P[0][0, 3])
+        if fx_baseline < 1e-6 * P[0][0, 0]:
+            raise GeometryError(
+                f"right P[0,3] is {P[1][0, 3]} (left {P[0][0, 3]}): no stereo baseline; the right camera's "
+                "P[0,3] must be -fx * baseline (m). A Gazebo stereo camera publishes 0 without hackBaseline: "
+                "add <hackBaseline>BASELINE_M</hackBaseline> to its camera plugin in the SDF/URDF")
+        P[1][0, 3] = P[0][0, 3] - fx_baseline  # the sign of sensor_msgs/CameraInfo
+        return StereoGeometry(P[0], P[1])
 
     @property
     def fx_baseline(self):
+        """fx * baseline (> 0)."""
         return self.P_left[0, 3] - self.P_right[0, 3]
 
     def disparity(self, u_left, u_right):
@@ -77,6 +84,22 @@ class StereoGeometry:
     def depth(self, disparity):
         with np.errstate(divide="ignore"):
             return np.where(disparity > 0, self.fx_baseline / np.maximum(disparity, 1e-12), np.inf)
+
+
+# Rotation of the left optical frame (z forward, x right, y down) into the camera body frame at the
+# same origin (REP 103: x forward, y left, z up): body x = optical z, y = -optical x, z = -optical y.
+BODY_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+CONVENTIONS = ("optical", "body")
+
+
+def frame_from_optical(convention):
+    """4x4 transform left optical frame -> the images' frame of ``convention`` (one of CONVENTIONS)."""
+    if convention not in CONVENTIONS:
+        raise ValueError(f"camera convention {convention!r} is not one of {', '.join(CONVENTIONS)}")
+    T = np.eye(4)
+    if convention == "body":
+        T[:3, :3] = BODY_FROM_OPTICAL
+    return T
 
 
 def centres(xyxy):

@@ -4,13 +4,17 @@ Each image is paired with the other side's image of the closest stamp within ``~
 (images further apart are never matched: a warning says so); each must agree with the latest
 camera_info of its side. Both images go through the detector as one batch, the
 detections are matched (core ``StereoMatcher``) and triangulated into ``PointCloud`` (x, y, z,
-confidence; the left optical frame, the images' stamp). With ``~ground_fallback`` detections seen
+confidence; the images' frame and stamp: the left optical frame, or with ``~camera_convention``
+body the camera body frame of the images' frame_id). With ``~ground_fallback`` detections seen
 in one image only, or with an implausible disparity, are placed on a horizontal plane of
-``~ground_frame`` through tf.
+``~ground_frame`` through tf. Images stamped too far from now are dropped before any tf lookup,
+and every callback drops what it cannot handle with one throttled error: the node keeps running.
 """
 import collections
+import functools
 import threading
 import time
+import traceback
 
 import cv2
 import numpy as np
@@ -21,13 +25,47 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from safety_pipeline import conversions
 from safety_pipeline.core.detection import BACKENDS, DetectorError, make_detector
-from safety_pipeline.core.stereo import GeometryError, StereoGeometry, StereoMatcher
+from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import ParameterError, finite, get_param, ignore_params
 from safety_pipeline.sim.camera import transform
 
 FIELDS = ("x", "y", "z", "confidence")
 LOG_PERIOD = 10.0  # s between repeats of one identical error line
+CROWD_DETECTIONS = 100  # a ~max_detections below this can cap the people of a crowd in view
+# The authors' topic parameters: topics are remapped here (launch arg, remapped name)
+AUTHORS_TOPICS = {"camera0_topic": ("left_image", "stereo/left/image_raw"),
+                  "camera0_info_topic": ("left_info", "stereo/left/camera_info"),
+                  "camera1_topic": ("right_image", "stereo/right/image_raw"),
+                  "camera1_info_topic": ("right_info", "stereo/right/camera_info")}
+AUTHORS_IGNORED = {
+    "thickness": "the annotated ~image draws 1 px boxes",
+    "font_scale": "the annotated ~image writes its scores at one fixed size",
+    "agnostic_nms": "NMS is per class; with ~classes [0] (people only) that is class-agnostic NMS",
+    "matching_distance_coefficient": "stereo matching is the epipolar assignment tuned by ~row_tolerance, "
+                                     "~size_weight and ~appearance_weight",
+    "publish_image_topic0": "the annotated image is published on ~image: remap that name",
+    "detected_objects_topic0": "the detections are published on ~detections/left and ~detections/right "
+                               "(safety_pipeline/Detections): remap those names",
+}
+
+
+def _gpu_index(value):
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def guarded(callback):
+    """A subscriber callback that logs (throttled) and drops whatever it raises: the node never dies."""
+    @functools.wraps(callback)
+    def run(self, msg, side):
+        try:
+            callback(self, msg, side)
+        except Exception as error:  # noqa: BLE001 -- the last line of defence of a running node
+            where = traceback.extract_tb(error.__traceback__)[-1]
+            rospy.logerr_throttle(LOG_PERIOD, f"point_cloud_generator: failed on a {side} {type(msg).__name__} "
+                                              f"(dropped): {type(error).__name__}: {error} (in {where.name}, "
+                                              f"line {where.lineno})")
+    return run
 
 
 class PointCloudGenerator:
@@ -41,9 +79,16 @@ class PointCloudGenerator:
         confidence = get_param("confidence", 0.3, float, lambda v: 0.0 < v < 1.0, "in (0, 1)")
         iou_thresh = get_param("iou_thresh", 0.5, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
         max_detections = get_param("max_detections", 300, int, lambda v: v >= 1, ">= 1")
+        if max_detections < CROWD_DETECTIONS:
+            rospy.logwarn(f"parameter ~max_detections = {max_detections} is unsafe: it caps the people seen per "
+                          f"image, and in a crowd of more the lower-scoring ones get no point (the landing "
+                          f"site may hold people the map does not); keep 300 (the default)")
         img_size = get_param("img_size", 640, int, lambda v: 32 <= v <= 4096 and v % 32 == 0,
                              "a multiple of 32 in [32, 4096]")
-        device = get_param("device", "cpu", str, lambda v: v in ("cpu", "cuda"), "cpu or cuda")
+        device = get_param("device", "cpu", object, lambda v: v in ("cpu", "cuda") or _gpu_index(v),
+                           "cpu, cuda or a GPU index (int >= 0, read as cuda)")
+        if not isinstance(device, str):
+            device = self._device_of_index(device)
         half = get_param("half", False, bool)
         classes = get_param("classes", [0], list, lambda v: all(isinstance(c, int) and c >= 0 for c in v),
                             "a list of class ids >= 0 (empty: all classes)")
@@ -58,6 +103,15 @@ class PointCloudGenerator:
                                   lambda v: len(v) == 2 and all(isinstance(h, (int, float)) for h in v) and v[0] < v[1],
                                   "[lowest, highest] m above the ground, lowest < highest")
         self.publish_image = get_param("publish_image", False, bool)
+        convention = get_param("camera_convention", "optical", str, lambda v: v in CONVENTIONS,
+                               "one of " + ", ".join(CONVENTIONS))
+        self.T_frame_optical = frame_from_optical(convention)
+        self.max_lead = get_param("max_stamp_lead", 1.0, float, finite(lambda v: v >= 0), ">= 0 s")
+        self.max_age = get_param("max_stamp_age", 30.0, float, finite(lambda v: v > 0), "> 0 s")
+        ignore_params(AUTHORS_IGNORED)
+        ignore_params({name: f"topics are set by remapping: launch arg {arg}:="
+                             f"{rospy.get_param('~' + name, '<topic>')} (remaps {topic})"
+                       for name, (arg, topic) in AUTHORS_TOPICS.items()})
         self.matcher = StereoMatcher(
             row_tolerance=get_param("row_tolerance", 5.0, float, *positive),
             min_range=min_range, max_range=max_range,
@@ -75,8 +129,11 @@ class PointCloudGenerator:
                                           device, half, classes or None)
         except DetectorError as error:
             raise ParameterError(f"parameter ~weights / ~backend: {error}") from None
+        if self.detector.warning:
+            rospy.logwarn(f"point_cloud_generator: {self.detector.warning}")
         self.names = self.detector.names or ["person"]
         self.info = {"left": None, "right": None}
+        self.quiet_until = {}  # _reject key -> monotonic time of its next allowed line
 
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
@@ -93,11 +150,43 @@ class PointCloudGenerator:
                                             buff_size=1 << 24) for side in ("left", "right")]
         rospy.loginfo("point_cloud_generator: backend %s, weights %s, classes %s", backend, weights, self.names)
 
-    def _reject(self, what, reason):
-        rospy.logerr_throttle_identical(LOG_PERIOD, f"point_cloud_generator: dropped {what}: {reason}")
+    @staticmethod
+    def _device_of_index(index):
+        """The authors' ``device`` (a GPU index) as cuda, or cpu when torch sees no CUDA device."""
+        import torch
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+        rospy.logwarn(f"parameter ~device = {index} (a GPU index) is deprecated: read as ~device = {device}"
+                      f"{'' if device == 'cuda' else ' because torch sees no CUDA device'}; set ~device to cpu "
+                      f"or cuda instead")
+        return device
 
+    def _reject(self, what, reason, key=None):
+        """One error line: identical lines at most every LOG_PERIOD, or with ``key`` (for reasons whose text
+        changes with every message) one line per key and LOG_PERIOD."""
+        line = f"point_cloud_generator: dropped {what}: {reason}"
+        if key is None:
+            rospy.logerr_throttle_identical(LOG_PERIOD, line)
+        elif time.monotonic() >= self.quiet_until.get(key, 0.0):
+            self.quiet_until[key] = time.monotonic() + LOG_PERIOD
+            rospy.logerr(line)
+
+    @guarded
     def on_info(self, msg, side):
         self.info[side] = msg
+
+    def _stamp_problem(self, stamp):
+        """``(kind, why)`` of an image stamp too far ahead of now or behind it, or None."""
+        now = rospy.Time.now()
+        lead = (stamp - now).to_sec()
+        if lead > self.max_lead:
+            return "ahead", (f"stamp {stamp.to_sec():.3f} s is {lead:.3f} s ahead of now ({now.to_sec():.3f} s), "
+                             f"more than ~max_stamp_lead {self.max_lead} s: check the camera driver's clock "
+                             f"(or, with /use_sim_time, that /clock runs)")
+        if -lead > self.max_age:
+            return "behind", (f"stamp {stamp.to_sec():.3f} s is {-lead:.3f} s behind now ({now.to_sec():.3f} s), "
+                              f"more than ~max_stamp_age {self.max_age} s: check the camera driver's clock "
+                              f"(or /use_sim_time)")
+        return None
 
     def _image(self, msg, side):
         """BGR array of one image, or None (with one error line) when it cannot be used."""
@@ -117,8 +206,14 @@ class PointCloudGenerator:
             return None
         return array
 
+    @guarded
     def on_image(self, msg, side):
         """Pair each image with the other side's image of the closest stamp within ~max_stereo_skew."""
+        problem = self._stamp_problem(msg.header.stamp)  # before any tf lookup: tf2 crashes on stamps >= 2^31 s
+        if problem:
+            topic = self.image_subs[side == "right"].name
+            self._reject(f"image on {topic}", problem[1], key=(topic, problem[0]))
+            return
         other = "right" if side == "left" else "left"
         stamp = msg.header.stamp.to_sec()
         with self.pending_lock:
@@ -167,7 +262,7 @@ class PointCloudGenerator:
         result = self.matcher.points(geometry, boxes_left, boxes_right, pairs, lone_l, lone_r, disparities,
                                      T_ground_camera)
         t3 = time.perf_counter()
-        points = np.column_stack([result.points, result.confidence]) if len(result.points) else np.zeros((0, 4))
+        points = np.column_stack([result.points @ self.T_frame_optical[:3, :3].T, result.confidence])
         self.cloud_pub.publish(conversions.array_to_cloud(points, FIELDS, header))
         for side, msg, boxes in (("left", left_msg, boxes_left), ("right", right_msg, boxes_right)):
             self.detection_pubs[side].publish(self._detections(msg.header, boxes))
@@ -180,7 +275,8 @@ class PointCloudGenerator:
             points=len(result.points)))
 
     def _ground_pose(self, header):
-        """4x4 left optical frame -> ~ground_frame at the images' stamp, or None (a warning)."""
+        """4x4 left optical frame -> ~ground_frame at the images' stamp (through the images' frame), or
+        None (a warning)."""
         try:
             tf = self.tf_buffer.lookup_transform(self.ground_frame, header.frame_id, header.stamp, rospy.Duration(0.05))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
@@ -188,7 +284,7 @@ class PointCloudGenerator:
                                                f"{self.ground_frame} -> {header.frame_id}: {error}")
             return None
         t, q = tf.transform.translation, tf.transform.rotation
-        return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
+        return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w)) @ self.T_frame_optical
 
     def _detections(self, header, boxes):
         msg = Detections(header=header)
