@@ -2,9 +2,14 @@
 """Drives the real point_cloud_generator: on sim_world's renders (camera 10 m over the small crowd)
 its cloud lies within 0.5 m of the ground-truth people (>= 85 % of the points, median <= 0.3 m)
 and >= 85 % of the people in view get a point; a second instance on /input/stereo
-gets hand-made pairs: bad encodings, size mismatches, a camera_info without a usable P and skewed
-stamps are dropped with their reason while good pairs still come through; bad start-up
-parameters (missing weights, missing ultralytics, out-of-range values) stop the node naming them."""
+gets hand-made pairs: bad encodings, size mismatches, a camera_info without a usable P, a right
+P[0,3] of 0 (Gazebo without hackBaseline), stamps far from now, empty images, a pair that makes the
+matcher fail and skewed stamps are dropped with their reason (read from /rosout) while the next good
+pair gives the same cloud as before; bgra8/rgba8 images and a positive right P[0,3] give the cloud
+of bgr8 and the usual sign; a third instance in the camera body convention gives, through tf, the
+same points as the optical one (triangulated and on the ground plane); the authors' parameters load
+with one warning each; bad start-up parameters (missing weights, missing ultralytics, out-of-range
+values) stop the node naming them."""
 import itertools
 import queue
 import subprocess
@@ -12,6 +17,7 @@ import time
 import unittest
 
 import numpy as np
+import rosnode
 import rospkg
 import rospy
 import rostest
@@ -25,6 +31,8 @@ from safety_pipeline import conversions
 from safety_pipeline.msg import Detections, People, PointCloudGeneratorDebug
 from safety_pipeline.sim.camera import StereoCamera, transform
 from safety_pipeline.tools.detector_data import SceneMaker
+
+from rostest_helpers import wait_for
 
 ALTITUDE = 10.0
 FIELDS = ("x", "y", "z", "confidence")
@@ -51,6 +59,80 @@ def camera_info(camera, right, header, P=None):
     info.D, info.K, info.R = [0.0] * 5, camera.K.ravel().tolist(), np.eye(3).ravel().tolist()
     info.P = list(camera.P(right).ravel()) if P is None else P
     return info
+
+
+class Feeder:
+    """Hand-made stereo pairs into one instance (its image and camera_info topics), its clouds and
+    its /rosout lines."""
+
+    def __init__(self, prefix, left_image, right_image, cloud, logs, node, frame="stereo_cam_optical"):
+        self.camera, self.frame, self.logs, self.node = StereoCamera(), frame, logs, node
+        self.scene = SceneMaker(range(3100, 3101)).make(7_100_000_000, altitude=ALTITUDE)
+        self.clouds = Collector(cloud, PointCloud2)
+        self.info_pubs = [rospy.Publisher(f"{prefix}/{s}/camera_info", CameraInfo, queue_size=10)
+                          for s in ("left", "right")]
+        self.image_pubs = [rospy.Publisher(f"{prefix}/{s}/{topic}", Image, queue_size=10)
+                           for s, topic in (("left", left_image), ("right", right_image))]
+        wait_for(lambda: all(p.get_num_connections() for p in self.info_pubs + self.image_pubs), 30,
+                 f"{node} to subscribe")
+        self.last = rospy.Time(0)
+
+    @staticmethod
+    def standard(logs):
+        return Feeder("/input/stereo", "image_raw", "image_raw", "/input/PointCloud", logs, "/pcg_input")
+
+    def send(self, left, right, infos=None, skew=0.0, left_encoding="bgr8", right_encoding="bgr8", stamp=None):
+        """Both camera_infos, then both images (stamped now, later than the last pair); the stamp."""
+        wait_for(lambda: rospy.Time.now() > self.last + rospy.Duration(0.5), 10, "the clock")
+        stamp = rospy.Time.now() if stamp is None else stamp
+        self.last = max(self.last, rospy.Time.now())
+        header = Header(stamp=stamp, frame_id=self.frame)
+        right_header = Header(stamp=stamp + rospy.Duration(skew), frame_id=self.frame)
+        infos = infos or [camera_info(self.camera, False, header), camera_info(self.camera, True, right_header)]
+        for pub, info in zip(self.info_pubs, infos):
+            pub.publish(info)
+        time.sleep(0.3)
+        for pub, array, encoding, h in ((self.image_pubs[0], left, left_encoding, header),
+                                        (self.image_pubs[1], right, right_encoding, right_header)):
+            msg = Image(header=h, height=array.shape[0], width=array.shape[1], encoding=encoding,
+                        step=array.shape[1] * (array.shape[2] if array.ndim == 3 else 1),
+                        data=np.ascontiguousarray(array).tobytes())
+            pub.publish(msg)
+        return stamp
+
+    def expect_log(self, text, level=Log.ERROR):
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            try:
+                log = self.logs.items.get(timeout=1.0)
+            except queue.Empty:
+                continue
+            if log.name == self.node and text in log.msg:
+                assert log.level == level, log.msg
+                return log.msg
+        raise AssertionError(f"no log line containing {text!r} from {self.node}")
+
+    def expect_cloud(self, stamp):
+        while True:
+            cloud = self.clouds.next()
+            if cloud.header.stamp == stamp:
+                return cloud
+            assert cloud.header.stamp < stamp, "a dropped pair produced a cloud"
+
+    @staticmethod
+    def points(cloud):
+        return conversions.cloud_to_array(cloud, FIELDS)
+
+    def reference(self):
+        """The cloud of the scene's good pair (and the log drained): what every later good pair must give."""
+        points = self.points(self.expect_cloud(self.send(self.scene.left, self.scene.right)))
+        assert len(points) > 3, points
+        self.logs.drain()
+        return points
+
+    def expect_same_cloud(self, reference):
+        np.testing.assert_array_equal(self.points(self.expect_cloud(self.send(self.scene.left, self.scene.right))),
+                                      reference)
 
 
 class TestPointCloudGenerator(unittest.TestCase):
@@ -138,68 +220,135 @@ class TestPointCloudGenerator(unittest.TestCase):
         self.assertGreater(report.matched, 0)
 
     def test_bad_input_is_dropped_with_its_reason_and_good_pairs_still_work(self):
-        camera = StereoCamera()
-        scene = SceneMaker(range(3100, 3101)).make(7_100_000_000, altitude=ALTITUDE)
-        self.assertGreater(int((~scene.ignore).sum()), 3)
-        cloud_sub = Collector("/input/PointCloud", PointCloud2)
-        info_pubs = [rospy.Publisher(f"/input/stereo/{s}/camera_info", CameraInfo, queue_size=10) for s in ("left", "right")]
-        image_pubs = [rospy.Publisher(f"/input/stereo/{s}/image_raw", Image, queue_size=10) for s in ("left", "right")]
-        deadline = time.monotonic() + 30
-        while any(p.get_num_connections() == 0 for p in info_pubs + image_pubs) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        base = [rospy.Time.now() + rospy.Duration(10.0)]
-
-        def send(left, right, infos=None, skew=0.0, left_encoding="bgr8"):
-            base[0] += rospy.Duration(1.0)
-            header = Header(stamp=base[0], frame_id="stereo_cam_optical")
-            right_header = Header(stamp=base[0] + rospy.Duration(skew), frame_id="stereo_cam_optical")
-            infos = infos or [camera_info(camera, False, header), camera_info(camera, True, right_header)]
-            for pub, info in zip(info_pubs, infos):
-                pub.publish(info)
-            time.sleep(0.3)
-            left_msg = conversions.array_to_image(left, "bgr8", header)
-            left_msg.encoding = left_encoding
-            image_pubs[0].publish(left_msg)
-            image_pubs[1].publish(conversions.array_to_image(right, "bgr8", right_header))
-            return base[0]
-
-        def expect_log(text, level=Log.ERROR):
-            deadline = time.monotonic() + 20
-            while time.monotonic() < deadline:
-                try:
-                    log = self.logs.items.get(timeout=1.0)
-                except queue.Empty:
-                    continue
-                if log.name == "/pcg_input" and text in log.msg:
-                    self.assertEqual(log.level, level, log.msg)
-                    return log.msg
-            self.fail(f"no log line containing {text!r} from /pcg_input")
-
-        def expect_cloud(stamp):
-            while True:
-                cloud = cloud_sub.next()
-                if cloud.header.stamp == stamp:
-                    return cloud
-                self.assertLess(cloud.header.stamp, stamp, "a dropped pair produced a cloud")
-
-        good = send(scene.left, scene.right)
-        self.assertGreater(expect_cloud(good).width, 3)
-        self.logs.drain()
-        send(scene.left, scene.right, left_encoding="16UC1")
-        expect_log("dropped image on /input/stereo/left/image_raw: image encoding '16UC1' is not supported")
+        feed = Feeder.standard(self.logs)
+        camera, scene = feed.camera, feed.scene
+        reference = feed.reference()
+        feed.send(scene.left, scene.right, left_encoding="16UC1")
+        feed.expect_log("dropped image on /input/stereo/left/image_raw: image encoding '16UC1' is not supported")
         small = np.ascontiguousarray(scene.right[::2, ::2])
         header = Header(frame_id="stereo_cam_optical")
         small_info = camera_info(StereoCamera(width=320, height=240), True, header)
-        send(scene.left, small, infos=[camera_info(camera, False, header), small_info])
-        expect_log("dropped stereo pair: left image is 640x480, right 320x240")
-        send(scene.left, small)
-        expect_log("dropped image on /input/stereo/right/image_raw: image is 320x240 but its camera_info says 640x480")
-        send(scene.left, scene.right, infos=[camera_info(camera, False, header), camera_info(camera, True, header, [0.0] * 12)])
-        expect_log("dropped stereo pair: camera_info without a usable P: right P is not a rectified projection")
-        send(scene.left, scene.right, skew=0.5)
-        expect_log("stereo pair not matched", Log.WARN)
-        good = send(scene.left, scene.right)  # the node kept running: the next good pair comes through
-        self.assertGreater(expect_cloud(good).width, 3)
+        feed.send(scene.left, small, infos=[camera_info(camera, False, header), small_info])
+        feed.expect_log("dropped stereo pair: left image is 640x480, right 320x240")
+        feed.send(scene.left, small)
+        feed.expect_log("dropped image on /input/stereo/right/image_raw: image is 320x240 but its camera_info says 640x480")
+        feed.send(scene.left, scene.right, infos=[camera_info(camera, False, header),
+                                                  camera_info(camera, True, header, [0.0] * 12)])
+        feed.expect_log("dropped stereo pair: camera_info without a usable P: right P is not a rectified projection")
+        feed.send(scene.left, scene.right, skew=-0.5)
+        feed.expect_log("stereo pair not matched", Log.WARN)
+        feed.expect_same_cloud(reference)  # the node kept running: the next good pair comes through alike
+
+    def test_zed_bgra8_and_rgba8_images_give_the_cloud_of_bgr8(self):
+        feed = Feeder.standard(self.logs)
+        reference = feed.reference()
+        alpha = np.full(feed.scene.left.shape[:2] + (1,), 255, np.uint8)
+        left = np.concatenate([feed.scene.left, alpha], axis=2)             # bgra8
+        right = np.concatenate([feed.scene.right[..., ::-1], alpha], axis=2)  # rgba8
+        stamp = feed.send(left, right, left_encoding="bgra8", right_encoding="rgba8")
+        self.assertTrue(np.array_equal(feed.points(feed.expect_cloud(stamp)), reference))
+
+    def test_right_P03_of_either_sign_and_gazebo_zero(self):
+        feed = Feeder.standard(self.logs)
+        reference = feed.reference()
+        header = Header(frame_id="stereo_cam_optical")
+        flipped = camera_info(feed.camera, True, header)
+        flipped.P = list(flipped.P)
+        flipped.P[3] = -flipped.P[3]  # +fx * baseline, as some RealSense drivers publish
+        self.assertGreater(flipped.P[3], 0)
+        stamp = feed.send(feed.scene.left, feed.scene.right, infos=[camera_info(feed.camera, False, header), flipped])
+        np.testing.assert_allclose(feed.points(feed.expect_cloud(stamp)), reference, atol=1e-4)
+        gazebo = camera_info(feed.camera, False, header)  # the right camera without hackBaseline: P[0,3] = 0
+        feed.send(feed.scene.left, feed.scene.right, infos=[camera_info(feed.camera, False, header), gazebo])
+        message = feed.expect_log("dropped stereo pair: camera_info without a usable P: right P[0,3] is 0.0")
+        self.assertIn("<hackBaseline>", message)
+        feed.expect_same_cloud(reference)  # no cloud from the Gazebo pair, and the next pair is right
+
+    def test_stamps_far_from_now_are_dropped_before_tf(self):
+        feed = Feeder.standard(self.logs)
+        reference = feed.reference()
+        feed.send(feed.scene.left, feed.scene.right, stamp=rospy.Time(4_000_000_000))  # >= 2^31 s: tf2 segfaulted
+        message = feed.expect_log("stamp 4000000000.000 s is")
+        self.assertIn("ahead of now", message)
+        self.assertIn("~max_stamp_lead 1.0 s", message)
+        self.assertIn("/pcg_input", rosnode.get_node_names())
+        feed.expect_same_cloud(reference)
+        wait_for(lambda: rospy.Time.now().to_sec() > 20.0, 60, "20 s of sim time")
+        feed.send(feed.scene.left, feed.scene.right, stamp=rospy.Time.now() - rospy.Duration(10.0))
+        self.assertIn("~max_stamp_age 5.0 s", feed.expect_log("behind now"))  # 5 s in this test
+        feed.expect_same_cloud(reference)
+
+    def test_empty_images_and_an_unexpected_failure_are_dropped_with_one_error(self):
+        feed = Feeder.standard(self.logs)
+        reference = feed.reference()
+        empty = np.zeros((0, 0, 3), np.uint8)
+        header = Header(frame_id="stereo_cam_optical")
+        feed.send(empty, empty, infos=[CameraInfo(header=header), CameraInfo(header=header)])
+        feed.expect_log("image is empty: width 0, height 0 (both must be > 0)")
+        # a 5000 x 1 noise pair: the builtin decoding gives a NaN box, which the matcher cannot use
+        line = StereoCamera(width=5000, height=1)
+        noise = np.random.default_rng(0).integers(0, 256, (1, 5000, 3), dtype=np.uint8)
+        feed.send(noise, noise, infos=[camera_info(line, False, header), camera_info(line, True, header)])
+        feed.expect_log("Image (dropped): ValueError: cannot convert float NaN to integer (in mean_colours")
+        self.assertIn("/pcg_input", rosnode.get_node_names())
+        feed.expect_same_cloud(reference)
+
+    def test_body_convention_cloud_and_ground_fallback_agree_with_optical_through_tf(self):
+        optical = Feeder.standard(self.logs)
+        body = Feeder("/body", "image_rect_color", "image_rect_color", "/body/PointCloud", self.logs, "/pcg_body",
+                      frame="stereo_cam")  # the camera body frame (x along the view), as in the authors' bags
+        blank = np.full_like(optical.scene.right, 128)  # nobody on the right: every left person falls back
+        for left, right, fallback in ((optical.scene.left, optical.scene.right, False), (optical.scene.left, blank, True)):
+            clouds = []
+            for feed in (optical, body):
+                cloud = feed.expect_cloud(feed.send(left, right))
+                T = self._T_map_optical(cloud.header.frame_id, cloud.header.stamp)
+                points = feed.points(cloud)
+                clouds.append(points[:, :3] @ T[:3, :3].T + T[:3, 3])
+                if feed is body:
+                    self.assertEqual(cloud.header.frame_id, "stereo_cam")
+                    self.assertTrue(np.all(points[:, 0] > 5.0), points)  # body x: along the view, 10 m down
+            self.assertGreater(len(clouds[0]), 3)
+            np.testing.assert_allclose(clouds[1], clouds[0], atol=1e-3)
+            if fallback:  # on the ground plane (fallback_height above map z = 0) in both conventions
+                np.testing.assert_allclose(clouds[1][:, 2], 0.85, atol=1e-3)
+
+    def test_the_authors_parameters_load_with_one_warning_each(self):
+        weights = f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt"
+        name = f"pcg_authors_{next(REFUSALS)}"
+        authors = {"weights": weights, "confidence": 0.7, "max_detections": 10, "agnostic_nms": True,
+                   "iou_thresh": 0.5, "half": False, "thickness": 2, "font_scale": 0.8, "img_size": 640, "device": 0,
+                   "publish_image": True, "matching_distance_coefficient": 0.35,
+                   "camera0_topic": "/zed/left/image_rect_color", "camera0_info_topic": "/zed/left/camera_info",
+                   "camera1_topic": "/zed/right/image_rect_color", "camera1_info_topic": "/zed/right/camera_info",
+                   "publish_image_topic0": "/detector/image", "detected_objects_topic0": "/detector/objects"}
+        node = subprocess.Popen(["rosrun", "safety_pipeline", "point_cloud_generator", f"__name:={name}",
+                                 *(f"_{k}:={v}" for k, v in authors.items())],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            wait_for(lambda: f"/{name}" in rosnode.get_node_names(), 90, f"/{name} to start")
+            time.sleep(3.0)  # the unknown-parameter check follows the construction
+            self.assertIsNone(node.poll(), "the node stopped")
+        finally:
+            node.terminate()
+            output = node.communicate(timeout=30)[0]
+        self.assertNotIn("FATAL", output)
+        self.assertNotIn("is not a parameter of", output)
+        self.assertIn("the builtin detector is trained on the simulator's synthetic renders only", output)
+        self.assertIn("backend onnx", output)
+        self.assertEqual(output.count("the builtin detector is trained"), 1, output)
+        self.assertRegex(output, r"parameter ~device = 0 \(a GPU index\) is deprecated: read as ~device = "
+                                 r"(cuda|cpu because torch sees no CUDA device)")
+        self.assertIn("parameter ~max_detections = 10 is unsafe: it caps the people seen per image", output)
+        for ignored in ("thickness", "font_scale", "agnostic_nms", "matching_distance_coefficient",
+                        "publish_image_topic0", "detected_objects_topic0"):
+            self.assertEqual(output.count(f"parameter ~{ignored} has no effect in this node"), 1, output)
+        for param, arg in (("camera0_topic", "left_image:=/zed/left/image_rect_color"),
+                           ("camera0_info_topic", "left_info:=/zed/left/camera_info"),
+                           ("camera1_topic", "right_image:=/zed/right/image_rect_color"),
+                           ("camera1_info_topic", "right_info:=/zed/right/camera_info")):
+            self.assertIn(f"parameter ~{param} has no effect in this node (topics are set by remapping: "
+                          f"launch arg {arg}", output)
 
     def _refused(self, *params):
         name = f"pcg_refused_{next(REFUSALS)}"  # a fresh name: private params stay on the server
