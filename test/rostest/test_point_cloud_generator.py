@@ -12,11 +12,13 @@ with one warning each; bad start-up parameters (missing weights, missing ultraly
 values) stop the node naming them."""
 import itertools
 import queue
+import signal
 import subprocess
 import time
 import unittest
 
 import numpy as np
+import rosgraph
 import rosnode
 import rospkg
 import rospy
@@ -325,13 +327,22 @@ class TestPointCloudGenerator(unittest.TestCase):
         node = subprocess.Popen(["rosrun", "safety_pipeline", "point_cloud_generator", f"__name:={name}",
                                  *(f"_{k}:={v}" for k, v in authors.items())],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        master = rosgraph.Master(rospy.get_name())
+
+        def subscribed():  # the node's last step of construction; the unknown-parameter check follows at once
+            return any(topic == "/stereo/right/image_raw" and f"/{name}" in subscribers
+                       for topic, subscribers in master.getSystemState()[1])
         try:
-            wait_for(lambda: f"/{name}" in rosnode.get_node_names(), 90, f"/{name} to start")
-            time.sleep(3.0)  # the unknown-parameter check follows the construction
+            wait_for(lambda: subscribed() or node.poll() is not None, 120, f"/{name} to subscribe")
+            time.sleep(1.0)
             self.assertIsNone(node.poll(), "the node stopped")
         finally:
-            node.terminate()
-            output = node.communicate(timeout=30)[0]
+            node.send_signal(signal.SIGINT)
+            try:
+                output = node.communicate(timeout=30)[0]
+            except subprocess.TimeoutExpired:
+                node.kill()
+                output = node.communicate()[0]
         self.assertNotIn("FATAL", output)
         self.assertNotIn("is not a parameter of", output)
         self.assertIn("the builtin detector is trained on the simulator's synthetic renders only", output)
