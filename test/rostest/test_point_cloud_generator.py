@@ -372,7 +372,11 @@ class TestPointCloudGenerator(unittest.TestCase):
     def test_missing_weights_missing_ultralytics_and_bad_values_stop_the_node(self):
         output = self._refused("_weights:=/nonexistent/folder/person.pt")
         self.assertIn("weights file /nonexistent/folder/person.pt does not exist", output)
-        weights = f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt"
+        package = rospkg.RosPack().get_path('safety_pipeline')
+        output = self._refused(f"_weights:={package}/config/point_cloud_generator.yaml")  # not a checkpoint
+        self.assertIn("is not a builtin detector checkpoint", output)
+        self.assertIn("YOLOv8 weights (such as the authors' yolov8m.pt) need ~backend ultralytics", output)
+        weights = f"{package}/models/person_detector.pt"
         self.assertIn("pip install ultralytics", self._refused("_backend:=ultralytics", f"_weights:={weights}"))
         self.assertIn("parameter ~max_range = 0.5 is out of range: must be > ~min_range",
                       self._refused("_max_range:=0.5"))

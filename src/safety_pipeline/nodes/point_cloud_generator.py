@@ -128,7 +128,9 @@ class PointCloudGenerator:
             self.detector = make_detector(backend, weights, confidence, iou_thresh, max_detections, img_size,
                                           device, half, classes or None)
         except DetectorError as error:
-            raise ParameterError(f"parameter ~weights / ~backend: {error}") from None
+            hint = ("; YOLOv8 weights (such as the authors' yolov8m.pt) need ~backend ultralytics, or their ONNX "
+                    "export ~backend onnx") if backend == "builtin" else ""
+            raise ParameterError(f"parameter ~weights / ~backend: {error}{hint}") from None
         if self.detector.warning:
             rospy.logwarn(f"point_cloud_generator: {self.detector.warning}")
         self.names = self.detector.names or ["person"]
