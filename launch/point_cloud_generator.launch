@@ -24,7 +24,7 @@
   <arg name="point_heights" default="[-1.0, 3.0]" doc="m above the ground: triangulated points outside are implausible"/>
   <arg name="publish_image" default="false" doc="annotated left image on ~image"/>
   <arg name="queue_size" default="5" doc="images per side waiting for their partner"/>
-  <arg name="camera_convention" default="optical" doc="optical: the images' frame is the left optical frame (z forward, x right, y down); body: a camera body frame (x forward, y left, z up)"/>
+  <arg name="camera_convention" default="optical" doc="optical (z forward, x right, y down) | body (x forward, y left, z up): the images' frame"/>
   <arg name="max_stamp_lead" default="1.0" doc="s, images stamped further ahead of now are dropped"/>
   <arg name="max_stamp_age" default="30.0" doc="s, images stamped further behind now are dropped"/>
   <arg name="stereo" default="/stereo" doc="namespace of the default left/right image_raw and camera_info topics"/>

@@ -15,7 +15,8 @@ Point clouds
 
 Images
     ``image_to_array`` / ``array_to_image`` for ``bgr8``, ``rgb8``, ``mono8``, ``bgra8`` and
-    ``rgba8`` (ZED; conversion to the first three drops alpha) without cv_bridge (Debian's cv_bridge is built against numpy 1 and does not import under numpy 2).
+    ``rgba8`` (ZED; conversion to the first three drops alpha) without cv_bridge (Debian's
+    cv_bridge is built against numpy 1 and does not import under numpy 2).
 
 Every malformed input raises :class:`ConversionError` with a message naming what is wrong.
 """

@@ -233,7 +233,8 @@ class TestPointCloudGenerator(unittest.TestCase):
         feed.send(scene.left, small, infos=[camera_info(camera, False, header), small_info])
         feed.expect_log("dropped stereo pair: left image is 640x480, right 320x240")
         feed.send(scene.left, small)
-        feed.expect_log("dropped image on /input/stereo/right/image_raw: image is 320x240 but its camera_info says 640x480")
+        feed.expect_log("dropped image on /input/stereo/right/image_raw: image is 320x240 but its camera_info "
+                        "says 640x480")
         feed.send(scene.left, scene.right, infos=[camera_info(camera, False, header),
                                                   camera_info(camera, True, header, [0.0] * 12)])
         feed.expect_log("dropped stereo pair: camera_info without a usable P: right P is not a rectified projection")
@@ -300,7 +301,8 @@ class TestPointCloudGenerator(unittest.TestCase):
         body = Feeder("/body", "image_rect_color", "image_rect_color", "/body/PointCloud", self.logs, "/pcg_body",
                       frame="stereo_cam")  # the camera body frame (x along the view), as in the authors' bags
         blank = np.full_like(optical.scene.right, 128)  # nobody on the right: every left person falls back
-        for left, right, fallback in ((optical.scene.left, optical.scene.right, False), (optical.scene.left, blank, True)):
+        for left, right, fallback in ((optical.scene.left, optical.scene.right, False),
+                                      (optical.scene.left, blank, True)):
             clouds = []
             for feed in (optical, body):
                 cloud = feed.expect_cloud(feed.send(left, right))

@@ -184,7 +184,8 @@ def test_four_channel_images_drop_alpha(encoding, colour):
     msg = Image(height=1, width=2, encoding=encoding, step=12, data=padded.tobytes())
     np.testing.assert_array_equal(conversions.image_to_array(msg, "bgr8"), [[[10, 20, 30]] * 2])
     np.testing.assert_array_equal(conversions.image_to_array(msg, "rgb8"), [[[30, 20, 10]] * 2])
-    np.testing.assert_array_equal(conversions.image_to_array(msg, "mono8"), [[round(0.299 * 30 + 0.587 * 20 + 0.114 * 10)] * 2])
+    luma = round(0.299 * 30 + 0.587 * 20 + 0.114 * 10)
+    np.testing.assert_array_equal(conversions.image_to_array(msg, "mono8"), [[luma] * 2])
     np.testing.assert_array_equal(conversions.image_to_array(msg), pixels)
 
 

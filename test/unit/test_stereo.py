@@ -223,7 +223,8 @@ def test_right_P03_of_either_sign_gives_the_same_geometry():
     assert geometry.fx_baseline == pytest.approx(FB)
     np.testing.assert_allclose(geometry.P_right, GEOMETRY.P_right)
     point = np.array([[0.7, -0.4, 9.0]])
-    pixels = [(np.column_stack([point, [1.0]]) @ P.T)[:, :2] / point[:, 2:] for P in (GEOMETRY.P_left, GEOMETRY.P_right)]
+    pixels = [(np.column_stack([point, [1.0]]) @ P.T)[:, :2] / point[:, 2:]
+              for P in (GEOMETRY.P_left, GEOMETRY.P_right)]
     np.testing.assert_allclose(triangulate(geometry, *pixels), point, atol=1e-9)
     # a left camera with its own Tx: the baseline is the difference
     shifted = [CAMERA.P().copy(), CAMERA.P(True).copy()]
@@ -261,7 +262,8 @@ def test_ground_fallback_through_a_body_frame_lands_on_the_ground():
     T_map_base = vehicle_pose(1.0, 2.0, 10.0, 0.3)
     T_map_body = T_map_base @ transform((0.0, 0.0, 0.0), BASE_TO_CAMERA)
     T_map_optical = optical_pose(T_map_base, (0.0, 0.0, 0.0))
-    left = Boxes(np.array([box(200, 150), box(400, 300)], np.float32), np.array([0.8, 0.7], np.float32), np.zeros(2, int))
+    left = Boxes(np.array([box(200, 150), box(400, 300)], np.float32), np.array([0.8, 0.7], np.float32),
+                 np.zeros(2, int))
     matcher = StereoMatcher(min_range=2.0, max_range=40.0, fallback_height=0.85)
     none = np.zeros(0, np.int64)
     results = [matcher.points(GEOMETRY, left, Boxes.empty(), np.zeros((0, 2), np.int64), np.arange(2), none,
