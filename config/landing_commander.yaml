@@ -1,6 +1,6 @@
 # landing_commander defaults (see README, section landing_commander, for every parameter).
 # Search
-safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell
+safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell (0..50)
 safety_mode: kernel           # kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)
 occupied_threshold: 50        # grid value from which a cell counts as occupied
 unknown_is_free: false        # true: unknown cells may be landed on (unsafe); the border band never is
@@ -17,10 +17,19 @@ dynamic_stride: false
 stride_coef: 0.02             # a of Eq. 4 (initial value; corrected from the measured times)
 target_proc_time: 20.0        # ms, T of Eq. 4
 minimum_stride: 1
+max_candidates: 1000000       # candidates at most per map: the stride is raised beyond (bounds the k-d tree)
+# Bounds of an acceptable input (beyond them a map or tracks message is dropped with an error)
+max_cells: 9000000            # width x height of a grid
+min_resolution: 0.05          # m
+max_resolution: 10.0          # m
+max_extent: 5000.0            # m, side of a grid and distance of its corners from the frame origin
+stamp_tolerance: 0.5          # s a header.stamp / map_load_time may lie ahead of now
+max_stamp_age: 60.0           # s, an older stamp is from another clock (replay bags with use_sim_time and --clock)
 # State machine
 approach_altitude: 10.0       # m (local frame z)
 arrival_tolerance: 0.3        # m, 3-D distance to the approach setpoint that counts as arrived
-map_timeout: 3.0              # s without a valid map -> hold, never descend
+map_timeout: 3.0              # s without a valid map, or since its oldest stamp -> hold, never descend
+max_target_distance: 100.0    # m, horizontal: a target farther from the vehicle is never selected
 descent: auto_land            # auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)
 descent_rate: 1.0             # m/s, descent: offboard
 offboard_warmup: 1.0          # s of setpoint stream before OFFBOARD is requested (>= 1)

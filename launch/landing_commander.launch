@@ -17,9 +17,17 @@
   <arg name="stride_coef" default="0.02" doc="a of Eq. 4 (initial value; corrected from the measured times)"/>
   <arg name="target_proc_time" default="20.0" doc="ms, T of Eq. 4"/>
   <arg name="minimum_stride" default="1"/>
+  <arg name="max_candidates" default="1000000" doc="candidates at most per map: the stride is raised beyond (bounds the k-d tree)"/>
+  <arg name="max_cells" default="9000000" doc="width x height of an acceptable grid"/>
+  <arg name="min_resolution" default="0.05" doc="m, finest acceptable grid resolution"/>
+  <arg name="max_resolution" default="10.0" doc="m, coarsest acceptable grid resolution"/>
+  <arg name="max_extent" default="5000.0" doc="m, largest grid side and distance of its corners from the frame origin"/>
+  <arg name="stamp_tolerance" default="0.5" doc="s a header.stamp / map_load_time may lie ahead of now"/>
+  <arg name="max_stamp_age" default="60.0" doc="s, an older stamp is from another clock: dropped"/>
   <arg name="approach_altitude" default="10.0" doc="m (local frame z)"/>
   <arg name="arrival_tolerance" default="0.3" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
-  <arg name="map_timeout" default="3.0" doc="s without a valid map -> hold, never descend"/>
+  <arg name="map_timeout" default="3.0" doc="s without a valid map, or since its oldest stamp -> hold, never descend"/>
+  <arg name="max_target_distance" default="100.0" doc="m, horizontal: a target farther from the vehicle is never selected"/>
   <arg name="descent" default="auto_land" doc="auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)"/>
   <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>
   <arg name="land_speed" default="0.7" doc="m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown (predict)"/>
@@ -63,9 +71,17 @@
     <param name="stride_coef" value="$(arg stride_coef)"/>
     <param name="target_proc_time" value="$(arg target_proc_time)"/>
     <param name="minimum_stride" value="$(arg minimum_stride)"/>
+    <param name="max_candidates" value="$(arg max_candidates)"/>
+    <param name="max_cells" value="$(arg max_cells)"/>
+    <param name="min_resolution" value="$(arg min_resolution)"/>
+    <param name="max_resolution" value="$(arg max_resolution)"/>
+    <param name="max_extent" value="$(arg max_extent)"/>
+    <param name="stamp_tolerance" value="$(arg stamp_tolerance)"/>
+    <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
     <param name="approach_altitude" value="$(arg approach_altitude)"/>
     <param name="arrival_tolerance" value="$(arg arrival_tolerance)"/>
     <param name="map_timeout" value="$(arg map_timeout)"/>
+    <param name="max_target_distance" value="$(arg max_target_distance)"/>
     <param name="descent" value="$(arg descent)"/>
     <param name="descent_rate" value="$(arg descent_rate)"/>
     <param name="land_speed" value="$(arg land_speed)"/>

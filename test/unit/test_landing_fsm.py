@@ -3,7 +3,7 @@ import pytest
 
 from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, AUTO_LAND, DESCEND, HOLD, IDLE, LANDED, OFFBOARD,
                                               PREDICTED_INTRUSION, Command, FcuStatus, FsmConfig,
-                                              LandingStateMachine)
+                                              LandingStateMachine, stamp_problem)
 from safety_pipeline.core.tracking import paths_reach
 
 AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
@@ -290,6 +290,48 @@ def test_maps_without_new_observations_go_stale_hold_then_abort_the_descent():
         h.run(0.1)
         h.map(observed_at=observed)
     assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
+
+
+def test_a_future_observation_time_never_makes_a_map_fresher_than_its_arrival():
+    # The replay of the last map, observation time set far ahead: it goes stale as the old map it is.
+    h = Harness(map_timeout=2.0)
+    h.engaged_in_offboard()
+    h.pose = (5.0, 0.0, 10.0)
+    h.tick()
+    h.tick(mode=AUTO_LAND)
+    assert h.fsm.state == DESCEND
+    h.run(2.1)
+    h.map(observed_at=h.clock.now + 1e6)
+    h.tick()
+    assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
+
+
+def test_stamp_rule_refuses_the_future_another_clock_and_no_stamp():
+    now = 1000.0
+    assert stamp_problem(now, 999.0, 0.0) == (999.0, None)            # map_load_time zero: not given
+    assert stamp_problem(now, 999.0, 990.0) == (990.0, None)          # the age counts from the older time
+    assert stamp_problem(now, now + 0.5, 0.0, tolerance=0.5) == (now + 0.5, None)
+    for stamp, load_time, named in ((now + 0.6, 0.0, "header.stamp"), (999.0, now + 1e6, "info.map_load_time")):
+        observed_at, problem = stamp_problem(now, stamp, load_time, tolerance=0.5)
+        assert observed_at is None and problem.startswith(named) and "~stamp_tolerance = 0.5 s" in problem
+    observed_at, problem = stamp_problem(now, now - 61.0, 0.0, max_age=60.0)
+    assert observed_at is None and "~max_stamp_age = 60.0 s" in problem
+    assert stamp_problem(now, 999.0, 900.0, max_age=60.0)[1] is not None   # an old map_load_time too
+    assert "zero" in stamp_problem(now, 0.0, 999.0)[1]
+
+
+def test_targets_beyond_max_target_distance_are_never_selected_nor_flown_to():
+    h = Harness(max_target_distance=6.0)
+    h.map(targets=((50.0, 0.0), (0.0, 6.0), (5.0, 0.0)))   # the best one lies 50 m away
+    h.tick()
+    h.fsm.engage()
+    assert h.tick().setpoint == (0.0, 6.0, 10.0)
+    assert h.fsm.within_reach((0.0, 6.0), h.pose) and not h.fsm.within_reach((50.0, 0.0), h.pose)
+    h.map(targets=((50.0, 0.0),))                          # only far targets: hold, never fly there
+    h.blocked.add((0, 6))
+    commands = h.run(0.5)
+    assert h.fsm.state == HOLD and h.fsm.reason == "target lost, no candidate"
+    assert all(c.setpoint[:2] == (0.0, 0.0) for c in commands)
 
 
 def test_target_unsafe_during_descent_aborts_then_retargets():

@@ -310,3 +310,42 @@ def test_occupancy_output_in_the_authors_convention():
     assert out[7, 7] == np.int16(-150).astype(np.uint8).view(np.int8)  # -150 wrapped into int8
     candidates = out == -120
     assert candidates.sum() == result.candidates - 1 and not candidates[out == 100].any()
+
+
+def test_grid_bounds_name_the_bound_and_its_parameter():
+    limits = landing.GridLimits(min_resolution=0.05, max_resolution=10.0, max_extent=5000.0, max_cells=1_000_000)
+    assert landing.grid_size_problem(1000, 1000, 0.05, limits) is None
+    assert landing.grid_origin_problem(-25.0, -25.0, 1000, 1000, 0.05, limits) is None
+    for args, named in (((20000, 20000, 1.0), "~max_cells = 1000000"),
+                        ((80, 80, 1e30), "~min_resolution..~max_resolution"),
+                        ((60, 60, 0.001), "~min_resolution..~max_resolution"),
+                        ((60, 60, 1e-30), "~min_resolution..~max_resolution"),
+                        ((60, 60, math.nan), "~min_resolution..~max_resolution"),
+                        ((1000, 600, 10.0), "~max_extent = 5000.0")):
+        assert named in landing.grid_size_problem(*args, limits), args
+    for origin in ((-4e31, 0.0), (1e300, 1e300), (0.0, 4990.0), (math.nan, 0.0), (-math.inf, 0.0)):
+        assert "~max_extent = 5000.0" in landing.grid_origin_problem(*origin, 80, 80, 1.0, limits), origin
+
+
+def test_candidate_budget_thins_by_the_stride_and_leaves_maps_within_budget_unchanged():
+    rng = np.random.default_rng(3)
+    grid = np.where(rng.random((300, 300)) < 0.02, 100, 0).astype(np.int8)
+    full = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0)).update(grid, 1.0, 0.0, 0.0, 40.0, 50.0)
+    same = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0, max_candidates=full.candidates)).update(
+        grid, 1.0, 0.0, 0.0, 40.0, 50.0)
+    assert same.stride == 1 and same.candidates == full.candidates
+    np.testing.assert_array_equal(same.targets, full.targets)
+    budget = full.candidates // 10
+    thinned = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0, max_candidates=budget)).update(
+        grid, 1.0, 0.0, 0.0, 40.0, 50.0)
+    assert 1 < thinned.stride and 0 < thinned.candidates <= budget
+    k = thinned.element.shape[0] // 2
+    np.testing.assert_array_equal(thinned.index.flat, landing.sample_candidates(thinned.free, thinned.stride, offset=k))
+    np.testing.assert_array_equal(thinned.free, full.free)     # the safety test stays exact
+    assert all(thinned.is_free(x, y) for x, y in thinned.targets)
+
+
+def test_budget_stride_on_an_all_free_map_is_the_smallest_that_fits():
+    free = np.ones((2000, 2000), bool)
+    stride = landing.budget_stride(free, 1, 0, 10_000)
+    assert len(landing.sample_candidates(free, stride)) <= 10_000 < len(landing.sample_candidates(free, stride - 1))

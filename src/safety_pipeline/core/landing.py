@@ -18,7 +18,9 @@ Safety map (Eq. 1-2)
 
 Candidates
     Every free cell on a lattice of the given stride (stride 1 = every cell), as flat indices into
-    the grid (np.flatnonzero of the free mask); no Python loop over cells. With a
+    the grid (np.flatnonzero of the free mask); no Python loop over cells. Beyond
+    ``max_candidates`` the stride is raised until the lattice holds at most that many (counted
+    without building any index array), so the cost of the k-d tree is bounded whatever the map. With a
     ``selection_margin`` the candidates are the cells free within ``safety_dist + selection_margin``
     while a chosen target stays valid (and the descent goes on) as long as it is free within
     ``safety_dist``: a hysteresis, so that a person standing just outside the radius, whose points
@@ -27,6 +29,9 @@ Candidates
 Dynamic stride (Eq. 3-4): see :func:`stride_eq4` and :class:`StrideController`.
 
 k-d tree: :class:`CandidateIndex` (scipy cKDTree over candidate cell centres in metres).
+
+Grid bounds: :func:`grid_size_problem` and :func:`grid_origin_problem` refuse a grid whose
+resolution, extent, cell count or position lies outside :class:`GridLimits`, before any work on it.
 """
 import math
 import time
@@ -107,6 +112,19 @@ def sample_candidates(free, stride=1, offset=0):
     return (offset + rows * stride) * free.shape[1] + offset + cols * stride
 
 
+def budget_stride(free, stride, offset, max_candidates):
+    """A stride >= ``stride`` whose lattice holds at most ``max_candidates`` free cells (``stride``
+    itself when it does). Candidates thin as ~1/stride^2, so each try scales the stride by
+    sqrt(count / budget), rounded up; the lattice cells are only counted (a strided view, no index
+    array)."""
+    while True:
+        lattice = free[offset % stride::stride, offset % stride::stride]
+        count = np.count_nonzero(lattice)
+        if count <= max_candidates:
+            return stride
+        stride = max(stride + 1, math.ceil(stride * math.sqrt(count / max_candidates)))
+
+
 def occupied_ratio(grid, occupied_threshold=50):
     """Share of occupied cells (the r of Eq. 3-4)."""
     grid = np.asarray(grid)
@@ -151,11 +169,12 @@ class StrideController:
         self.last_stride = max(self.minimum_stride, math.ceil(value - _EPS))
         return self.last_stride
 
-    def record(self, measured_ms):
-        """Feed the measured time (ms) of the update that used ``last_stride``."""
+    def record(self, measured_ms, stride=None):
+        """Feed the measured time (ms) of the update that used ``last_stride`` (or ``stride``, when
+        the candidate budget raised it)."""
         if self.last_scale <= 0.0:
             return
-        ideal = self.last_stride * math.sqrt(max(measured_ms, 1e-6) / self.target_ms)
+        ideal = (stride or self.last_stride) * math.sqrt(max(measured_ms, 1e-6) / self.target_ms)
         self.coef = min(2.0 * self.coef, max(0.5 * self.coef, ideal / self.last_scale))
 
 
@@ -257,6 +276,43 @@ class SearchConfig:
     target_proc_time: float = 20.0
     minimum_stride: int = 1
     selection_margin: float = 0.0
+    max_candidates: int = 1_000_000
+
+
+@dataclass(frozen=True)
+class GridLimits:
+    """Bounds of an acceptable grid (the node's ~parameters of the same names)."""
+
+    min_resolution: float = 0.05     # m
+    max_resolution: float = 10.0     # m
+    max_extent: float = 5000.0       # m: side of the grid, and distance of every corner from the frame origin
+    max_cells: int = 9_000_000       # width x height
+
+
+def grid_size_problem(width, height, resolution, limits):
+    """None when a grid of ``width`` x ``height`` cells of ``resolution`` m fits ``limits``, else
+    the text naming the bound broken and its parameter. Reads the numbers only: call it before
+    touching the data (non-finite values fail every bound)."""
+    if width * height > limits.max_cells:
+        return (f"{width} x {height} = {width * height} cells exceed ~max_cells = {limits.max_cells} "
+                "(raise it or publish a coarser grid)")
+    if not limits.min_resolution <= resolution <= limits.max_resolution:
+        return (f"resolution {resolution} m is outside ~min_resolution..~max_resolution = "
+                f"{limits.min_resolution}..{limits.max_resolution} m")
+    if not max(width, height) * resolution <= limits.max_extent:
+        return (f"extent {width * resolution:.6g} x {height * resolution:.6g} m exceeds ~max_extent = "
+                f"{limits.max_extent} m")
+    return None
+
+
+def grid_origin_problem(origin_x, origin_y, width, height, resolution, limits):
+    """None when the whole grid (origin corner at (origin_x, origin_y) in the target frame) lies
+    within ``max_extent`` of that frame's origin, else the text naming the bound."""
+    corners = (origin_x, origin_y, origin_x + width * resolution, origin_y + height * resolution)
+    if not all(abs(v) <= limits.max_extent for v in corners):
+        return (f"grid origin ({origin_x:.6g}, {origin_y:.6g}) m puts cells farther than ~max_extent = "
+                f"{limits.max_extent} m from the frame origin")
+    return None
 
 
 @dataclass
@@ -340,6 +396,7 @@ class LandingSearch:
             stride = self.stride_controller.stride(selection_element.shape[0], *grid.shape, ratio)
         else:
             stride = cfg.minimum_stride
+        stride = budget_stride(selectable, stride, k, cfg.max_candidates)
         flat = sample_candidates(selectable, stride, offset=k)
         t2 = time.perf_counter()
         index = CandidateIndex(flat, grid.shape, resolution, origin_x, origin_y)
@@ -351,7 +408,7 @@ class LandingSearch:
         timings = {"safety_map_ms": (t1 - t0) * 1e3, "candidates_ms": (t2 - t1) * 1e3,
                    "kdtree_ms": (t3 - t2) * 1e3, "query_ms": (t4 - t3) * 1e3, "total_ms": (t4 - t0) * 1e3}
         if self.stride_controller:
-            self.stride_controller.record(timings["total_ms"])
+            self.stride_controller.record(timings["total_ms"], stride)
         obstacles = ~passable_mask(grid, cfg.occupied_threshold, unknown_is_free=True)
         return SearchResult(free=free, passable=passable, obstacles=obstacles, element=element, index=index,
                             stride=stride,

@@ -28,7 +28,11 @@ between now and the expected touchdown (altitude / descent speed, :meth:`touchdo
 descent's own re-check only sees what the sinking camera sees, and near the ground it sees less
 than the safety radius: a walker arriving in the last seconds is caught only by prediction. (The
 choice of targets and the approach leave those paths to the map: the commander marks them there.)
-Time comes from the injected ``clock`` (seconds), so every transition is testable.
+Reach: the machine never selects nor flies to a target farther than ``max_target_distance``
+(horizontally) from the vehicle, whatever a map says.
+Time comes from the injected ``clock`` (seconds), so every transition is testable; a map's
+observation time is never taken as later than its arrival, and :func:`stamp_problem` is the rule by
+which the node refuses stamps from the future or from another clock.
 """
 import math
 from dataclasses import dataclass
@@ -57,6 +61,27 @@ class FsmConfig:
     request_interval: float = 1.0
     engage_on_offboard: bool = True
     auto_engage: bool = False
+    max_target_distance: float = 100.0   # m, horizontal, vehicle to target
+
+
+def stamp_problem(now, stamp, load_time=0.0, tolerance=0.5, max_age=60.0):
+    """(observed_at, None) for a message whose times are plausible at clock time ``now``, else
+    (None, the reason). ``stamp``: header.stamp (s); ``load_time``: info.map_load_time, 0 when not
+    given. The message's age is now - min(the given times): a time more than ``tolerance`` ahead of
+    now, or an age beyond ``max_age`` (a stamp of another clock), is refused."""
+    if stamp == 0.0:
+        return None, "header.stamp is zero (not set): stamp the message with the time of its data"
+    times = {"header.stamp": stamp, **({"info.map_load_time": load_time} if load_time else {})}
+    for name, value in times.items():
+        if not value - now <= tolerance:
+            return None, (f"{name} {value:.3f} s is {value - now:.3f} s ahead of now ({now:.3f} s), more than "
+                          f"~stamp_tolerance = {tolerance} s: clocks out of sync?")
+    observed_at = min(times.values())
+    if not now - observed_at <= max_age:
+        return None, (f"data {now - observed_at:.3f} s old (stamp {observed_at:.3f} s, now {now:.3f} s), more than "
+                      f"~max_stamp_age = {max_age} s: a stamp of another clock? (replay bags with "
+                      "use_sim_time true and rosbag play --clock)")
+    return observed_at, None
 
 
 @dataclass(frozen=True)
@@ -110,7 +135,7 @@ class LandingStateMachine:
         ``observed_at``, the clock time of its newest observation (None: the map is as new as its
         arrival). A map that keeps arriving without new observations goes stale all the same."""
         self.last_map_time = self.clock()
-        self.last_observation_time = self.last_map_time if observed_at is None else observed_at
+        self.last_observation_time = self.last_map_time if observed_at is None else min(observed_at, self.last_map_time)
         self.targets = [tuple(map(float, t)) for t in targets]
         self.is_free, self.unobstructed = is_free, unobstructed
 
@@ -305,14 +330,18 @@ class LandingStateMachine:
         by_pilot = self.config.engage_on_offboard and switched
         return (self.config.auto_engage or by_pilot) and not self._engage_refusal(by_pilot)
 
+    def within_reach(self, target, pose):
+        """Whether ``target`` (x, y) lies within ``max_target_distance`` of ``pose`` (x, y, ...)."""
+        return math.hypot(target[0] - pose[0], target[1] - pose[1]) <= self.config.max_target_distance
+
+    def _usable(self, target):
+        return self.is_free is not None and self.is_free(*target) and self.within_reach(target, self.pose)
+
     def _target_valid(self):
-        return self.target is not None and self.is_free is not None and self.is_free(*self.target)
+        return self.target is not None and self._usable(self.target)
 
     def _valid_target(self):
-        for target in self.targets:
-            if self.is_free is not None and self.is_free(*target):
-                return target
-        return None
+        return next((target for target in self.targets if self._usable(target)), None)
 
     def touchdown_in(self, altitude):
         """s until a descent from ``altitude`` touches down (AUTO.LAND at ``land_speed``, an offboard

@@ -4,11 +4,16 @@ Event-driven: every ``projected_map`` is searched when it arrives (core ``Landin
 its outputs published; a timer at ``~setpoint_rate`` steps the state machine (core
 ``LandingStateMachine``) and streams ``mavros/setpoint_position/local``; mode requests go to
 ``mavros/set_mode`` from a worker thread so that a slow service never stalls the stream.
+Hostile input (stamps from the future or another clock, grids beyond the bounds, anything a
+callback did not foresee) is dropped with one throttled error; the node serves the next message.
 """
+import functools
 import math
 import queue
+import re
 import threading
 import time
+import traceback
 from dataclasses import replace
 
 import numpy as np
@@ -24,14 +29,51 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.core import landing, tracking
-from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine
+from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine, stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
-from safety_pipeline.nodes.params import get_param
+from safety_pipeline.nodes.params import Alias, ParameterError, finite, get_param, ignore_params
 
 NumpyGrid = numpy_msg(OccupancyGrid)
 # Candidate cells drawn in ~markers at most (evenly thinned beyond), so that building and
 # serialising the marker stays a few ms on large maps.
 MARKER_CANDIDATES = 5000
+LOG_PERIOD = 5.0   # s between two error lines of the same kind
+
+
+class _Throttle:
+    """At most one error line per kind (the text without its numbers) and LOG_PERIOD."""
+
+    def __init__(self):
+        self.last = {}
+
+    def error(self, text):
+        key, now = re.sub(r"[\d.]+", "", text), time.monotonic()
+        if now - self.last.get(key, -math.inf) >= LOG_PERIOD:
+            self.last[key] = now
+            rospy.logerr(text)
+
+
+def _guarded(callback):
+    """A callback that never raises: an unexpected exception is logged (throttled) and the
+    message dropped, so the node keeps serving (a raising rospy.Timer callback would end the stream)."""
+    @functools.wraps(callback)
+    def guarded(self, *args):
+        try:
+            return callback(self, *args)
+        except Exception as error:   # noqa: BLE001 -- whatever it is, the node must go on
+            where = traceback.extract_tb(error.__traceback__)[-1]
+            self.throttle.error((
+                f"landing_commander: {callback.__name__} dropped its input: unexpected {type(error).__name__}: "
+                f"{error} (at {where.filename}:{where.lineno})"))
+    return guarded
+
+
+AUTHORS_NO_EFFECT = {
+    "debug": "the authors' console output switch; timings go to ~debug, states to the log",
+    "show_occupancy_map": "the authors' switch for occupancy_output, which is always published",
+    "mark_safety_area": "the authors' switch for the safety-area marker; ~markers always draws it (safety_circle)",
+    "safety_area": "the authors' marker topic name; the safety circle is in ~markers, namespace safety_circle",
+}
 
 
 class _NumpyData(np.ndarray):
@@ -43,10 +85,12 @@ class _NumpyData(np.ndarray):
 
 class LandingCommander:
     def __init__(self):
-        positive = (lambda v: v > 0, "> 0")
-        nonneg = (lambda v: v >= 0, ">= 0")
+        positive = (finite(lambda v: v > 0), "finite, > 0")
+        nonneg = (finite(lambda v: v >= 0), "finite, >= 0")
+        self.throttle = _Throttle()
+        ignore_params(AUTHORS_NO_EFFECT)
         self.search_config = landing.SearchConfig(
-            safety_dist=get_param("safety_dist", 2.0, float, *positive),
+            safety_dist=get_param("safety_dist", 2.0, float, finite(lambda v: 0 < v <= 50), "in (0, 50] m"),
             safety_mode=get_param("safety_mode", "kernel", str, lambda v: v in landing.SAFETY_MODES,
                                   "one of " + ", ".join(landing.SAFETY_MODES)),
             occupied_threshold=get_param("occupied_threshold", 50, int, lambda v: 1 <= v <= 100, "in 1..100"),
@@ -55,13 +99,23 @@ class LandingCommander:
                                 "one of " + ", ".join(landing.SELECTIONS)),
             max_targets=get_param("max_targets", 20, int, lambda v: v >= 1, ">= 1"),
             score_clearance_weight=get_param("score_clearance_weight", 2.0, float, *nonneg),
-            score_clearance_goal=get_param("score_clearance_goal", 4.0, float, *positive),
+            score_clearance_goal=get_param("score_clearance_goal", 4.0, float, finite(lambda v: 0 < v <= 50),
+                                           "in (0, 50] m"),
             score_pool=get_param("score_pool", 64, int, lambda v: v >= 1, ">= 1"),
             dynamic_stride=get_param("dynamic_stride", False, bool),
             stride_coef=get_param("stride_coef", 0.02, float, *positive),
             target_proc_time=get_param("target_proc_time", 20.0, float, *positive),
-            minimum_stride=get_param("minimum_stride", 1, int, lambda v: v >= 1, ">= 1"),
-            selection_margin=get_param("selection_margin", 0.5, float, *nonneg))
+            minimum_stride=self._minimum_stride(),
+            selection_margin=get_param("selection_margin", 0.5, float, finite(lambda v: 0 <= v <= 10), "in [0, 10] m"),
+            max_candidates=get_param("max_candidates", 1_000_000, int, lambda v: v >= 1, ">= 1"))
+        self.limits = landing.GridLimits(
+            min_resolution=get_param("min_resolution", 0.05, float, *positive),
+            max_resolution=get_param("max_resolution", 10.0, float, *positive),
+            max_extent=get_param("max_extent", 5000.0, float, *positive),
+            max_cells=get_param("max_cells", 9_000_000, int, lambda v: v >= 1, ">= 1"))
+        if self.limits.min_resolution > self.limits.max_resolution:
+            raise ParameterError(f"parameter ~min_resolution = {self.limits.min_resolution} exceeds "
+                                 f"~max_resolution = {self.limits.max_resolution}")
         fsm_config = FsmConfig(
             approach_altitude=get_param("approach_altitude", 10.0, float, *positive),
             arrival_tolerance=get_param("arrival_tolerance", 0.3, float, *positive),
@@ -70,17 +124,21 @@ class LandingCommander:
             descent_rate=get_param("descent_rate", 1.0, float, *positive),
             land_speed=get_param("land_speed", 0.7, float, *positive),
             touchdown_margin=get_param("touchdown_margin", 2.0, float, *nonneg),
-            offboard_warmup=get_param("offboard_warmup", 1.0, float, lambda v: v >= 1.0,
+            offboard_warmup=get_param("offboard_warmup", 1.0, float, finite(lambda v: v >= 1.0),
                                       ">= 1.0 (PX4 wants the stream for 1 s before OFFBOARD)"),
             request_interval=get_param("request_interval", 1.0, float, *positive),
             engage_on_offboard=get_param("engage_on_offboard", True, bool),
-            auto_engage=get_param("auto_engage", False, bool))
+            auto_engage=get_param("auto_engage", False, bool),
+            max_target_distance=get_param("max_target_distance", 100.0, float, *positive))
+        self.stamp_tolerance = get_param("stamp_tolerance", 0.5, float, *nonneg)
+        self.max_stamp_age = get_param("max_stamp_age", 60.0, float, *positive)
         self.land_to_base = get_param("land_to_base", False, bool)
         self.fcu_timeout = get_param("fcu_timeout", 1.5, float, *positive)
-        rate = get_param("setpoint_rate", 30.0, float, lambda v: 20.0 <= v <= 200.0, "in 20..200 Hz")
+        rate = get_param("setpoint_rate", 30.0, float, finite(lambda v: 20.0 <= v <= 200.0), "in 20..200 Hz")
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.pose_source = get_param("pose_source", "topic", str, lambda v: v in ("topic", "tf"), "topic or tf")
-        self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name")
+        self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name",
+                                    aliases=(Alias("robot_frame", note="the authors' name"),))
         # Predicted occupancy of the people tracks (beyond the paper; README: people_tracker).
         self.predict = get_param("predict", False, bool)
         self.prediction_horizon = get_param("prediction_horizon", 3.0, float, *positive)
@@ -123,19 +181,42 @@ class LandingCommander:
         rospy.Service("~engage", Trigger, self.on_engage)
         self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.on_tick)
 
+    @staticmethod
+    def _minimum_stride():
+        """~minimum_stride: the authors' float (2.0) is read as the int it means, with one warning."""
+        value = int(get_param("minimum_stride", 1, float, finite(lambda v: v >= 1 and v.is_integer()),
+                              "a whole number >= 1"))
+        if isinstance(rospy.get_param("~minimum_stride", 1), float):
+            rospy.logwarn("parameter ~minimum_stride as a float (the authors' type) is deprecated: read as the "
+                          "int %d; set an int instead (a stride above 1 skips candidates, it never makes a "
+                          "target less safe)", value)
+        return value
+
+    def fresh_stamp(self, stamp, load_time=0.0):
+        """The observation time (s) of a message stamped ``stamp`` (and ``map_load_time``), or raise
+        ConversionError when a time is ahead of now or from another clock (core stamp_problem)."""
+        observed_at, problem = stamp_problem(rospy.get_time(), stamp.to_sec(), load_time,
+                                             self.stamp_tolerance, self.max_stamp_age)
+        if problem:
+            raise conversions.ConversionError(problem)
+        return observed_at
+
     # ------------------------------------------------------------------ inputs
+    @_guarded
     def on_state(self, msg):
         with self.lock:
             self.fcu = FcuStatus(connected=msg.connected, armed=msg.armed, mode=msg.mode,
                                  landed_state=self.landed_state)
             self.last_fcu_time = rospy.get_time()
 
+    @_guarded
     def on_extended_state(self, msg):
         with self.lock:
             self.landed_state = msg.landed_state
             self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
             self.last_fcu_time = rospy.get_time()
 
+    @_guarded
     def on_pose(self, msg):
         p, q = msg.pose.position, msg.pose.orientation
         if not all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w)):
@@ -144,13 +225,15 @@ class LandingCommander:
         self.pose_msg = msg
         self.last_fcu_time = rospy.get_time()
 
+    @_guarded
     def on_tracks(self, msg):
         try:
+            self.fresh_stamp(msg.header.stamp)
             if msg.header.frame_id != self.frame_id:
                 raise conversions.ConversionError(f"tracks are in frame '{msg.header.frame_id}', not '{self.frame_id}'")
             arrays = conversions.msg_to_tracks(msg)
         except conversions.ConversionError as error:
-            rospy.logerr_throttle_identical(5.0, f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
+            self.throttle.error(f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
         self.tracks_msg = (msg.header.stamp, arrays)
         stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
@@ -234,13 +317,29 @@ class LandingCommander:
         return meta.origin_x + tf.transform.translation.x, meta.origin_y + tf.transform.translation.y
 
     # ------------------------------------------------------------------ map update
+    def accept_map(self, msg):
+        """(grid, meta, origin (x, y) in frame_id, observation time) of a map, or raise
+        ConversionError: its stamps first (before any tf lookup), then its size (before touching the
+        data), its content, its frame and its position."""
+        info = msg.info
+        observed_at = self.fresh_stamp(msg.header.stamp, info.map_load_time.to_sec())
+        problem = landing.grid_size_problem(info.width, info.height, info.resolution, self.limits)
+        if problem:
+            raise conversions.ConversionError(problem)
+        grid, meta = conversions.grid_to_array(msg)
+        origin = self.grid_origin(meta)
+        problem = landing.grid_origin_problem(*origin, info.width, info.height, meta.resolution, self.limits)
+        if problem:
+            raise conversions.ConversionError(problem)
+        return grid, meta, origin, observed_at
+
+    @_guarded
     def on_map(self, msg):
         t0 = time.perf_counter()
         try:
-            grid, meta = conversions.grid_to_array(msg)
-            origin_x, origin_y = self.grid_origin(meta)
+            grid, meta, (origin_x, origin_y), observed_at = self.accept_map(msg)
         except conversions.ConversionError as error:
-            rospy.logerr("landing_commander: dropped map on %s: %s", self.map_sub.resolved_name, error)
+            self.throttle.error(f"landing_commander: dropped map on {self.map_sub.resolved_name}: {error}")
             return
         cells = None
         if self.predict:
@@ -253,9 +352,14 @@ class LandingCommander:
         result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells)
         if cells is not None:
             grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)   # shown as inflated
+        if pose is not None:
+            far = sum(not self.fsm.within_reach(target, pose[0]) for target in result.targets)
+            if far:
+                rospy.loginfo_throttle(LOG_PERIOD, "landing_commander: %d of %d targets lie farther than "
+                                       "~max_target_distance = %.1f m from the vehicle: not candidates"
+                                       % (far, len(result.targets), self.fsm.config.max_target_distance))
         with self.lock:
-            # map_load_time: the temporal octomap's newest observation (zero from other sources).
-            observed_at = msg.info.map_load_time.to_sec() or None
+            # observed_at: the older of header.stamp and map_load_time (the temporal octomap's newest observation)
             self.fsm.on_map(result.targets, result.is_free, result.unobstructed, observed_at)
         self.on_tick(None)  # re-validate (retarget, abort) on this map at once, not at the next tick
         with self.lock:
@@ -320,6 +424,7 @@ class LandingCommander:
         return MarkerArray(markers=[candidates, ranked, target, circle])
 
     # ------------------------------------------------------------------ control tick
+    @_guarded
     def on_tick(self, _event):
         pose = self.current_pose()
         with self.lock:
