@@ -85,6 +85,8 @@ if(CATKIN_ENABLE_TESTING)
   get_filename_component(_landing_repo "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
   get_filename_component(_landing_repo "${_landing_repo}" DIRECTORY)
   add_rostest(test/rostest/landing_commander_bag.test ARGS bag:=${_landing_repo}/../shared/data/bags/Test4.bag)
+  add_rostest(test/rostest/hostile_commander.test)
+  add_rostest(test/rostest/landing_commander_authors.test)
   # == rviz views tests ==
   add_rostest(test/rostest/rviz_views.test)
   # == simulator tests ==

@@ -150,7 +150,7 @@ class TestLandingCommander(unittest.TestCase):
         self.maps.paused = True
         rospy.sleep(0.3)
         before = len(self.debug)
-        bad = [conversions.array_to_grid(self.maps.grid, META) for _ in range(4)]
+        bad = [conversions.array_to_grid(self.maps.grid, META, stamp=rospy.Time.now()) for _ in range(4)]
         bad[0].data = bad[0].data[:-3]
         bad[1].info.resolution = 0.0
         bad[2].info.origin.position.x = math.nan

@@ -3,9 +3,11 @@
 and FCU state): every map is answered, our inflation equals the authors' recorded one for the
 same map, every published target is safe and the list is nearest first, and when the bag's pilot
 switches to OFFBOARD the node engages and streams setpoints to its active target. A second node
-takes the pose from the bag's tf instead of the pose topic."""
+takes the pose from the bag's tf instead of the pose topic. The bag plays its own clock
+(use_sim_time), which stops with it: this node waits on the wall clock."""
 import math
 import threading
+import time
 import unittest
 
 import numpy as np
@@ -26,7 +28,7 @@ class Recorder:
 
     def add(self, msg):
         with self.lock:
-            self.items.append((rospy.get_time(), msg))
+            self.items.append((time.monotonic(), msg))
 
     def all(self):
         with self.lock:
@@ -51,13 +53,13 @@ class TestLandingCommanderBag(unittest.TestCase):
             for _, msg, _ in bag.read_messages(topics=["/occupancy_output"]):
                 cls.recorded[msg.header.stamp.to_nsec()] = msg
         duration = rospy.get_param("~play_seconds")
-        deadline = rospy.get_time() + duration + 20.0
-        while rospy.get_time() < deadline and not rospy.is_shutdown():
-            rospy.sleep(0.5)
+        deadline = time.monotonic() + duration + 20.0
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.5)
             played = cls.maps.all()
-            if played and rospy.get_time() - played[-1][0] > 3.0 and len(played) >= duration * 0.8:
+            if played and time.monotonic() - played[-1][0] > 3.0 and len(played) >= duration * 0.8:
                 break
-        rospy.sleep(1.0)
+        time.sleep(1.0)
 
     def test_every_map_is_answered_with_the_authors_inflation(self):
         maps, outputs = self.maps.all(), self.outputs.all()

@@ -47,7 +47,7 @@ class _Throttle:
         self.last = {}
 
     def error(self, text):
-        key, now = re.sub(r"[\d.]+", "", text), time.monotonic()
+        key, now = re.sub(r"[-+]?\d[\d.eE+-]*", "#", text), time.monotonic()
         if now - self.last.get(key, -math.inf) >= LOG_PERIOD:
             self.last[key] = now
             rospy.logerr(text)
