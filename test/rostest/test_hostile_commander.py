@@ -119,7 +119,7 @@ class TestHostileCommander(unittest.TestCase):
     # ------------------------------------------------------------------ the cases
     def test_1_non_finite_parameters_stop_the_node_naming_them(self):
         for name in ("safety_dist", "map_timeout"):
-            status, output = run_node("landing_commander", "bad_commander", f"_{name}:=.inf")
+            status, output = run_node("landing_commander", f"bad_{name}", f"_{name}:=.inf")
             self.assertEqual(status, 2, output)
             self.assertIn(f"parameter ~{name} = inf is out of range", output)
 
@@ -139,6 +139,12 @@ class TestHostileCommander(unittest.TestCase):
 
     def test_3_absurd_oversized_far_and_badly_stamped_grids_are_refused(self):
         self.maps.paused = True
+        try:
+            self.check_refused_grids()
+        finally:
+            self.maps.paused = False
+
+    def check_refused_grids(self):
         rospy.sleep(0.3)
         now = rospy.Time.now()
         bound = "is outside ~min_resolution..~max_resolution"
@@ -164,7 +170,6 @@ class TestHostileCommander(unittest.TestCase):
         self.assert_setpoints_within_reach()
         self.refused(grid(60, 60, 0.001, 0.0, 0.0), bound, "resolution")
         self.refused(grid(60, 60, 1e-30, 0.0, 0.0), bound, "resolution")
-        self.maps.paused = False
 
     def test_4_tracks_stamped_in_the_future_are_not_used(self):
         def tracks(stamp):
