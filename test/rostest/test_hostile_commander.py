@@ -74,7 +74,7 @@ class TestHostileCommander(unittest.TestCase):
         cls.maps.timer.shutdown()
         rospy.sleep(0.1)
 
-    # ------------------------------------------------------------------ helpers
+    # ------------------------------------------------------------------ checks
     def commander_logs(self, since=0.0):
         return [text for t, name, text in list(self.logs) if name == "/landing_commander" and t >= since]
 
