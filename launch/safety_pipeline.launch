@@ -22,6 +22,10 @@
 
   <!-- camera -->
   <arg name="stereo" default="/stereo" doc="namespace of left/right image_raw and camera_info"/>
+  <arg name="left_image" default="$(arg stereo)/left/image_raw" doc="left rectified image (a driver's own name, e.g. /zed/left/image_rect_color)"/>
+  <arg name="right_image" default="$(arg stereo)/right/image_raw" doc="right rectified image"/>
+  <arg name="left_info" default="$(arg stereo)/left/camera_info" doc="left camera_info"/>
+  <arg name="right_info" default="$(arg stereo)/right/camera_info" doc="right camera_info"/>
   <arg name="camera_convention" default="optical" doc="frame of the images: optical (REP 103) | body (a camera link, x forward: the cloud comes out in it)"/>
 
   <!-- point_cloud_generator -->
@@ -96,7 +100,11 @@
     <arg name="threads" value="$(arg detector_threads)"/>
     <arg name="max_range" value="$(arg detector_max_range)"/>
     <arg name="ground_frame" value="$(arg map_frame)"/>
-    <arg name="stereo" value="$(arg stereo)"/>
+    <arg name="left_image" value="$(arg left_image)"/>
+    <arg name="right_image" value="$(arg right_image)"/>
+    <arg name="left_info" value="$(arg left_info)"/>
+    <arg name="right_info" value="$(arg right_info)"/>
+    <arg name="camera_convention" value="$(arg camera_convention)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(arg temporal_octomap)" file="$(find safety_pipeline)/launch/temporal_octomap.launch">
@@ -104,12 +112,12 @@
     <arg name="lifetime" value="$(arg octomap_lifetime)"/>
     <arg name="max_range" value="$(arg octomap_max_range)"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
-    <arg name="camera_info" value="$(arg stereo)/left/camera_info"/>
+    <arg name="camera_info" value="$(arg left_info)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval landing_commander is True and method == 'predict')" file="$(find safety_pipeline)/launch/people_tracker.launch">
     <arg name="frame_id" value="$(arg map_frame)"/>
-    <arg name="camera_info" value="$(arg stereo)/left/camera_info"/>
+    <arg name="camera_info" value="$(arg left_info)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(arg landing_commander)" file="$(find safety_pipeline)/launch/landing_commander.launch">

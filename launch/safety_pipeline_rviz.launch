@@ -11,6 +11,10 @@
   <arg name="camera_rpy" default="[0.0, 1.5708, 0.0]" doc="rad, camera frame in the base frame (default: looking down)"/>
   <arg name="camera_convention" default="optical" doc="frame of the images: optical | body"/>
   <arg name="stereo" default="/stereo" doc="namespace of left/right image_raw and camera_info"/>
+  <arg name="left_image" default="$(arg stereo)/left/image_raw" doc="left rectified image"/>
+  <arg name="right_image" default="$(arg stereo)/right/image_raw" doc="right rectified image"/>
+  <arg name="left_info" default="$(arg stereo)/left/camera_info" doc="left camera_info"/>
+  <arg name="right_info" default="$(arg stereo)/right/camera_info" doc="right camera_info"/>
   <arg name="detector_backend" default="builtin" doc="builtin | onnx | ultralytics"/>
   <arg name="detector_weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
   <arg name="method" default="predict" doc="predict (recommended) | paper (reproduction mode)"/>

@@ -67,3 +67,10 @@ def test_sim_launch_passes_the_vehicle_args_through():
 def test_rviz_launch_adds_rviz_and_takes_the_pipeline_args():
     assert nodes("safety_pipeline_rviz.launch", "method:=paper") == PIPELINE - {"/people_tracker"} | {"/rviz"}
     assert params("safety_pipeline_rviz.launch", "safety_dist:=3")["/landing_commander/safety_dist"] == 3
+
+
+@pytest.mark.parametrize("predict", [False, True])
+def test_mission_launch_predict_starts_the_tracker_and_tells_the_commander(predict):
+    arg = f"predict:={str(predict).lower()}"
+    assert ("/people_tracker" in nodes("mission.launch", arg)) == predict
+    assert params("mission.launch", arg)["/landing_commander/predict"] is predict

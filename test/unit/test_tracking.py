@@ -356,13 +356,6 @@ def test_launch_args_default_to_the_yaml_values():
 def test_compare_predict_runs_both_commanders_and_reports_each():
     variants = rs.COMPARISONS["predict"]
     assert variants == [("paper", {"predict": "false"}), ("predict", {"predict": "true"})]
-    # mission.launch takes the arg, hands it to the commander and starts the tracker with it.
-    launch = ElementTree.parse(REPO / "launch" / "mission.launch").getroot()
-    assert {a.get("name"): a.get("default") for a in launch.findall("arg")}["predict"] == "false"
-    includes = {Path(i.get("file")).name: i for i in launch.iter("include")}
-    assert includes["people_tracker.launch"].get("if") == "$(arg predict)"
-    passed = {a.get("name"): a.get("value") for a in includes["landing_commander.launch"].iter("arg")}
-    assert passed["predict"] == "$(arg predict)"
     rows = [{"variant": v, "success": ok, "min_distance_m": d, "iou_final": 0.5, "valid_percentage": p,
              "reaction_s": None} for v, ok, d, p in
             (("paper", False, 1.0, 90.0), ("paper", True, 3.0, 92.0), ("predict", True, 4.0, 91.5))]
