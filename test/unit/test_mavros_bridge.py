@@ -13,9 +13,10 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 from scipy.spatial.transform import Rotation
 
-from safety_pipeline.sim.mavlink_bridge import Bridge, enu_to_ned, ned_to_enu
+from safety_pipeline.sim.mavlink_bridge import (Bridge, SetpointError, attitude_from_quaternion, enu_to_ned,
+                                                ned_to_enu)
 from safety_pipeline.sim.mavlink_link import (FcuUrl, FcuUrlError, MavlinkEndpoint, SerialTransport,
-                                              UdpTransport, parse_fcu_url)
+                                              UdpTransport, parse_fcu_url, signing_key)
 from safety_pipeline.sim.vehicle import ACCEPTED, ON_GROUND, TEMPORARILY_REJECTED, Vehicle, VehicleConfig
 from safety_pipeline.sim.vehicle_mavlink import VehicleEmulator
 
@@ -95,8 +96,8 @@ SPEED = 2.0  # the emulator's clock runs this many times faster than the wall (s
 class RunningEmulator:
     """The emulator stepped at 100 Hz (wall) in a thread on a clock SPEED times the wall's."""
 
-    def __init__(self, port=0, config=None):
-        self.endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", port)), 1, 1)
+    def __init__(self, port=0, config=None, remote=None, signing_key=None):
+        self.endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", port), remote), 1, 1, signing_key=signing_key)
         self.port = self.endpoint.transport.socket.getsockname()[1]
         self.emulator = VehicleEmulator(Vehicle(config=config or VehicleConfig()), self.endpoint, log=lambda text: None)
         self.vehicle = self.emulator.vehicle
@@ -200,20 +201,24 @@ def test_auto_land_lands_and_disarms_where_it_was(link):
     np.testing.assert_allclose(vehicle.vehicle.position[:2], (y, x), atol=1e-3)  # NED on the vehicle
 
 
+def armed_offboard_heartbeat(mav):
+    return mav.heartbeat_encode(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4,
+                                mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_SAFETY_ARMED,
+                                6 << 16, 4)
+
+
 def test_foreign_system_and_garbage_are_ignored_and_counted(link):
+    """Another system and noise on the vehicle's own address (a shared radio link)."""
     vehicle, bridge, record = link
     intruder = mavlink.MAVLink(None, srcSystem=7, srcComponent=1)
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:
-        bridge_port = bridge.endpoint.transport.socket.getsockname()[1]
-        armed_heartbeat = intruder.heartbeat_encode(
-            mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4,
-            mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_SAFETY_ARMED, 6 << 16, 4)
-        for _ in range(5):
-            sender.sendto(armed_heartbeat.pack(intruder), ("127.0.0.1", bridge_port))
-            sender.sendto(os.urandom(64).replace(b"\xfd", b"\x00").replace(b"\xfe", b"\x00"),
-                          ("127.0.0.1", bridge_port))
-        wait_for(lambda: bridge.endpoint.foreign >= 5 and bridge.endpoint.garbage >= 5, 2.0, "the counters")
-        time.sleep(0.2)
+    sender = vehicle.endpoint.transport.socket
+    bridge_port = bridge.endpoint.transport.socket.getsockname()[1]
+    for _ in range(5):
+        sender.sendto(armed_offboard_heartbeat(intruder).pack(intruder), ("127.0.0.1", bridge_port))
+        sender.sendto(os.urandom(64).replace(b"\xfd", b"\x00").replace(b"\xfe", b"\x00"),
+                      ("127.0.0.1", bridge_port))
+    wait_for(lambda: bridge.endpoint.foreign >= 5 and bridge.endpoint.garbage >= 5, 2.0, "the counters")
+    time.sleep(0.2)
     assert record.states[-1] == (True, False, "POSCTL")  # the intruder's armed OFFBOARD ignored
     assert bridge.endpoint.transport.remote == ("127.0.0.1", vehicle.port)  # the peer was not hijacked
     stream(bridge, (0.0, 0.0, 2.0), 0.75)
@@ -324,9 +329,6 @@ class _FdTransport:
         except BlockingIOError:
             return b"", None
 
-    def learn_peer(self, source):
-        pass
-
     def close(self):
         pass
 
@@ -357,9 +359,8 @@ def test_non_finite_setpoints_are_ignored_counted_and_do_not_feed_the_stream(lin
 
 def test_emulator_sends_one_pose_per_clock_advance():
     """On a clock coarser than its rate (sim time) a repeated time moves nothing and sends no pose."""
-    receiver = MavlinkEndpoint(UdpTransport(("127.0.0.1", 0)), 255, 1)
-    port = receiver.transport.socket.getsockname()[1]
-    endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", 0), ("127.0.0.1", port)), 1, 1)
+    receiver = MavlinkEndpoint(UdpTransport(("127.0.0.1", 16150), ("127.0.0.1", 16151)), 255, 1)
+    endpoint = MavlinkEndpoint(UdpTransport(("127.0.0.1", 16151), ("127.0.0.1", 16150)), 1, 1)
     emulator = VehicleEmulator(Vehicle(), endpoint, log=lambda text: None)
     try:
         for now in (0.0, 0.05, 0.05, 0.05, 0.1, 0.1, 0.15):
@@ -413,3 +414,232 @@ def test_gcs_heartbeat_and_only_the_command_ack_addressed_to_the_bridge():
         thread.join()
         bridge.close()
         autopilot.close()
+
+
+# ---- hostile links (fixed UDP ports 16100..16199) ----------------------------------------------
+
+LOCAL = "127.0.0.1"
+
+
+class Spoofer:
+    """Another local port sending packets of system 1/1 at ``rate`` Hz from a thread; ``received``
+    counts what came back to it."""
+
+    def __init__(self, port, target_port, packets, rate=100.0, key=None):
+        self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.socket.bind((LOCAL, port))
+        self.socket.settimeout(0.0)
+        self.mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        self.target, self.packets, self.period = (LOCAL, target_port), packets, 1.0 / rate
+        self.sent = self.received = 0
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while not self.stop.is_set():
+            for message in self.packets(self.mav):
+                self.socket.sendto(message.pack(self.mav), self.target)
+            self.sent += 1
+            try:
+                while self.socket.recv(65535):
+                    self.received += 1
+            except (BlockingIOError, ConnectionRefusedError):
+                pass
+            self.stop.wait(self.period)
+
+    def close(self):
+        self.stop.set()
+        self.thread.join()
+        self.socket.close()
+
+
+def nan_pose_and_armed_heartbeat(mav):
+    nan = float("nan")
+    return [mav.system_time_encode(0, 0), armed_offboard_heartbeat(mav),
+            mav.local_position_ned_encode(0, nan, nan, nan, nan, nan, nan)]
+
+
+def test_spoofer_on_another_port_cannot_take_a_fixed_link():
+    """fcu_url with a remote: only the remote's datagrams are read and everything goes to it, so a
+    spoofer sending system 1/1 (heartbeats of an armed vehicle, NaN positions) at 100 Hz from
+    another local port gets nothing, changes nothing and is counted; set_mode still works."""
+    vehicle = RunningEmulator(16100, remote=(LOCAL, 16101))
+    record = Recorder()
+    bridge = Bridge(MavlinkEndpoint(UdpTransport((LOCAL, 16101), (LOCAL, 16100)), 1, 240, peer_system=1,
+                                    peer_component=1), conn_timeout=1.0, **record.kwargs()).start()
+    spoofer = Spoofer(16102, 16101, nan_pose_and_armed_heartbeat)
+    try:
+        wait_for(lambda: bridge.state.connected and record.poses, 3.0, "the bridge to connect")
+        stream(bridge, (0.0, 0.0, 2.0), 1.0, rate=30.0)
+        assert bridge.set_mode("OFFBOARD") == ACCEPTED
+        assert bridge.arm(True) == ACCEPTED
+        assert spoofer.sent > 50
+    finally:
+        spoofer.close()
+        bridge.close()
+        vehicle.close()
+    assert spoofer.received == 0  # no setpoint, heartbeat or command went to the spoofer
+    assert bridge.endpoint.transport.remote == (LOCAL, 16100)
+    assert bridge.endpoint.strangers >= spoofer.sent  # every datagram of it dropped and counted
+    assert bridge.endpoint.last_stranger == (LOCAL, 16102)
+    assert np.isfinite(record.poses).all() and bridge.rejected_telemetry == 0  # never even parsed
+    before = record.states[:record.states.index((True, False, "OFFBOARD"))]  # before our set_mode
+    assert before and set(before) == {(True, False, "POSCTL")}  # the spoofer's armed OFFBOARD never seen
+
+
+def test_listen_only_learns_the_peer_once_and_changes_it_only_after_silence():
+    """udp://:port@ (no remote): the peer is the sender of the first heartbeat of the target system
+    and component; others are dropped while it talks; after conn_timeout of silence a new
+    vehicle's heartbeat takes over (a restart on a new port), and only then."""
+    peers = []
+    record = Recorder()
+    endpoint = MavlinkEndpoint(UdpTransport((LOCAL, 16110)), 1, 240, peer_system=1, peer_component=1,
+                               peer_timeout=1.0, on_peer=lambda old, new: peers.append((old, new)))
+    bridge = Bridge(endpoint, conn_timeout=1.0, **record.kwargs()).start()
+    vehicles = []
+    try:
+        wrong = Spoofer(16111, 16110, lambda mav: [  # not a heartbeat of 1/1: nothing learnt
+            mav.system_time_encode(0, 0), mavlink.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3)])
+        wrong.mav.srcComponent = 2
+        wait_for(lambda: wrong.sent >= 20, 2.0, "the first sender")
+        wrong.close()
+        assert endpoint.transport.remote is None and not bridge.state.connected and peers == []
+        assert endpoint.strangers >= 20
+
+        vehicles.append(RunningEmulator(16112, remote=(LOCAL, 16110)))
+        wait_for(lambda: bridge.state.connected, 3.0, "the first vehicle")
+        assert peers == [(None, (LOCAL, 16112))]
+        spoofer = Spoofer(16113, 16110, nan_pose_and_armed_heartbeat)
+        time.sleep(1.5)  # longer than conn_timeout, but the vehicle talks all along
+        spoofer.close()
+        assert endpoint.transport.remote == (LOCAL, 16112) and spoofer.received == 0
+        assert endpoint.last_stranger == (LOCAL, 16113) and np.isfinite(record.poses).all()
+
+        vehicles[0].close()
+        silent = time.monotonic()
+        vehicles.append(RunningEmulator(16114, remote=(LOCAL, 16110)))  # sends at once, dropped
+        wait_for(lambda: len(peers) == 2, 3.0, "the peer change")
+        assert time.monotonic() - silent >= 1.0
+        assert peers[1] == ((LOCAL, 16112), (LOCAL, 16114))
+        assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+        assert vehicles[1].vehicle.mode == "AUTO.LOITER"
+    finally:
+        bridge.close()
+        for vehicle in vehicles[1:]:
+            vehicle.close()
+
+
+def test_non_finite_and_absurd_telemetry_is_dropped_and_counted(link):
+    """From the vehicle's own address: NaN, inf, a position 1000 km out, a speed of 1 km/s and an
+    attitude quaternion of norm 2 never reach on_pose; the next valid pose does."""
+    vehicle, bridge, record = link
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    nan, inf = float("nan"), float("inf")
+    bad = [mav.local_position_ned_encode(0, nan, 0, 0, 0, 0, 0), mav.local_position_ned_encode(0, 0, 0, -inf, 0, 0, 0),
+           mav.local_position_ned_encode(0, 1e6, 0, 0, 0, 0, 0), mav.local_position_ned_encode(0, 0, 0, 0, 0, 1e3, 0),
+           mav.attitude_quaternion_encode(0, 2.0, 0, 0, 0, 0, 0, 0),
+           mav.attitude_quaternion_encode(0, nan, 0, 0, 0, 0, 0, 0)]
+    bridge_port = bridge.endpoint.transport.socket.getsockname()[1]
+    for message in bad:
+        vehicle.endpoint.transport.socket.sendto(message.pack(mav), (LOCAL, bridge_port))
+    wait_for(lambda: bridge.rejected_telemetry >= len(bad), 2.0, "the count")
+    count = len(record.poses)
+    wait_for(lambda: len(record.poses) > count + 5, 2.0, "more poses")
+    assert bridge.rejected_telemetry == len(bad)
+    assert np.isfinite(record.poses).all() and np.abs(record.poses).max() < 1.0
+    assert bridge.position is not None and np.isfinite(bridge.position).all()
+
+
+def test_absurd_setpoints_are_refused_and_a_valid_one_then_flown(link):
+    vehicle, bridge, record = link
+    for position, reason in (((1e39, 0.0, 2.0), "farther than max_setpoint_distance = 1000 m"),
+                             ((0.0, float("nan"), 2.0), "is not finite"),
+                             ((0.0, 0.0, float("inf")), "is not finite"),
+                             ((800.0, 700.0, 2.0), "1063 m from the vehicle")):
+        with pytest.raises(SetpointError, match=reason):
+            bridge.send_setpoint(position)
+    assert np.isfinite(vehicle.vehicle.target).all()
+    with pytest.raises(SetpointError, match="not finite"):
+        attitude_from_quaternion(0.0, 0.0, float("nan"), 1.0)
+    assert attitude_from_quaternion(0.0, 0.0, 0.0, 0.0) is None  # unset: keep the heading
+    huge = attitude_from_quaternion(0.0, 0.0, 1e200, 1e200)  # any scale: no overflow
+    assert huge.as_euler("ZYX")[0] == pytest.approx(math.pi / 2)
+    stream(bridge, (3.0, 4.0, 2.0), 0.75)
+    assert bridge.set_mode("OFFBOARD") == ACCEPTED
+    np.testing.assert_allclose(vehicle.vehicle.target, (4.0, 3.0, -2.0))  # NED on the vehicle
+
+
+def test_setpoints_before_any_position_are_refused():
+    bridge = Bridge(MavlinkEndpoint(UdpTransport((LOCAL, 16120), (LOCAL, 16121)), 1, 240))
+    try:
+        with pytest.raises(SetpointError, match="no local position from the FCU yet"):
+            bridge.send_setpoint((0.0, 0.0, 2.0))
+    finally:
+        bridge.close()
+
+
+def test_a_failing_callback_drops_one_message_and_the_receive_thread_goes_on(link):
+    vehicle, bridge, record = link
+    errors, fail = [], [True]
+
+    def on_pose(position, attitude, velocity):
+        if fail[0]:
+            fail[0] = False
+            raise RuntimeError("publisher gone")
+        record.poses.append(position)
+    bridge.on_pose, bridge.on_error = on_pose, lambda what, text: errors.append((what, text))
+    wait_for(lambda: errors and len(record.poses) > 20, 2.0, "poses after the failure")
+    assert bridge.malformed == 1
+    assert errors == [("LOCAL_POSITION_NED", "LOCAL_POSITION_NED dropped: RuntimeError('publisher gone')")]
+    assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+
+
+KEY = signing_key("correct horse battery staple")
+
+
+def test_signing_key_text():
+    assert signing_key("") is None
+    assert signing_key("ab" * 32) == bytes([0xAB] * 32)
+    assert len(KEY) == 32 and KEY == signing_key("correct horse battery staple") != signing_key("other")
+
+
+def test_signed_link_works_and_unsigned_or_wrongly_signed_messages_are_ignored():
+    """Both ends signed with one key. Messages from the vehicle's own address (as a spoofer that
+    forges the source address would send them) unsigned or signed with another key are dropped
+    and counted; a forged one with a far-future timestamp does not lock the genuine stream out."""
+    vehicle = RunningEmulator(16130, remote=(LOCAL, 16131), signing_key=KEY)
+    record = Recorder()
+    bridge = Bridge(MavlinkEndpoint(UdpTransport((LOCAL, 16131), (LOCAL, 16130)), 1, 240, peer_system=1,
+                                    signing_key=KEY), conn_timeout=1.0, **record.kwargs()).start()
+    try:
+        wait_for(lambda: bridge.state.connected and record.poses, 3.0, "a signed connection")
+        unsigned = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        forged = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        forged.signing.secret_key, forged.signing.sign_outgoing = signing_key("guess"), True
+        forged.signing.timestamp = 2 ** 47  # centuries ahead
+        for mav in (unsigned, forged) * 5:
+            vehicle.endpoint.transport.socket.sendto(armed_offboard_heartbeat(mav).pack(mav), (LOCAL, 16131))
+        wait_for(lambda: bridge.endpoint.bad_signature >= 10, 2.0, "the count")
+        count = len(record.poses)
+        wait_for(lambda: len(record.poses) > count + 5, 2.0, "genuine poses after the forged ones")
+        assert (True, True, "OFFBOARD") not in record.states
+        stream(bridge, (0.0, 0.0, 2.0), 0.75)
+        assert bridge.set_mode("OFFBOARD") == ACCEPTED  # our signed commands are taken
+        assert vehicle.endpoint.bad_signature == 0 and vehicle.endpoint.received >= 15
+    finally:
+        bridge.close()
+        vehicle.close()
+
+
+def test_unsigned_bridge_gets_nothing_from_a_signed_vehicle():
+    vehicle = RunningEmulator(16140, remote=(LOCAL, 16141), signing_key=KEY)
+    bridge = Bridge(MavlinkEndpoint(UdpTransport((LOCAL, 16141), (LOCAL, 16140)), 1, 240, peer_system=1,
+                                    signing_key=signing_key("wrong")), conn_timeout=1.0).start()
+    try:
+        wait_for(lambda: bridge.endpoint.bad_signature > 20 and vehicle.endpoint.bad_signature > 0, 3.0,
+                 "both ends to refuse the other's messages")
+        assert not bridge.state.connected and bridge.endpoint.received == 0
+    finally:
+        bridge.close()
+        vehicle.close()

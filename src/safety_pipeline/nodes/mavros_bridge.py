@@ -4,8 +4,11 @@ Run it under the name ``mavros`` and its private names are MAVROS's: ``/mavros/s
 ``/mavros/extended_state``, ``/mavros/local_position/pose``, ``/mavros/setpoint_position/local``,
 ``/mavros/set_mode``, ``/mavros/cmd/arming``. The MAVLink side (``safety_pipeline.sim.mavlink_*``)
 is ROS-free; this node converts messages and publishes tf ``map -> base_link`` and /diagnostics.
+Every callback drops what it cannot handle with a throttled error; none ends the node.
 """
+import functools
 import math
+import time
 
 import rospy
 import tf2_ros
@@ -13,15 +16,35 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from mavros_msgs.msg import ExtendedState, State
 from mavros_msgs.srv import CommandBool, CommandBoolResponse, SetMode, SetModeResponse
-from scipy.spatial.transform import Rotation
 
-from safety_pipeline.nodes.params import ParameterError, get_param
-from safety_pipeline.sim.mavlink_bridge import Bridge
-from safety_pipeline.sim.mavlink_link import FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url
+from safety_pipeline.nodes.params import ParameterError, finite, get_param
+from safety_pipeline.sim.mavlink_bridge import Bridge, SetpointError, attitude_from_quaternion
+from safety_pipeline.sim.mavlink_link import (FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url,
+                                              signing_key)
 from safety_pipeline.sim.vehicle import ACCEPTED
 
 _ID = (lambda v: 1 <= v <= 255, "in 1..255")
 _SECONDS = (lambda v: math.isfinite(v) and v > 0.0, "a finite number > 0")
+_LOG_PERIOD = 5.0  # s between two lines of the same complaint
+
+
+def _address(address):
+    return "unknown" if address is None else "%s:%d" % address
+
+
+def _guarded(fallback=None):
+    """A ROS callback that logs (throttled) and drops what it fails on, answering ``fallback``."""
+    def wrap(callback):
+        @functools.wraps(callback)
+        def guarded(self, *args):
+            try:
+                return callback(self, *args)
+            except Exception as error:  # noqa: BLE001 - a callback must not take the node down
+                self.throttled(callback.__name__, rospy.logerr,
+                               f"mavros_bridge: {callback.__name__} failed and was dropped: {error!r}")
+                return fallback() if fallback else None
+        return guarded
+    return wrap
 
 
 class MavrosBridge:
@@ -38,11 +61,17 @@ class MavrosBridge:
         self.frame_id = get_param("frame_id", "map", str, bool, "a non-empty frame name")
         self.child_frame_id = get_param("child_frame_id", "base_link", str, bool, "a non-empty frame name")
         self.publish_tf = get_param("publish_tf", True, bool)
+        max_setpoint_distance = get_param("max_setpoint_distance", 1000.0, float, finite(lambda v: v > 0.0),
+                                          "a finite distance > 0 m")
+        key = signing_key(get_param("signing_key", "", str))
         self.url = url
+        self.last_log = {}
         try:
             parsed = parse_fcu_url(url)
             system_id, component_id = parsed.ids or (system_id, component_id)
-            endpoint = MavlinkEndpoint(open_transport(parsed), system_id, component_id, peer_system=target_system)
+            endpoint = MavlinkEndpoint(open_transport(parsed), system_id, component_id, peer_system=target_system,
+                                       peer_component=target_component, peer_timeout=conn_timeout,
+                                       signing_key=key, on_peer=self.on_peer)
         except FcuUrlError as error:
             raise ParameterError(f"parameter ~fcu_url = {url!r} is unusable: {error}") from error
 
@@ -53,10 +82,11 @@ class MavrosBridge:
         self.tf = tf2_ros.TransformBroadcaster()
         self.bridge = Bridge(endpoint, target_system, target_component, conn_timeout=conn_timeout,
                              command_timeout=command_timeout, heartbeat_period=1.0 / heartbeat_rate,
-                             on_state=self.on_state, on_extended_state=self.on_extended_state,
-                             on_pose=self.on_pose, on_text=self.on_text)
+                             max_setpoint_distance=max_setpoint_distance, on_state=self.on_state,
+                             on_extended_state=self.on_extended_state, on_pose=self.on_pose,
+                             on_text=self.on_text, on_error=self.on_bridge_error)
         self.rejected_setpoints = 0
-        self.dropped = (0, 0)
+        self.dropped = (0, 0, 0, 0)
         self.last_tf_stamp = rospy.Time(0)
         rospy.Subscriber("~setpoint_position/local", PoseStamped, self.on_setpoint, queue_size=10)
         rospy.Service("~set_mode", SetMode, self.on_set_mode)
@@ -64,8 +94,15 @@ class MavrosBridge:
         self.bridge.start()
         rospy.on_shutdown(self.bridge.close)
         self.diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self.on_diagnostics)
-        rospy.loginfo("mavros_bridge: %s, vehicle %d/%d, we are %d/%d", url, target_system, target_component,
-                      system_id, component_id)
+        rospy.loginfo("mavros_bridge: %s, vehicle %d/%d, we are %d/%d, MAVLink 2 signing %s", url, target_system,
+                      target_component, system_id, component_id, "on" if key else "off")
+
+    def throttled(self, key, log, text):
+        """``log(text)``, at most once every _LOG_PERIOD s per ``key``."""
+        now = time.monotonic()
+        if now - self.last_log.get(key, -math.inf) >= _LOG_PERIOD:
+            self.last_log[key] = now
+            log(text)
 
     # ---- MAVLink -> ROS (on the bridge's receive thread) ---------------------------------------
     def on_state(self, state):
@@ -103,18 +140,29 @@ class MavrosBridge:
     def on_text(self, severity, text):
         (rospy.logwarn if severity <= 4 else rospy.loginfo)("FCU: %s", text)
 
+    def on_bridge_error(self, what, text):
+        self.throttled(what, rospy.logerr, "mavros_bridge: " + text)
+
+    def on_peer(self, old, new):
+        if old is None:
+            rospy.loginfo("mavros_bridge: FCU found at %s (its first heartbeat)", _address(new))
+        else:
+            rospy.logwarn("mavros_bridge: FCU moved from %s to %s (silent for over %g s, then a heartbeat of "
+                          "the target system and component from the new address)", _address(old),
+                          _address(new), self.bridge.conn_timeout)
+
     # ---- ROS -> MAVLink -----------------------------------------------------------------------
+    @_guarded()
     def on_setpoint(self, msg):
         p, q = msg.pose.position, msg.pose.orientation
-        values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
-        if not all(math.isfinite(v) for v in values):
+        try:
+            self.bridge.send_setpoint((p.x, p.y, p.z), attitude_from_quaternion(q.x, q.y, q.z, q.w))
+        except SetpointError as error:
             self.rejected_setpoints += 1
-            rospy.logerr_throttle(5.0, "mavros_bridge: setpoint with a non-finite value dropped: %s" % (values,))
-            return
-        norm = math.sqrt(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2)
-        attitude = Rotation.from_quat((q.x, q.y, q.z, q.w)) if norm > 1e-6 else None  # unset: keep yaw
-        self.bridge.send_setpoint((p.x, p.y, p.z), attitude)
+            self.throttled("setpoint", rospy.logerr,
+                           f"mavros_bridge: setpoint dropped: {error} (the bound is ~max_setpoint_distance)")
 
+    @_guarded(lambda: SetModeResponse(mode_sent=False))
     def on_set_mode(self, request):
         if not request.custom_mode:
             rospy.logerr("mavros_bridge: set_mode needs custom_mode (a PX4 mode string); base_mode alone "
@@ -129,6 +177,7 @@ class MavrosBridge:
             rospy.logwarn("mavros_bridge: set_mode %s: %s", request.custom_mode, self._outcome(result))
         return SetModeResponse(mode_sent=result == ACCEPTED)
 
+    @_guarded(lambda: CommandBoolResponse(success=False))
     def on_arming(self, request):
         result = self.bridge.arm(request.value)
         if result is None:
@@ -144,20 +193,30 @@ class MavrosBridge:
                     else f"no COMMAND_ACK within {self.bridge.command_timeout:g} s")
         return {1: "temporarily rejected", 2: "denied", 3: "unsupported", 4: "failed"}.get(result, f"result {result}")
 
+    @_guarded()
     def on_diagnostics(self, _event):
-        endpoint, state = self.bridge.endpoint, self.bridge.state
+        bridge, endpoint, state = self.bridge, self.bridge.endpoint, self.bridge.state
         status = DiagnosticStatus(name="mavros_bridge: FCU link", hardware_id=self.url,
                                   level=DiagnosticStatus.OK if state.connected else DiagnosticStatus.ERROR,
                                   message="connected" if state.connected else "not connected")
         counts = {"received": endpoint.received, "foreign_system": endpoint.foreign, "garbage": endpoint.garbage,
-                  "malformed": self.bridge.malformed, "rejected_setpoints": self.rejected_setpoints}
+                  "other_sender": endpoint.strangers, "bad_signature": endpoint.bad_signature,
+                  "malformed": bridge.malformed, "rejected_telemetry": bridge.rejected_telemetry,
+                  "receive_errors": bridge.receive_errors, "rejected_setpoints": self.rejected_setpoints}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in counts.items()]
-        status.values.append(KeyValue(key="mode", value=state.mode))
-        dropped = (endpoint.foreign, endpoint.garbage)
+        transport = endpoint.transport  # serial: the device; UDP: the FCU's address once known
+        peer = getattr(transport, "device", None) or _address(getattr(transport, "remote", None))
+        status.values += [KeyValue(key="peer", value=peer),
+                          KeyValue(key="signing", value="on" if endpoint.signed else "off"),
+                          KeyValue(key="mode", value=state.mode)]
+        dropped = (endpoint.foreign, endpoint.garbage, endpoint.strangers, endpoint.bad_signature)
         if dropped != self.dropped:
-            rospy.logwarn("mavros_bridge: ignored so far: %d message(s) from other systems than %d, "
-                          "%d chunk(s) of non-MAVLink bytes", endpoint.foreign, self.bridge.target[0],
-                          endpoint.garbage)
+            self.throttled("dropped", rospy.logwarn,
+                           f"mavros_bridge: ignored so far: {endpoint.foreign} message(s) from other systems than "
+                           f"{bridge.target[0]}, {endpoint.garbage} chunk(s) of non-MAVLink bytes, "
+                           f"{endpoint.bad_signature} unsigned or badly signed message(s), {endpoint.strangers} "
+                           f"datagram(s) from other addresses than the FCU's (latest from "
+                           f"{_address(endpoint.last_stranger)})")
             self.dropped = dropped
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = rospy.Time.now()

@@ -5,7 +5,14 @@ the autopilot state (connected, armed, mode, landed state), hands the local posi
 ``on_pose`` in ROS conventions (ENU position, FLU body attitude), sends position setpoints, and
 sends mode and arming commands answered from the COMMAND_ACK. MAVLink is NED/FRD; ``ned_to_enu``
 and ``enu_to_ned`` are the only place where frames are converted.
+
+What comes from the link is checked: a local position, velocity or attitude that is not finite
+or beyond ``MAX_POSITION`` / ``MAX_SPEED`` / a unit quaternion's ``QUATERNION_TOLERANCE`` is
+dropped and counted, never handed on. A setpoint that is not finite, or farther than
+``max_setpoint_distance`` from the last reported position (or sent before any position came),
+is refused with ``SetpointError``.
 """
+import math
 import threading
 import time
 from dataclasses import dataclass
@@ -32,6 +39,26 @@ def enu_to_ned(position, attitude=None):
     return ned_to_enu(position, attitude)
 
 
+MAX_POSITION = 1.0e5          # m from the local origin: farther is no local position of a vehicle
+MAX_SPEED = 200.0             # m/s
+QUATERNION_TOLERANCE = 0.01   # |norm - 1| of an attitude quaternion from the FCU
+
+
+class SetpointError(ValueError):
+    """A setpoint the bridge does not send, with the reason."""
+
+
+def attitude_from_quaternion(x, y, z, w):
+    """The Rotation of a ROS quaternion (any scale), None for an unset (all-zero) one; raises
+    SetpointError for a non-finite one."""
+    if not all(map(math.isfinite, (x, y, z, w))):
+        raise SetpointError(f"the orientation ({x}, {y}, {z}, {w}) is not finite")
+    norm = math.hypot(x, y, z, w)  # no overflow, whatever the scale
+    if norm <= 1e-6:
+        return None
+    return Rotation.from_quat((x / norm, y / norm, z / norm, w / norm))
+
+
 # SET_POSITION_TARGET_LOCAL_NED: position (and yaw) only, as MAVROS's setpoint_position sends it.
 _POSITION_ONLY = (mavlink.POSITION_TARGET_TYPEMASK_VX_IGNORE | mavlink.POSITION_TARGET_TYPEMASK_VY_IGNORE
                   | mavlink.POSITION_TARGET_TYPEMASK_VZ_IGNORE | mavlink.POSITION_TARGET_TYPEMASK_AX_IGNORE
@@ -54,25 +81,31 @@ class Bridge:
 
     ``on_state(AutopilotState)`` at every autopilot heartbeat and connection change,
     ``on_extended_state(vtol_state, landed_state)``, ``on_pose(position_enu, attitude_enu,
-    velocity_enu)`` at every LOCAL_POSITION_NED, ``on_text(severity, text)`` for STATUSTEXT.
+    velocity_enu)`` at every valid LOCAL_POSITION_NED, ``on_text(severity, text)`` for STATUSTEXT,
+    ``on_error(what, text)`` for a message dropped as invalid (``rejected_telemetry``), one whose
+    handling failed (``malformed``) and a failed read (``receive_errors``). No exception ends the
+    receive thread.
     """
 
     def __init__(self, endpoint, target_system=1, target_component=1, conn_timeout=1.5,
-                 command_timeout=2.0, heartbeat_period=1.0, on_state=None, on_extended_state=None,
-                 on_pose=None, on_text=None):
+                 command_timeout=2.0, heartbeat_period=1.0, max_setpoint_distance=1000.0, on_state=None,
+                 on_extended_state=None, on_pose=None, on_text=None, on_error=None):
         self.endpoint = endpoint
         self.target = (target_system, target_component)
         self.conn_timeout = conn_timeout
         self.command_timeout = command_timeout
         self.heartbeat_period = heartbeat_period
+        self.max_setpoint_distance = max_setpoint_distance
         self.on_state = on_state or (lambda state: None)
         self.on_extended_state = on_extended_state or (lambda vtol, landed: None)
         self.on_pose = on_pose or (lambda position, attitude, velocity: None)
         self.on_text = on_text or (lambda severity, text: None)
+        self.on_error = on_error or (lambda what, text: None)
         self.state = AutopilotState()
         self.attitude = Rotation.identity()  # FRD -> NED, from ATTITUDE_QUATERNION
+        self.position = None                 # ENU, the last valid LOCAL_POSITION_NED
         self.last_heard = None
-        self.malformed = 0
+        self.malformed = self.rejected_telemetry = self.receive_errors = 0
         self.start_time = time.monotonic()
         self._stop = threading.Event()
         self._command_lock = threading.Lock()
@@ -96,7 +129,20 @@ class Bridge:
 
     # ---- to the autopilot ---------------------------------------------------------------------
     def send_setpoint(self, position_enu, attitude_enu=None):
-        """A local position setpoint (ENU metres; yaw from the FLU attitude when it is given)."""
+        """A local position setpoint (ENU metres; yaw from the FLU attitude when it is given).
+
+        Raises SetpointError (nothing sent) for a non-finite position, before the first local
+        position and farther than ``max_setpoint_distance`` from the last one."""
+        if not all(map(math.isfinite, position_enu)):
+            raise SetpointError(f"the position {tuple(position_enu)} is not finite")
+        if self.position is None:
+            raise SetpointError("no local position from the FCU yet: setpoints are sent once the "
+                                "vehicle's position is known")
+        distance = math.dist(position_enu, self.position)
+        if not distance <= self.max_setpoint_distance:  # also an overflow to inf
+            raise SetpointError(f"the position {tuple(position_enu)} is {distance:.4g} m from the vehicle "
+                                f"(at {tuple(np.round(self.position, 2))}), farther than "
+                                f"max_setpoint_distance = {self.max_setpoint_distance:g} m")
         position, attitude = enu_to_ned(position_enu, attitude_enu)
         mask = _POSITION_ONLY
         yaw = 0.0
@@ -147,18 +193,22 @@ class Bridge:
         while not self._stop.is_set():
             try:
                 messages = self.endpoint.receive(timeout=0.05)
-            except OSError:
+            except Exception as error:  # noqa: BLE001 - the thread must outlive any bad read
                 if self._stop.is_set():
                     return
-                raise
+                self.receive_errors += 1
+                self.on_error("receive", f"reading the link failed: {error!r}")
+                self._stop.wait(0.05)  # a lasting fault must not spin
+                messages = []
             now = time.monotonic()
             if messages:
                 self.last_heard = now
             for message in messages:
                 try:
                     self._handle(message)
-                except ValueError:
-                    self.malformed += 1  # e.g. a zero attitude quaternion: dropped, counted
+                except Exception as error:  # noqa: BLE001 - one bad message is dropped, not fatal
+                    self.malformed += 1
+                    self.on_error(message.get_type(), f"{message.get_type()} dropped: {error!r}")
             # Connected from the vehicle's heartbeat on, until nothing came for conn_timeout s.
             if self.state.connected and now - self.last_heard > self.conn_timeout:
                 self.state.connected = False
@@ -178,12 +228,16 @@ class Bridge:
                 self.state.connected = True
                 self.on_state(self.state)
         elif kind == "ATTITUDE_QUATERNION":
-            self.attitude = Rotation.from_quat((message.q1, message.q2, message.q3, message.q4),
-                                               scalar_first=True)
+            q = (message.q1, message.q2, message.q3, message.q4)
+            if self._plausible(kind, q, abs(math.hypot(*q) - 1.0) <= QUATERNION_TOLERANCE):
+                self.attitude = Rotation.from_quat(q, scalar_first=True)
         elif kind == "LOCAL_POSITION_NED":
-            position, attitude = ned_to_enu((message.x, message.y, message.z), self.attitude)
-            velocity, _ = ned_to_enu((message.vx, message.vy, message.vz))
-            self.on_pose(position, attitude, velocity)
+            p, v = (message.x, message.y, message.z), (message.vx, message.vy, message.vz)
+            if self._plausible(kind, p + v, math.hypot(*p) <= MAX_POSITION and math.hypot(*v) <= MAX_SPEED):
+                position, attitude = ned_to_enu(p, self.attitude)
+                velocity, _ = ned_to_enu(v)
+                self.position = position
+                self.on_pose(position, attitude, velocity)
         elif kind == "EXTENDED_SYS_STATE":
             self.on_extended_state(message.vtol_state, message.landed_state)
         elif kind == "COMMAND_ACK":  # ours: addressed to us (or to all, as older firmware does)
@@ -193,3 +247,12 @@ class Bridge:
                 self._ack_event.set()
         elif kind == "STATUSTEXT":
             self.on_text(message.severity, message.text)
+
+    def _plausible(self, kind, values, ok):
+        """``ok``, else the message is counted and reported (NaN compares false: not ok)."""
+        if not ok:
+            self.rejected_telemetry += 1
+            self.on_error(kind, f"{kind} with a non-finite or absurd value dropped: {values} (bounds: "
+                                f"|position| <= {MAX_POSITION:g} m, |velocity| <= {MAX_SPEED:g} m/s, "
+                                f"|quaternion| = 1 +- {QUATERNION_TOLERANCE:g})")
+        return ok

@@ -3,10 +3,12 @@ transports, and an endpoint that frames, filters and counts messages (ROS-free).
 
 ``parse_fcu_url`` reads the URLs MAVROS takes: ``udp://[bind_host][:port]@[remote_host][:port]``
 (bind defaults to 0.0.0.0:14555, the remote port to 14550; without a remote host the peer is
-learnt from the first valid packet), ``serial://DEVICE[:BAUD]`` and ``serial-hwfc://`` (RTS/CTS),
+learnt from its first HEARTBEAT), ``serial://DEVICE[:BAUD]`` and ``serial-hwfc://`` (RTS/CTS),
 a bare device path, each optionally with ``?ids=SYSID,COMPID``. Anything else raises
-``FcuUrlError`` saying what is wrong.
+``FcuUrlError`` saying what is wrong. ``signing_key`` turns the text of a key into the 32 bytes
+of MAVLink 2 signing.
 """
+import hashlib
 import re
 import select
 import socket
@@ -97,10 +99,27 @@ def parse_fcu_url(url):
                       "(use udp:// or serial://; run real MAVROS for tcp:// and broadcast links)")
 
 
+def signing_key(text):
+    """The 32-byte MAVLink 2 signing key of ``text``: 64 hex digits are the key itself, any other
+    text is a passphrase whose SHA-256 is the key; an empty text is None (no signing)."""
+    if not text:
+        return None
+    if re.fullmatch(r"[0-9a-fA-F]{64}", text):
+        return bytes.fromhex(text)
+    return hashlib.sha256(text.encode()).digest()
+
+
 class UdpTransport:
-    """A bound UDP socket; datagrams go to the remote, which follows the peer that last sent."""
+    """A bound UDP socket talking to one peer, ``remote``. Given at the start (fcu_url names it),
+    the remote is ``fixed``: the endpoint reads only its datagrams. Otherwise the endpoint learns
+    it (``learn_peer``); nothing is sent until then."""
 
     def __init__(self, bind, remote=None):
+        if remote is not None:
+            try:  # datagrams come from an address, not a name: compare with the address
+                remote = (socket.gethostbyname(remote[0]), remote[1])
+            except OSError as error:
+                raise FcuUrlError(f"cannot resolve UDP remote host {remote[0]!r}: {error}") from error
         self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self.socket.bind(bind)
@@ -109,6 +128,7 @@ class UdpTransport:
             raise FcuUrlError(f"cannot bind UDP {bind[0]}:{bind[1]}: {error.strerror}") from error
         self.socket.setblocking(False)
         self.remote = remote
+        self.fixed = remote is not None
 
     def write(self, data):
         if self.remote is not None:
@@ -195,9 +215,6 @@ class SerialTransport:
             self._lost(port)
             return b"", None
 
-    def learn_peer(self, source):
-        pass
-
     def close(self):
         port, self.port, self.lost_at = self.port, None, None  # closed for good: no reopening
         if port is not None:
@@ -211,20 +228,52 @@ def open_transport(fcu_url):
     return SerialTransport(fcu_url.device, fcu_url.baud, fcu_url.flow_control)
 
 
+class _VerifyFirstMAVLink(mavlink.MAVLink):
+    """pymavlink records a stream's signing timestamp before it checks the signature, so one
+    badly signed message with a huge timestamp would make every genuine one after it "old":
+    here the signature is checked first."""
+
+    def check_signature(self, msgbuf, srcSystem, srcComponent):
+        digest = hashlib.sha256(self.signing.secret_key + bytes(msgbuf[:-6])).digest()[:6]
+        return digest == bytes(msgbuf[-6:]) and super().check_signature(msgbuf, srcSystem, srcComponent)
+
+
+_SIGNING_EPOCH = 1420070400.0  # 2015-01-01 UTC; signing timestamps count 10 us from there
+
+
 class MavlinkEndpoint:
     """MAVLink 2 framing over a transport, sending as (system_id, component_id).
 
     ``receive`` returns the messages from ``peer_system`` (any system when None); messages from
     other systems and bytes that are not MAVLink are dropped and counted in ``foreign`` and
-    ``garbage``. ``send`` may be called from several threads.
+    ``garbage``. On UDP only the peer's datagrams are read: with a fixed remote, that address;
+    otherwise the peer is learnt from the first datagram holding a HEARTBEAT of ``peer_system``
+    and ``peer_component`` (any when None) and kept; another address takes over only after the
+    peer has been silent (no accepted message) for ``peer_timeout`` s, with ``on_peer(old, new)``.
+    Datagrams from other addresses are dropped and counted in ``strangers`` (the latest address in
+    ``last_stranger``). With ``signing_key`` (32 bytes) messages are MAVLink 2 signed and only
+    correctly signed ones are accepted; the others are counted in ``bad_signature``.
+    ``send`` may be called from several threads.
     """
 
-    def __init__(self, transport, system_id, component_id, peer_system=None):
+    def __init__(self, transport, system_id, component_id, peer_system=None, peer_component=None,
+                 peer_timeout=1.5, signing_key=None, on_peer=None):
         self.transport = transport
-        self.peer_system = peer_system
-        self.mav = mavlink.MAVLink(None, srcSystem=system_id, srcComponent=component_id)
+        self.peer_system, self.peer_component = peer_system, peer_component
+        self.peer_timeout = peer_timeout
+        self.on_peer = on_peer or (lambda old, new: None)
+        self.mav = _VerifyFirstMAVLink(None, srcSystem=system_id, srcComponent=component_id)
         self.mav.robust_parsing = True
-        self.received = self.foreign = self.garbage = 0
+        self.signed = signing_key is not None
+        if self.signed:
+            if len(signing_key) != 32:
+                raise ValueError(f"a MAVLink 2 signing key has 32 bytes, not {len(signing_key)}")
+            self.mav.signing.secret_key = bytes(signing_key)
+            self.mav.signing.sign_outgoing = True
+            self.mav.signing.timestamp = int((time.time() - _SIGNING_EPOCH) * 1e5)
+        self.received = self.foreign = self.garbage = self.bad_signature = self.strangers = 0
+        self.last_stranger = None
+        self.peer_heard = None
         self._send_lock = threading.Lock()
 
     def send(self, message):
@@ -238,20 +287,55 @@ class MavlinkEndpoint:
         for _ in range(max_reads):
             if not data:
                 break
-            valid = 0
-            for message in self.mav.parse_buffer(data) or []:
-                if message.get_type() == "BAD_DATA":
-                    self.garbage += 1
-                elif self.peer_system is not None and message.get_srcSystem() != self.peer_system:
-                    self.foreign += 1
-                else:
-                    accepted.append(message)
-                    valid += 1
-            if valid:
-                self.transport.learn_peer(source)
+            accepted += self._datagram(data, source)
             data, source = self.transport.read(0.0)
         self.received += len(accepted)
         return accepted
+
+    def _datagram(self, data, source):
+        if source is None or source == self.transport.remote:  # a serial line, or the peer
+            return self._heard(self._parse(data))
+        peer_alive = self.peer_heard is not None and time.monotonic() - self.peer_heard < self.peer_timeout
+        if self.transport.fixed or peer_alive:
+            return self._stranger(source)
+        messages = self._parse(data)  # no peer yet, or a silent one: its heartbeat may take over
+        if not any(self._peer_heartbeat(message) for message in messages):
+            return self._stranger(source)
+        old = self.transport.remote
+        self.transport.learn_peer(source)
+        self.on_peer(old, source)
+        return self._heard(messages)
+
+    def _heard(self, messages):
+        if messages:
+            self.peer_heard = time.monotonic()
+        return messages
+
+    def _parse(self, data):
+        accepted = []
+        with self._send_lock:  # signing shares its timestamp between both directions
+            parsed = self.mav.parse_buffer(data) or []
+        for message in parsed:
+            if message.get_type() == "BAD_DATA":
+                if message.reason == "Invalid signature":
+                    self.bad_signature += 1
+                else:
+                    self.garbage += 1
+            elif self.peer_system is not None and message.get_srcSystem() != self.peer_system:
+                self.foreign += 1
+            else:
+                accepted.append(message)
+        return accepted
+
+    def _peer_heartbeat(self, message):
+        return message.get_type() == "HEARTBEAT" and \
+            self.peer_system in (None, message.get_srcSystem()) and \
+            self.peer_component in (None, message.get_srcComponent())
+
+    def _stranger(self, source):
+        self.strangers += 1
+        self.last_stranger = source
+        return []
 
     def close(self):
         self.transport.close()
