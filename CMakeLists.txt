@@ -93,6 +93,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/sim_world.test)
   add_rostest(test/rostest/sim_vehicle.test)
   add_rostest(test/rostest/sim_vehicle_mission.test)
+  add_rostest(test/rostest/mavros_bridge_hostile.test)
   # == evaluator tests ==
   add_rostest(test/rostest/evaluator.test)
   # == end to end tests ==

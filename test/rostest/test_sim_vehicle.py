@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Drives the emulator through the bridge with /mavros/* only: OFFBOARD refused without a
 setpoint stream, take-off, a flight to a setpoint (pose and tf agree), AUTO.LAND to touchdown and
-auto-disarm; the bridge's diagnostics (garbage on its port counted); bad parameters stop the nodes naming them."""
+auto-disarm; the bridge's diagnostics (noise from another port counted); bad parameters stop the nodes naming them."""
 import math
 import socket
 import subprocess
@@ -105,11 +105,11 @@ class TestSimVehicle(unittest.TestCase):
         values = {kv.key: kv.value for kv in self.diagnostics.status[0].values}
         self.assertGreater(int(values["received"]), 100)
         self.assertEqual(values["garbage"], "0")
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:  # noise on the bridge's port
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:  # noise from another port
             for _ in range(3):
                 sender.sendto(b"\x00not mavlink at all\x00" * 4, ("127.0.0.1", rospy.get_param("~gcs_port")))
-        self.wait(lambda: int({kv.key: kv.value for kv in self.diagnostics.status[0].values}["garbage"]) > 0,
-                  3.0, "the garbage count")
+        self.wait(lambda: int({kv.key: kv.value for kv in self.diagnostics.status[0].values}["other_sender"]) >= 3,
+                  3.0, "the count of datagrams from other addresses")
         self.assertTrue(self.state.connected)
 
     def test_unusable_fcu_url_stops_the_bridge_naming_it(self):

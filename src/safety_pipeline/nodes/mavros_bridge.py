@@ -159,8 +159,8 @@ class MavrosBridge:
             self.bridge.send_setpoint((p.x, p.y, p.z), attitude_from_quaternion(q.x, q.y, q.z, q.w))
         except SetpointError as error:
             self.rejected_setpoints += 1
-            self.throttled("setpoint", rospy.logerr,
-                           f"mavros_bridge: setpoint dropped: {error} (the bound is ~max_setpoint_distance)")
+            self.throttled("setpoint", rospy.logerr, f"mavros_bridge: setpoint dropped: {error} (parameter "
+                           "~max_setpoint_distance sets the bound)")
 
     @_guarded(lambda: SetModeResponse(mode_sent=False))
     def on_set_mode(self, request):

@@ -44,6 +44,10 @@ MAX_SPEED = 200.0             # m/s
 QUATERNION_TOLERANCE = 0.01   # |norm - 1| of an attitude quaternion from the FCU
 
 
+def _xyz(values):
+    return "(%s)" % ", ".join(f"{v + 0.0:.6g}" for v in values)  # + 0.0: no "-0"
+
+
 class SetpointError(ValueError):
     """A setpoint the bridge does not send, with the reason."""
 
@@ -134,15 +138,15 @@ class Bridge:
         Raises SetpointError (nothing sent) for a non-finite position, before the first local
         position and farther than ``max_setpoint_distance`` from the last one."""
         if not all(map(math.isfinite, position_enu)):
-            raise SetpointError(f"the position {tuple(position_enu)} is not finite")
+            raise SetpointError(f"the position {_xyz(position_enu)} is not finite")
         if self.position is None:
             raise SetpointError("no local position from the FCU yet: setpoints are sent once the "
                                 "vehicle's position is known")
         distance = math.dist(position_enu, self.position)
         if not distance <= self.max_setpoint_distance:  # also an overflow to inf
-            raise SetpointError(f"the position {tuple(position_enu)} is {distance:.4g} m from the vehicle "
-                                f"(at {tuple(np.round(self.position, 2))}), farther than "
-                                f"max_setpoint_distance = {self.max_setpoint_distance:g} m")
+            raise SetpointError(f"the position {_xyz(position_enu)} is {distance:.4g} m from the vehicle (at "
+                                f"{_xyz(self.position)}), farther than max_setpoint_distance = "
+                                f"{self.max_setpoint_distance:g} m")
         position, attitude = enu_to_ned(position_enu, attitude_enu)
         mask = _POSITION_ONLY
         yaw = 0.0
@@ -252,7 +256,7 @@ class Bridge:
         """``ok``, else the message is counted and reported (NaN compares false: not ok)."""
         if not ok:
             self.rejected_telemetry += 1
-            self.on_error(kind, f"{kind} with a non-finite or absurd value dropped: {values} (bounds: "
+            self.on_error(kind, f"{kind} with a non-finite or absurd value dropped: {_xyz(values)} (bounds: "
                                 f"|position| <= {MAX_POSITION:g} m, |velocity| <= {MAX_SPEED:g} m/s, "
                                 f"|quaternion| = 1 +- {QUATERNION_TOLERANCE:g})")
         return ok
