@@ -94,6 +94,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/sim_vehicle.test)
   add_rostest(test/rostest/sim_vehicle_mission.test)
   add_rostest(test/rostest/mavros_bridge_hostile.test)
+  add_rostest(test/rostest/mavros_bridge_signed.test)
   # == evaluator tests ==
   add_rostest(test/rostest/evaluator.test)
   # == end to end tests ==

@@ -17,3 +17,4 @@ stream_min_duration: 1.0   # s of stream before OFFBOARD is accepted
 land_detect_time: 1.0      # s on the ground and still -> landed
 disarm_delay: 2.0          # s landed -> auto-disarm (COM_DISARM_LAND)
 tilt: true                 # roll/pitch follow the horizontal acceleration
+signing_key: ""            # MAVLink 2 signing, as mavros_bridge's (README); "": off

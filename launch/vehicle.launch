@@ -15,7 +15,7 @@
   <arg name="tilt" default="true" doc="roll/pitch follow the horizontal acceleration"/>
   <arg name="conn_timeout" default="1.5" doc="s without FCU messages -> connected false"/>
   <arg name="max_setpoint_distance" default="1000.0" doc="m, the bridge refuses setpoints farther from the vehicle"/>
-  <arg name="signing_key" default="" doc="the bridge's MAVLink 2 signing key (hex or passphrase) for a signing PX4; the emulator does not sign"/>
+  <arg name="signing_key" default="" doc="MAVLink 2 signing key of the link (64 hex digits or a passphrase), for both nodes; empty: off"/>
   <arg name="frame_id" default="map"/>
   <arg name="child_frame_id" default="base_link"/>
   <arg name="publish_tf" default="true" doc="the bridge's tf frame_id -> child_frame_id (false: as stock MAVROS, local_position/tf/send: false)"/>
@@ -30,13 +30,14 @@
     <param name="land_speed" value="$(arg land_speed)"/>
     <param name="max_speed_xy" value="$(arg max_speed_xy)"/>
     <param name="tilt" value="$(arg tilt)"/>
+    <param name="signing_key" type="str" value="$(arg signing_key)"/>
   </node>
   <node if="$(arg bridge)" pkg="safety_pipeline" type="mavros_bridge" name="mavros" output="$(arg output)">
     <rosparam command="load" file="$(find safety_pipeline)/config/mavros_bridge.yaml"/>
     <param name="fcu_url" value="$(arg fcu_url)"/>
     <param name="conn_timeout" value="$(arg conn_timeout)"/>
     <param name="max_setpoint_distance" value="$(arg max_setpoint_distance)"/>
-    <param name="signing_key" value="$(arg signing_key)"/>
+    <param name="signing_key" type="str" value="$(arg signing_key)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="child_frame_id" value="$(arg child_frame_id)"/>
     <param name="publish_tf" value="$(arg publish_tf)"/>

@@ -9,7 +9,8 @@ import math
 import rospy
 
 from safety_pipeline.nodes.params import ParameterError, get_param
-from safety_pipeline.sim.mavlink_link import FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url
+from safety_pipeline.sim.mavlink_link import (FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url,
+                                              signing_key)
 from safety_pipeline.sim.vehicle import Vehicle, VehicleConfig
 from safety_pipeline.sim.vehicle_mavlink import VehicleEmulator
 
@@ -34,10 +35,11 @@ class VehicleEmulatorNode:
             stream_min_duration=_positive("stream_min_duration", 1.0),
             land_detect_time=_positive("land_detect_time", 1.0), disarm_delay=_positive("disarm_delay", 2.0),
             tilt=get_param("tilt", True, bool))
+        key = signing_key(get_param("signing_key", "", str))
         try:
             parsed = parse_fcu_url(url)
             system_id, component_id = parsed.ids or (system_id, component_id)
-            endpoint = MavlinkEndpoint(open_transport(parsed), system_id, component_id)
+            endpoint = MavlinkEndpoint(open_transport(parsed), system_id, component_id, signing_key=key)
         except FcuUrlError as error:
             raise ParameterError(f"parameter ~link_url = {url!r} is unusable: {error}") from error
         self.emulator = VehicleEmulator(Vehicle(config=config), endpoint, log=rospy.loginfo)
