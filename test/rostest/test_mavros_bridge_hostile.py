@@ -77,6 +77,7 @@ class TestMavrosBridgeHostile(unittest.TestCase):
 
     def test_spoofer_and_absurd_setpoints(self):
         self.wait(lambda: self.states and self.states[-1].connected and self.poses, 20.0, "the FCU")
+        self.wait(lambda: self.publisher.get_num_connections() > 0, 5.0, "the bridge's setpoint subscription")
         streaming = threading.Event()
 
         def stream():  # 30 Hz, as an offboard controller

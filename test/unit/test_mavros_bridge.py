@@ -422,14 +422,14 @@ LOCAL = "127.0.0.1"
 
 
 class Spoofer:
-    """Another local port sending packets of system 1/1 at ``rate`` Hz from a thread; ``received``
-    counts what came back to it."""
+    """Another local port sending packets of system 1 (``component``) at ``rate`` Hz from a thread;
+    ``received`` counts what came back to it."""
 
-    def __init__(self, port, target_port, packets, rate=100.0, key=None):
+    def __init__(self, port, target_port, packets, rate=100.0, component=1):
         self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.socket.bind((LOCAL, port))
         self.socket.settimeout(0.0)
-        self.mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        self.mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=component)
         self.target, self.packets, self.period = (LOCAL, target_port), packets, 1.0 / rate
         self.sent = self.received = 0
         self.stop = threading.Event()
@@ -495,13 +495,11 @@ def test_listen_only_learns_the_peer_once_and_changes_it_only_after_silence():
     peers = []
     record = Recorder()
     endpoint = MavlinkEndpoint(UdpTransport((LOCAL, 16110)), 1, 240, peer_system=1, peer_component=1,
-                               peer_timeout=1.0, on_peer=lambda old, new: peers.append((old, new)))
+                               peer_timeout=1.0, on_peer=lambda old, new: peers.append((old, new, time.monotonic())))
     bridge = Bridge(endpoint, conn_timeout=1.0, **record.kwargs()).start()
     vehicles = []
     try:
-        wrong = Spoofer(16111, 16110, lambda mav: [  # not a heartbeat of 1/1: nothing learnt
-            mav.system_time_encode(0, 0), mavlink.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3)])
-        wrong.mav.srcComponent = 2
+        wrong = Spoofer(16111, 16110, nan_pose_and_armed_heartbeat, component=2)  # 1/2: nothing learnt
         wait_for(lambda: wrong.sent >= 20, 2.0, "the first sender")
         wrong.close()
         assert endpoint.transport.remote is None and not bridge.state.connected and peers == []
@@ -509,7 +507,7 @@ def test_listen_only_learns_the_peer_once_and_changes_it_only_after_silence():
 
         vehicles.append(RunningEmulator(16112, remote=(LOCAL, 16110)))
         wait_for(lambda: bridge.state.connected, 3.0, "the first vehicle")
-        assert peers == [(None, (LOCAL, 16112))]
+        assert [peer[:2] for peer in peers] == [(None, (LOCAL, 16112))]
         spoofer = Spoofer(16113, 16110, nan_pose_and_armed_heartbeat)
         time.sleep(1.5)  # longer than conn_timeout, but the vehicle talks all along
         spoofer.close()
@@ -517,11 +515,11 @@ def test_listen_only_learns_the_peer_once_and_changes_it_only_after_silence():
         assert endpoint.last_stranger == (LOCAL, 16113) and np.isfinite(record.poses).all()
 
         vehicles[0].close()
-        silent = time.monotonic()
+        last_heard = endpoint.peer_heard
         vehicles.append(RunningEmulator(16114, remote=(LOCAL, 16110)))  # sends at once, dropped
         wait_for(lambda: len(peers) == 2, 3.0, "the peer change")
-        assert time.monotonic() - silent >= 1.0
-        assert peers[1] == ((LOCAL, 16112), (LOCAL, 16114))
+        old, new, changed = peers[1]
+        assert (old, new) == ((LOCAL, 16112), (LOCAL, 16114)) and changed - last_heard >= 1.0
         assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
         assert vehicles[1].vehicle.mode == "AUTO.LOITER"
     finally:

@@ -8,6 +8,7 @@ a bare device path, each optionally with ``?ids=SYSID,COMPID``. Anything else ra
 ``FcuUrlError`` saying what is wrong. ``signing_key`` turns the text of a key into the 32 bytes
 of MAVLink 2 signing.
 """
+import contextlib
 import hashlib
 import re
 import select
@@ -313,7 +314,8 @@ class MavlinkEndpoint:
 
     def _parse(self, data):
         accepted = []
-        with self._send_lock:  # signing shares its timestamp between both directions
+        # Signing shares its timestamp between both directions: a received one may raise it.
+        with self._send_lock if self.signed else contextlib.nullcontext():
             parsed = self.mav.parse_buffer(data) or []
         for message in parsed:
             if message.get_type() == "BAD_DATA":
