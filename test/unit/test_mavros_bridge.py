@@ -4,6 +4,7 @@ stream loss, landing, foreign and garbage traffic, link loss and a vehicle resta
 import math
 import os
 import socket
+import struct
 import threading
 import time
 import tty
@@ -590,6 +591,39 @@ def test_a_failing_callback_drops_one_message_and_the_receive_thread_goes_on(lin
     wait_for(lambda: errors and len(record.poses) > 20, 2.0, "poses after the failure")
     assert bridge.malformed == 1
     assert errors == [("LOCAL_POSITION_NED", "LOCAL_POSITION_NED dropped: RuntimeError('publisher gone')")]
+    assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
+
+
+def random_frames(mav, rng):
+    """One MAVLink 2 frame of every message type of the dialect, payload random bytes, CRC valid."""
+    frames = []
+    for msgid, kind in mavlink.mavlink_map.items():
+        payload = rng.bytes(kind.unpacker.size)
+        header = struct.pack("<BBBBBBBHB", 0xFD, len(payload), 0, 0, 0, mav.srcSystem, mav.srcComponent,
+                             msgid & 0xFFFF, msgid >> 16)
+        crc = mavlink.x25crc(header[1:] + payload)
+        crc.accumulate(bytes([kind.crc_extra]))
+        frames.append(header + payload + struct.pack("<H", crc.crc))
+    return frames
+
+
+def test_random_payloads_of_every_message_type_do_not_stop_the_bridge(link):
+    """From the vehicle's own address, every message type with random contents (NaN, huge values,
+    bytes that are no text): the receive thread survives, no non-finite pose comes out, commands
+    still work."""
+    vehicle, bridge, record = link
+    rng = np.random.default_rng(11)
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    bridge_port = bridge.endpoint.transport.socket.getsockname()[1]
+    sent = 0
+    for _ in range(5):
+        for frame in random_frames(mav, rng):
+            vehicle.endpoint.transport.socket.sendto(frame, (LOCAL, bridge_port))
+            sent += 1
+        time.sleep(0.05)
+    wait_for(lambda: bridge.endpoint.received > sent, 3.0, "the frames to be read")
+    assert all(thread.is_alive() for thread in bridge._threads)
+    assert bridge.rejected_telemetry > 0 and np.isfinite(record.poses).all()
     assert bridge.set_mode("AUTO.LOITER") == ACCEPTED
 
 
