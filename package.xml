@@ -29,6 +29,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>message_filters</exec_depend>
   <exec_depend>message_runtime</exec_depend>
+  <exec_depend>gazebo_msgs</exec_depend>
   <exec_depend>mavros_msgs</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>   <!-- run_scenarios figures -->
   <exec_depend>python3-numpy</exec_depend>

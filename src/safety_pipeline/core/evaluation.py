@@ -13,28 +13,35 @@ Grids are ``(height, width)`` arrays with ``conversions.GridMeta`` geometry (row
 - Valid landing points: the share of landing candidates that are truly free; for cells, free in the
   ground truth raster; for points (targets in metres), at least the safety radius from every person.
 - Success: landed, and the touchdown at least the safety radius from the nearest person.
+- Hostile input: ``grid_geometry_error`` refuses a grid from its header alone (resolution, extent,
+  origin, a cell budget for the grid and the safety element) before anything is allocated;
+  ``stamp_error`` refuses stamps far ahead of the clock or absurdly old.
 """
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import binary_dilation
 from scipy.spatial import cKDTree
 
 from safety_pipeline.core.landing_fsm import LANDED_STATE_IN_AIR as IN_AIR
 from safety_pipeline.core.landing_fsm import LANDED_STATE_LANDING as LANDING
 from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 from safety_pipeline.core.landing_fsm import LANDED_STATE_TAKEOFF as TAKEOFF
-from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED, safety_element
+from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED, kernel_radius, safety_element
 
 # The authors' /occupancy_output convention, as the landing commander writes it.
 OCCUPIED = OUTPUT_INFLATED
 CANDIDATES = (OUTPUT_CANDIDATE, OUTPUT_ACTIVE)
-# The authors' /Ground_Truth_Occupancy_Grid: occupied 100, or -128 where their evaluator marked a
-# landing point on an occupied cell (-7 marks one on a free cell).
-GROUND_TRUTH_OCCUPIED = (100, -128)
+# The authors' /Ground_Truth_Occupancy_Grid: occupied 100, free 0, and a landing target marked
+# -128 on an occupied cell, -7 on a free one.
+GT_OCCUPIED, GT_FREE, GT_TARGET_OCCUPIED, GT_TARGET_FREE = 100, 0, -128, -7
+GROUND_TRUTH_OCCUPIED = (GT_OCCUPIED, GT_TARGET_OCCUPIED)
 UNKNOWN = -1
 
+# Sane grid geometry: cell sizes from 1 cm to 100 m, every corner within 1000 km of the map origin.
+MIN_RESOLUTION, MAX_RESOLUTION = 0.01, 100.0
+MAX_COORDINATE = 1e6
 
 
 def occupied(grid):
@@ -80,17 +87,86 @@ def iou(predicted, truth):
 
 def people_raster(people, meta, shape, safety_radius, safety_mode="kernel"):
     """Ground truth on the cells of a grid (``meta``, ``shape``): the cells holding a person, dilated
-    by ``safety_element(safety_radius, resolution, safety_mode)``. People outside mark what they reach."""
+    by ``safety_element(safety_radius, resolution, safety_mode)``. People outside mark what they reach.
+
+    The element is stamped around each person's cell (the dilation of those cells, in time and
+    memory proportional to people x element, whatever the grid's size)."""
     people = np.asarray(people, float).reshape(-1, 2)
     element = safety_element(safety_radius, meta.resolution, safety_mode).astype(bool)
     k = element.shape[0] // 2
-    padded = np.zeros((shape[0] + 2 * k, shape[1] + 2 * k), bool)
-    if len(people):
-        rows, cols = meta.world_to_cell(people[:, 0], people[:, 1])
-        rows, cols = np.asarray(rows) + k, np.asarray(cols) + k
-        inside = (rows >= 0) & (rows < padded.shape[0]) & (cols >= 0) & (cols < padded.shape[1])
-        padded[rows[inside], cols[inside]] = True
-    return binary_dilation(padded, element)[k:k + shape[0], k:k + shape[1]]
+    out = np.zeros(shape, bool)
+    rows, cols = meta.world_to_cell(people[:, 0], people[:, 1])
+    for r, c in set(zip(np.ravel(rows).tolist(), np.ravel(cols).tolist())):
+        r0, r1, c0, c1 = max(r - k, 0), min(r + k + 1, shape[0]), max(c - k, 0), min(c + k + 1, shape[1])
+        if r0 < r1 and c0 < c1:
+            out[r0:r1, c0:c1] |= element[r0 - r + k:r1 - r + k, c0 - c + k:c1 - c + k]
+    return out
+
+
+def grid_geometry_error(width, height, resolution, origin, max_cells, safety_radius):
+    """Why a grid of this header cannot be evaluated (text naming the limit), or None.
+
+    ``origin``: the (x, y, z) of its origin corner. Checked before any allocation: a finite
+    resolution in [MIN_RESOLUTION, MAX_RESOLUTION], every corner finite and within MAX_COORDINATE,
+    at most ``max_cells`` cells in the grid and in the safety element of ``safety_radius``."""
+    if not (math.isfinite(resolution) and MIN_RESOLUTION <= resolution <= MAX_RESOLUTION):
+        return f"grid resolution {resolution} m is outside [{MIN_RESOLUTION}, {MAX_RESOLUTION}] m"
+    far = (origin[0] + width * resolution, origin[1] + height * resolution)
+    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in (*origin, *far)):
+        return (f"grid origin {tuple(origin)} with extent {width * resolution} x {height * resolution} m reaches "
+                f"beyond {MAX_COORDINATE:g} m of the map origin (or is not finite)")
+    if width * height > max_cells:
+        return (f"grid of {width} x {height} = {width * height} cells exceeds the cell budget "
+                f"max_cells = {max_cells}")
+    side = 2 * kernel_radius(safety_radius, resolution) + 1
+    if side * side > max_cells:
+        return (f"safety element of {side} x {side} cells (safety radius {safety_radius} m at {resolution} m "
+                f"cells) exceeds the cell budget max_cells = {max_cells}")
+    return None
+
+
+def stamp_error(stamp, now, max_ahead, max_age):
+    """Why a message stamped ``stamp`` (s) is refused at ``now`` (s): more than ``max_ahead`` ahead
+    of it or more than ``max_age`` old; None when it is fine. A zero stamp (unset) is fine."""
+    if stamp == 0.0:
+        return None
+    if stamp > now + max_ahead:
+        return f"stamped {stamp - now:.3f} s ahead of now ({now:.3f} s; the limit is max_stamp_ahead = {max_ahead} s)"
+    if stamp < now - max_age:
+        return f"stamped {now - stamp:.3f} s before now ({now:.3f} s; the limit is max_stamp_age = {max_age} s)"
+    return None
+
+
+def gazebo_people(names, positions, prefixes, world_offset=(0.0, 0.0)):
+    """(N, 2) map-frame positions of the models whose names start with one of ``prefixes``:
+    ``positions`` (x, y) in Gazebo's world frame, less ``world_offset`` (the map origin in it)."""
+    people = [xy for name, xy in zip(names, positions) if name.startswith(tuple(prefixes))]
+    return np.asarray(people, float).reshape(-1, 2) - np.asarray(world_offset, float)[:2]
+
+
+def ground_truth_square(meta, size):
+    """(meta, shape) of the authors' ground-truth grid: the square of side ``size`` m centred on the
+    map origin, on the cells of the grid of ``meta`` (its resolution and frame; its origin moved by
+    whole cells, so that the two grids' cells coincide)."""
+    res = meta.resolution
+    shift_x = round((-size / 2 - meta.origin_x) / res) * res
+    shift_y = round((-size / 2 - meta.origin_y) / res) * res
+    n = int(round(size / res))
+    return dataclasses.replace(meta, origin_x=meta.origin_x + shift_x, origin_y=meta.origin_y + shift_y), (n, n)
+
+
+def ground_truth_grid(people, meta, shape, safety_radius, safety_mode="kernel", targets=()):
+    """int8 grid in the authors' /Ground_Truth_Occupancy_Grid convention on the cells (``meta``,
+    ``shape``): GT_OCCUPIED where ``people_raster`` holds a person, GT_FREE elsewhere, and each
+    target (x, y) inside marked GT_TARGET_OCCUPIED or GT_TARGET_FREE."""
+    truth = people_raster(people, meta, shape, safety_radius, safety_mode)
+    grid = np.where(truth, GT_OCCUPIED, GT_FREE).astype(np.int8)
+    targets = np.asarray(targets, float).reshape(-1, 2)
+    rows, cols = meta.world_to_cell(targets[:, 0], targets[:, 1])
+    inside = (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
+    rows, cols = rows[inside], cols[inside]
+    grid[rows, cols] = np.where(truth[rows, cols], GT_TARGET_OCCUPIED, GT_TARGET_FREE)
+    return grid
 
 
 def nearest_distances(points, people):

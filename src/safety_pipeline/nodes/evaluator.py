@@ -1,40 +1,82 @@
 """evaluator: the mission measured against ground truth on ROS (see README, evaluator).
 
 Each ``occupancy_output`` is paired with the ``Debug_Landing_Targets`` of the same map (by header
-stamp) and evaluated against the latest ground-truth people (core ``MissionEvaluator``); a timer
-at ``~publish_rate`` publishes ``~stats`` with the current nearest-person distance; touchdown is
-taken from ``mavros/extended_state``; the summary JSON is written there, or at shutdown when the
-mission never touched down.
+stamp) and evaluated against the latest ground-truth people (core ``MissionEvaluator``); the
+ground truth of each evaluated map is published as ``Ground_Truth_Occupancy_Grid`` in the authors'
+convention; a timer at ``~publish_rate`` publishes ``~stats`` with the current nearest-person
+distance; touchdown is taken from ``mavros/extended_state``; the summary JSON is written there, or
+at shutdown when the mission never touched down.
+
+Hostile input never reaches the synchronizer or the core: grids are refused from their header
+(geometry, cell budget), stamps far from now are refused, and every callback drops its message on
+any unexpected error (message_filters' synchronizer holds a lock around ``on_map``), each
+complaint logged once per ``ERROR_PERIOD``.
 """
+import functools
 import json
 import math
 import os
+import re
 import threading
+import time
 
 import message_filters
+import numpy as np
 import rospkg
 import rospy
+from gazebo_msgs.msg import ModelStates
 from geometry_msgs.msg import PoseStamped
 from mavros_msgs.msg import ExtendedState, State
 from nav_msgs.msg import OccupancyGrid
 from rospy.numpy_msg import numpy_msg
 
 from safety_pipeline import conversions
+from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import MissionEvaluator
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
 from safety_pipeline.core.landing import SAFETY_MODES
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import ParameterError, finite, get_param
 
-try:   # a real Gazebo: its model states carry the people (actors and Nurse models)
-    from gazebo_msgs.msg import ModelStates
-except ImportError:
-    ModelStates = None
+ERROR_PERIOD = 10.0   # s between two log lines of the same complaint (numbers aside)
+
+
+def guarded(what):
+    """The callback drops its message on any unexpected error, with one (throttled) log line: no
+    exception leaves it, so the node serves the next message and message_filters' lock is freed."""
+    def wrap(method):
+        @functools.wraps(method)
+        def callback(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as error:   # the node must survive whatever a message does to it
+                self.complain(f"dropped {what}: unexpected {type(error).__name__}: {error}")
+                return None
+        return callback
+    return wrap
+
+
+class Gate(message_filters.SimpleFilter):
+    """Passes on only the messages of ``source`` that ``accept(msg)`` takes."""
+
+    def __init__(self, source, accept):
+        super().__init__()
+        self.accept = accept
+        source.registerCallback(self.add)
+
+    def add(self, msg):
+        if self.accept(msg):
+            self.signalMessage(msg)
+
+
+def _offset(value):
+    return len(value) == 3 and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                   for v in value)
 
 
 class Evaluator:
     def __init__(self):
-        self.safety_radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0")
-        safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES, " or ".join(SAFETY_MODES))
+        self.safety_radius = get_param("safety_radius", 2.0, float, finite(lambda v: v > 0), "> 0 (finite)")
+        self.safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES, " or ".join(SAFETY_MODES))
         rate = get_param("publish_rate", 10.0, float, lambda v: 0 < v <= 100, "in (0, 100] Hz")
         path = get_param("summary_path", "evaluation_summary.json", str)
         self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path)) if path else ""
@@ -46,17 +88,26 @@ class Evaluator:
             if not os.access(os.path.dirname(self.summary_path), os.W_OK):
                 raise ParameterError(f"parameter ~summary_path = {path!r}: its folder is not writable")
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
-        slop = get_param("sync_slop", 0.1, float, lambda v: v >= 0, ">= 0")
+        slop = get_param("sync_slop", 0.1, float, finite(lambda v: v >= 0), ">= 0 (finite)")
         self.prefixes = tuple(get_param(
             "gazebo_prefixes", ["actor", "Nurse"], list,
             lambda v: len(v) > 0 and all(isinstance(p, str) and p for p in v), "a non-empty list of non-empty names"))
+        self.world_offset = tuple(float(v) for v in get_param(
+            "world_offset", [0.0, 0.0, 0.0], list, _offset, "[x, y, z]: three finite numbers (m)"))
+        self.max_cells = get_param("max_cells", 4000000, int, lambda v: 0 < v <= 10 ** 9, "in [1, 1e9] cells")
+        self.max_ahead = get_param("max_stamp_ahead", 1.0, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
+        self.max_age = get_param("max_stamp_age", 300.0, float, finite(lambda v: v > 0), "> 0 s (finite)")
+        self.ground_truth_size = get_param("ground_truth_size", 300.0, float, finite(lambda v: v >= 0),
+                                           ">= 0 m (finite; 0: the evaluated grid's own cells)")
 
         self.lock = threading.Lock()
-        self.mission = MissionEvaluator(self.safety_radius, safety_mode)
+        self.complaints = {}   # complaint (digits masked) -> monotonic time it was last logged
+        self.mission = MissionEvaluator(self.safety_radius, self.safety_mode)
         self.stats_pub = rospy.Publisher("~stats", EvaluationStats, queue_size=10)
+        self.ground_truth_pub = rospy.Publisher("Ground_Truth_Occupancy_Grid", OccupancyGrid, queue_size=2,
+                                                latch=True)
         rospy.Subscriber("sim/people", People, self.on_people, queue_size=5)
-        if ModelStates is not None:
-            rospy.Subscriber("gazebo/model_states", ModelStates, self.on_model_states, queue_size=2)
+        rospy.Subscriber("gazebo/model_states", ModelStates, self.on_model_states, queue_size=2)
         rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=20)
         rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
         rospy.Subscriber("mavros/state", State, self.on_state, queue_size=10)
@@ -64,57 +115,97 @@ class Evaluator:
                                            buff_size=2 ** 26)
         targets = message_filters.Subscriber("Debug_Landing_Targets", LandingTargets, queue_size=2)
         self.grid_topic = grids.sub.resolved_name
-        self.sync = message_filters.ApproximateTimeSynchronizer([grids, targets], queue_size=5, slop=slop)
+        self.sync = message_filters.ApproximateTimeSynchronizer(
+            [Gate(grids, self.accept_grid), Gate(targets, self.accept_targets)], queue_size=5, slop=slop)
         self.sync.registerCallback(self.on_map)
         self.summary_written = False
         rospy.on_shutdown(self.on_shutdown)
         self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.on_tick)
-        rospy.loginfo("evaluator: safety radius %.2f m, ground truth from %s%s, summary %s", self.safety_radius,
-                      rospy.resolve_name("sim/people"),
-                      " and " + rospy.resolve_name("gazebo/model_states") if ModelStates else "",
-                      self.summary_path or "not written")
+        rospy.loginfo("evaluator: safety radius %.2f m, ground truth from %s and %s (world offset %s), "
+                      "published on %s, summary %s", self.safety_radius, rospy.resolve_name("sim/people"),
+                      rospy.resolve_name("gazebo/model_states"), self.world_offset,
+                      self.ground_truth_pub.resolved_name, self.summary_path or "not written")
 
     # ------------------------------------------------------------------ inputs
-    def _frame_ok(self, frame, what):
-        if frame in ("", self.frame_id):
-            return True
-        rospy.logerr("evaluator: dropped %s in frame '%s': expected '%s'", what, frame, self.frame_id)
-        return False
+    def complain(self, text):
+        """Log ``text`` as an error, once per ERROR_PERIOD for the same complaint (numbers aside)."""
+        key, now = re.sub(r"\d+", "#", text), time.monotonic()
+        if now - self.complaints.get(key, -math.inf) >= ERROR_PERIOD:
+            if len(self.complaints) > 256:   # hostile input of ever new texts: forget the old ones
+                self.complaints.clear()
+            self.complaints[key] = now
+            rospy.logerr("evaluator: %s", text)
 
+    def _header_ok(self, header, what):
+        """The message's frame is ours (or empty) and its stamp is near now."""
+        if header.frame_id not in ("", self.frame_id):
+            self.complain(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
+            return False
+        error = evaluation.stamp_error(header.stamp.to_sec(), rospy.get_time(), self.max_ahead, self.max_age)
+        if error:
+            self.complain(f"dropped {what}: {error}")
+        return error is None
+
+    @guarded("map")
+    def accept_grid(self, msg):
+        if not self._header_ok(msg.header, "map"):
+            return False
+        info, origin = msg.info, msg.info.origin.position
+        error = evaluation.grid_geometry_error(info.width, info.height, info.resolution,
+                                               (origin.x, origin.y, origin.z), self.max_cells, self.safety_radius)
+        if error:
+            self.complain(f"dropped map on {self.grid_topic}: {error}")
+        return error is None
+
+    @guarded("targets")
+    def accept_targets(self, msg):
+        return self._header_ok(msg.header, "targets")
+
+    @guarded("people")
     def on_people(self, msg):
-        if not self._frame_ok(msg.header.frame_id, "people"):
+        if not self._header_ok(msg.header, "people"):
             return
         positions = [(p.position.x, p.position.y) for p in msg.people]
         if not all(math.isfinite(v) for xy in positions for v in xy):
-            rospy.logerr("evaluator: dropped people: a position is not finite")
+            self.complain("dropped people: a position is not finite")
             return
         with self.lock:
             self.mission.update_people(rospy.get_time(), positions)
 
+    @guarded("model states")
     def on_model_states(self, msg):
-        positions = [(pose.position.x, pose.position.y) for name, pose in zip(msg.name, msg.pose)
-                     if name.startswith(self.prefixes)]
-        if not all(math.isfinite(v) for xy in positions for v in xy):
-            rospy.logerr("evaluator: dropped model states: a person's position is not finite")
+        if len(msg.name) != len(msg.pose):
+            self.complain(f"dropped model states: {len(msg.name)} names but {len(msg.pose)} poses")
+            return
+        people = evaluation.gazebo_people(msg.name, [(p.position.x, p.position.y) for p in msg.pose],
+                                          self.prefixes, self.world_offset)
+        if not np.isfinite(people).all():
+            self.complain("dropped model states: a person's position is not finite")
             return
         with self.lock:
-            self.mission.update_people(rospy.get_time(), positions)
+            self.mission.update_people(rospy.get_time(), people)
 
+    @guarded("pose")
     def on_pose(self, msg):
         p = msg.pose.position
-        if not self._frame_ok(msg.header.frame_id, "pose"):
+        if not self._header_ok(msg.header, "pose"):
             return
         if not all(math.isfinite(v) for v in (p.x, p.y, p.z)):
-            rospy.logerr("evaluator: dropped pose: position (%s, %s, %s) is not finite", p.x, p.y, p.z)
+            self.complain(f"dropped pose: position ({p.x}, {p.y}, {p.z}) is not finite")
             return
         with self.lock:
             self.mission.update_pose(rospy.get_time(), (p.x, p.y, p.z))
 
+    @guarded("state")
     def on_state(self, msg):
-        with self.lock:
-            self.mission.update_state(rospy.get_time(), mode=msg.mode)
+        if self._header_ok(msg.header, "state"):
+            with self.lock:
+                self.mission.update_state(rospy.get_time(), mode=msg.mode)
 
+    @guarded("extended state")
     def on_extended_state(self, msg):
+        if not self._header_ok(msg.header, "extended state"):
+            return
         with self.lock:
             touchdown = self.mission.update_state(rospy.get_time(), landed_state=msg.landed_state)
             stats = self.mission.stats() if touchdown else None
@@ -125,27 +216,45 @@ class Evaluator:
             self.publish(stats)
             self.write_summary()
 
+    @guarded("map")
     def on_map(self, grid_msg, targets_msg):
         try:
             grid, meta = conversions.grid_to_array(grid_msg)
         except conversions.ConversionError as error:
-            rospy.logerr("evaluator: dropped map on %s: %s", self.grid_topic, error)
-            return
-        if not (self._frame_ok(meta.frame_id, "map") and self._frame_ok(targets_msg.header.frame_id, "targets")):
+            self.complain(f"dropped map on {self.grid_topic}: {error}")
             return
         points = [(t.x, t.y) for t in targets_msg.targets]
         if not all(math.isfinite(v) for xy in points for v in xy):
-            rospy.logerr("evaluator: dropped targets: a target position is not finite")
+            self.complain("dropped targets: a target position is not finite")
             return
         with self.lock:
-            if self.mission.update_grid(rospy.get_time(), grid, meta, points) is None:
-                rospy.logwarn_throttle(10.0, "evaluator: no ground-truth people yet; map not evaluated")
+            evaluated = self.mission.update_grid(rospy.get_time(), grid, meta, points) is not None
+            people = self.mission.people
+        if not evaluated:
+            rospy.logwarn_throttle(10.0, "evaluator: no ground-truth people yet; map not evaluated")
+            return
+        self.publish_ground_truth(people, meta, grid.shape, points, grid_msg.header.stamp)
 
     # ------------------------------------------------------------------ outputs
+    @guarded("stats tick")
     def on_tick(self, _event):
         with self.lock:
             stats = self.mission.sample(rospy.get_time())
         self.publish(stats)
+
+    def publish_ground_truth(self, people, meta, shape, targets, stamp):
+        """The ground truth of an evaluated map (``meta``, ``shape``), in the authors' convention, on
+        the square of ``ground_truth_size`` around the map origin (0: on the map's own cells)."""
+        if self.ground_truth_size:
+            meta, shape = evaluation.ground_truth_square(meta, self.ground_truth_size)
+        if shape[0] * shape[1] > self.max_cells:
+            self.complain(f"ground truth not published: {shape[0]} x {shape[1]} cells of {meta.resolution} m exceed "
+                          f"max_cells = {self.max_cells} (lower ~ground_truth_size or raise ~max_cells)")
+            return
+        grid = evaluation.ground_truth_grid(people, meta, shape, self.safety_radius, self.safety_mode, targets)
+        msg = conversions.array_to_grid(grid, meta, stamp=stamp)
+        msg.header.frame_id = self.frame_id
+        self.ground_truth_pub.publish(msg)
 
     def publish(self, stats):
         msg = EvaluationStats(**stats)
@@ -153,6 +262,7 @@ class Evaluator:
         msg.header.frame_id = self.frame_id
         self.stats_pub.publish(msg)
 
+    @guarded("summary at shutdown")
     def on_shutdown(self):
         if not self.summary_written:   # a mission that never touched down ends here
             self.write_summary()
