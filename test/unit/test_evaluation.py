@@ -1,6 +1,8 @@
 """core/evaluation.py: IoU, alignment, the people raster, valid landing points, distances and the
 success rule on hand-made grids; the recorded IoU and valid points of the shared bags recomputed;
-the mission bookkeeping (descent, touchdown, summary); launch defaults = config/evaluator.yaml."""
+the mission bookkeeping (descent, touchdown, summary); hostile grids and stamps refused; Gazebo
+model states; the published ground-truth grid read back as the authors'; launch defaults =
+config/evaluator.yaml."""
 import json
 import math
 import xml.etree.ElementTree as ElementTree
@@ -273,6 +275,74 @@ def test_samples_record_the_trajectory_and_distance():
     assert math.isinf(m.sample(1.0)["nearest_person_distance"])
     traj = m.summary(2.0)["trajectory"]
     assert traj["t"] == [1.0] and traj["z"] == [3.0] and traj["nearest_person_distance"] == [None]
+
+
+# ------------------------------------------------------------------ hostile input
+
+def test_hostile_grid_headers_are_refused_naming_the_limit():
+    ok = evaluation.grid_geometry_error(100, 100, 1.0, (-50.0, -50.0, 0.0), 10000, 2.0)
+    assert ok is None
+    huge = evaluation.grid_geometry_error(20000, 20000, 1.0, (0.0, 0.0, 0.0), 4000000, 2.0)
+    assert "20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000" in huge
+    fine = evaluation.grid_geometry_error(60, 60, 0.001, (0.0, 0.0, 0.0), 4000000, 2.0)
+    assert "grid resolution 0.001 m is outside [0.01, 100.0] m" in fine
+    element = evaluation.grid_geometry_error(60, 60, 0.01, (0.0, 0.0, 0.0), 100000, 2.0)   # 401 x 401
+    assert "safety element of 401 x 401 cells" in element and "max_cells = 100000" in element
+    for resolution in (math.nan, math.inf, 0.0, -1.0, 1e3):
+        assert "grid resolution" in evaluation.grid_geometry_error(10, 10, resolution, (0, 0, 0), 10000, 2.0)
+    for origin in ((math.nan, 0.0, 0.0), (0.0, -math.inf, 0.0), (0.0, 0.0, 2e6), (1e6 - 5.0, 0.0, 0.0)):
+        assert "beyond" in evaluation.grid_geometry_error(10, 10, 1.0, origin, 10000, 2.0), origin
+    assert evaluation.grid_geometry_error(10, 10, 1.0, (1e6 - 10.0, 0.0, 0.0), 10000, 2.0) is None
+
+
+def test_stamps_far_ahead_or_absurdly_old_are_refused():
+    now = 1000.0
+    for stamp in (0.0, now, now + 0.5, now - 299.0):
+        assert evaluation.stamp_error(stamp, now, 1.0, 300.0) is None, stamp
+    assert "1000000.000 s ahead of now" in evaluation.stamp_error(now + 1e6, now, 1.0, 300.0)
+    assert "max_stamp_ahead = 1.0 s" in evaluation.stamp_error(now + 1.5, now, 1.0, 300.0)
+    assert "max_stamp_age = 300.0 s" in evaluation.stamp_error(1e-9, now, 1.0, 300.0)
+
+
+def test_gazebo_people_are_the_prefixed_models_moved_by_the_world_offset():
+    names = ["ground_plane", "Nurse_0", "iris", "actor1", "Nurse"]
+    positions = [(0.0, 0.0), (12.5, -1.5), (10.0, -4.0), (3.0, 4.0), (-1.0, 2.0)]
+    people = evaluation.gazebo_people(names, positions, ("actor", "Nurse"), (10.0, -4.0, 0.2))
+    np.testing.assert_allclose(people, [(2.5, 2.5), (-7.0, 8.0), (-11.0, 6.0)])
+    assert evaluation.gazebo_people(["iris"], [(1.0, 2.0)], ("actor",)).shape == (0, 2)
+
+
+def test_large_or_fine_valid_grids_rasterise_in_memory_of_the_grid_alone():
+    # 2000 x 2000 cells at 1 cm, element 401 x 401 (scipy's dilation of the padded grid ran out of memory here)
+    meta = GridMeta(0.01, 0.0, 0.0)
+    truth = evaluation.people_raster([(10.005, 10.005)], meta, (2000, 2000), 2.0)
+    assert np.count_nonzero(truth) == 401 * 401 and truth[1000 - 200, 1000 + 200] and not truth[799, 1000]
+
+
+# ------------------------------------------------------------------ the published ground truth
+
+def test_ground_truth_square_is_the_authors_grid_on_the_evaluated_grids_cells():
+    meta, shape = evaluation.ground_truth_square(GridMeta(1.0, -12.0, 7.0, "map"), 300.0)
+    assert (meta.resolution, meta.origin_x, meta.origin_y, meta.frame_id, shape) == (1.0, -150.0, -150.0, "map",
+                                                                                     (300, 300))
+    meta, shape = evaluation.ground_truth_square(GridMeta(0.5, -12.3, 7.1), 20.0)   # cells kept: whole shifts
+    assert shape == (40, 40)
+    assert meta.origin_x == pytest.approx(-9.8) and meta.origin_y == pytest.approx(-9.9)   # nearest to -10
+
+
+def test_ground_truth_grid_holds_the_authors_values_and_reads_back_as_the_evaluated_truth():
+    meta = GridMeta(1.0, -5.0, -5.0, "map")
+    people, radius = [(2.5, 2.5), (-4.5, 0.5)], 2.0
+    targets = [(2.5, 4.5), (-2.5, -2.5), (400.0, 0.0)]   # on an occupied cell, on a free one, outside
+    gt_meta, gt_shape = evaluation.ground_truth_square(meta, 300.0)
+    gt = evaluation.ground_truth_grid(people, gt_meta, gt_shape, radius, targets=targets)
+    assert gt.dtype == np.int8 and set(np.unique(gt)) == {-128, -7, 0, 100}
+    r, c = gt_meta.world_to_cell(2.5, 4.5)
+    assert gt[r, c] == -128 and gt[gt_meta.world_to_cell(-2.5, -2.5)] == -7
+    assert np.count_nonzero(gt == 100) == 2 * 25 - 1                    # two 5x5 squares, one cell marked
+    # read as evaluate_bag reads the authors' grid: the truth of the evaluated grid's cells
+    truth = evaluation.aligned(evaluation.ground_truth_occupied(gt), gt_meta, meta, (10, 10))
+    np.testing.assert_array_equal(truth, evaluation.people_raster(people, meta, (10, 10), radius))
 
 
 def test_launch_args_default_to_the_yaml_values():
