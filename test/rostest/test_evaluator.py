@@ -5,7 +5,10 @@ standing at (2.5, 2.5) on /sim/people, a hand-made /occupancy_output with its
 /mavros/extended_state. In order: the figures of the map (values computed by hand below), bad
 input dropped with one log line while the node keeps serving, a descent in AUTO.LAND and a
 touchdown 2.2 m from the person (a success at 2 m, a failure at 3 m) with the summary JSON, bad
-parameters stopping the node, and the summary of a mission that never lands written at shutdown."""
+parameters stopping the node, the summary of a mission that never lands written at shutdown,
+hostile maps (over the cell budget, absurd geometry or stamps) refused while the next valid map is
+evaluated, a third evaluator whose people are Gazebo model states (spawn offset applied), and the
+ground-truth grid in the authors' convention, recorded with rosbag and read back by evaluate_bag."""
 import json
 import math
 import shutil
@@ -18,7 +21,8 @@ from pathlib import Path
 import numpy as np
 import rospy
 import rostest
-from geometry_msgs.msg import PoseStamped
+from gazebo_msgs.msg import ModelStates
+from geometry_msgs.msg import Pose, PoseStamped, Twist
 from mavros_msgs.msg import ExtendedState, State
 from nav_msgs.msg import OccupancyGrid
 from rosgraph_msgs.msg import Log
@@ -80,10 +84,10 @@ class World:
     def publish_people(self, _event):
         self.people_pub.publish(self.people_msg())
 
-    def publish_map(self, _event=None, grid_msg=None):
+    def publish_map(self, _event=None, grid_msg=None, stamp=None):
         if self.maps_paused and grid_msg is None:
             return
-        stamp = rospy.Time.now()
+        stamp = rospy.Time.now() if stamp is None else stamp
         if grid_msg is None:
             grid_msg = conversions.array_to_grid(hand_made_grid(), META, stamp=stamp)
         grid_msg.header.stamp = stamp
@@ -237,7 +241,10 @@ class TestEvaluator(unittest.TestCase):
                             ("_gazebo_prefixes:=[]", "parameter ~gazebo_prefixes = [] is out of range"),
                             ("_safety_mode:=round", "parameter ~safety_mode = 'round'"),
                             ("_summary_path:=/proc/no/summary.json",
-                             "parameter ~summary_path = '/proc/no/summary.json'")):
+                             "parameter ~summary_path = '/proc/no/summary.json'"),
+                            ("_max_cells:=0", "parameter ~max_cells = 0 is out of range"),
+                            ("_sync_slop:=.inf", "parameter ~sync_slop = inf is out of range"),
+                            ("_world_offset:=[1.0, 2.0]", "parameter ~world_offset = [1.0, 2.0] is out of range")):
             name = "__name:=bad_evaluator_" + param.split(":=")[0].strip("_")    # private params stay on the master
             result = subprocess.run(["rosrun", "safety_pipeline", "evaluator", name, param],
                                     capture_output=True, text=True, timeout=30)
@@ -263,6 +270,91 @@ class TestEvaluator(unittest.TestCase):
         self.assertIsNone(summary["min_distance_m"])
         self.assertAlmostEqual(summary["iou_final"], 8 / 27, places=9)
         self.assertGreater(summary["evaluations"], 0)
+
+    def test_6_hostile_maps_are_refused_and_the_next_valid_map_is_evaluated(self):
+        world = self.world
+        world.maps_paused = True
+        self.addCleanup(setattr, world, "maps_paused", False)
+        rospy.sleep(0.5)
+        claim = conversions.array_to_grid(np.zeros((1, 1), np.int8), META)
+        claim.info.width = claim.info.height = 20000          # refused on its header, before its data
+        hand_made = conversions.array_to_grid(hand_made_grid(), META)
+        now = rospy.Time.now()
+        # (the same complaint with other numbers is throttled: the claim is looked for at evaluator_strict)
+        for grid, stamp, node, text in (
+                (conversions.array_to_grid(np.zeros((400, 400), np.int8), META), None, "/evaluator",
+                 "grid of 400 x 400 = 160000 cells exceeds the cell budget max_cells = 100000"),
+                (claim, None, "/evaluator_strict",
+                 "grid of 20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000"),
+                (conversions.array_to_grid(np.zeros((60, 60), np.int8), GridMeta(0.001, 0.0, 0.0, "map")), None, "/evaluator",
+                 "grid resolution 0.001 m is outside [0.01, 100] m"),
+                (conversions.array_to_grid(np.zeros((10, 10), np.int8), GridMeta(1.0, 1e300, 0.0, "map")), None, "/evaluator",
+                 "reaches beyond 1e+06 m of the map origin"),
+                (hand_made, now + rospy.Duration(1e6), "/evaluator", "dropped map: stamped 99999"),
+                (hand_made, rospy.Time(1), "/evaluator", "s before now")):
+            world.publish_map(grid_msg=grid, stamp=stamp)
+            wait_for(lambda: self.logged(node, text), 5.0, f"the log line '{text}' of {node}")
+        # then a valid map unlike the hand-made one: nothing occupied, no candidate
+        world.publish_map(grid_msg=conversions.array_to_grid(np.zeros((10, 10), np.int8), META))
+        wait_for(lambda: self.last().iou == 0.0 and self.last().land_points == 0, 5.0, "the empty map's figures")
+        self.assertTrue(math.isnan(self.last().valid_percentage))
+        self.assertAlmostEqual(self.last().targets_valid_percentage, 75.0, places=9)
+
+    def test_7_gazebo_model_states_are_the_people_less_the_spawn_offset(self):
+        series, models = [], []
+        rospy.Subscriber("/evaluator_gazebo/stats", EvaluationStats, series.append)
+        pub = rospy.Publisher("/test_gazebo/model_states", ModelStates, queue_size=2)
+        timer = rospy.Timer(rospy.Duration(0.1), lambda _event: models and pub.publish(models[-1]))
+        self.addCleanup(timer.shutdown)
+        with self.world.lock:
+            self.world.position = [5.5, 2.5, 10.0]
+
+        def model_states(people):
+            """People at map positions, in Gazebo's world (the vehicle spawned at (10, -4)); the
+            ground and the vehicle lie on cell (5, 5): counted as people, they would change the IoU."""
+            msg = ModelStates()
+            for name, (x, y) in (("ground_plane", (0.5, 0.5)), ("iris", (0.5, 0.5)), *people):
+                pose = Pose()
+                pose.position.x, pose.position.y, pose.orientation.w = x + 10.0, y - 4.0, 1.0
+                msg.name.append(name)
+                msg.pose.append(pose)
+                msg.twist.append(Twist())
+            return msg
+
+        corner = (-4.5, -4.5)   # cell (0, 0): its 3x3 in the grid holds 2 of the occupied cells
+        for people, iou, distance in (([("Nurse_0", PERSON)], 8 / 27, 3.0),
+                                      ([("Nurse_0", PERSON), ("actor1", corner)], 10 / 34, 3.0),
+                                      ([("actor1", corner)], 2 / 17, math.hypot(10.0, 7.0))):
+            models.append(model_states(people))
+            wait_for(lambda: series and abs(series[-1].iou - iou) < 1e-9
+                     and abs(series[-1].nearest_person_distance - distance) < 1e-6, 10.0, f"IoU {iou} of {people}")
+            if len(people) == 2:
+                broken = model_states(people)
+                broken.pose.pop()
+                models.append(broken)
+                wait_for(lambda: self.logged("/evaluator_gazebo", "dropped model states: 4 names but 3 poses"),
+                         10.0, "the mismatch logged")
+
+    def test_8_the_ground_truth_grid_is_the_authors_and_evaluate_bag_reads_it_back(self):
+        grids = []
+        rospy.Subscriber("/Ground_Truth_Occupancy_Grid", OccupancyGrid, grids.append)
+        wait_for(lambda: grids, 10.0, "a ground-truth grid")
+        gt = grids[-1]
+        info = gt.info
+        self.assertEqual((gt.header.frame_id, info.resolution, info.width, info.height), ("map", 1.0, 300, 300))
+        self.assertEqual((info.origin.position.x, info.origin.position.y), (-150.0, -150.0))
+        # the 5x5 around the person, the target 1 m from it marked -128, the three free ones -7
+        values, counts = np.unique(np.array(gt.data, np.int8), return_counts=True)
+        self.assertEqual(dict(zip(values.tolist(), counts.tolist())), {-128: 1, -7: 3, 0: 90000 - 28, 100: 24})
+        bag = self.summary_dir / "ground_truth.bag"
+        subprocess.run(["rosbag", "record", "--duration=3", "-O", str(bag), "/Ground_Truth_Occupancy_Grid",
+                        "/occupancy_output"], capture_output=True, timeout=60, check=True)
+        result = subprocess.run(["rosrun", "safety_pipeline", "evaluate_bag", "--json", str(bag)],
+                                capture_output=True, text=True, timeout=60)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        entry = json.loads(result.stdout.strip().splitlines()[-1])[0]
+        self.assertAlmostEqual(entry["recomputed"]["iou"], 8 / 27, places=9)
+        self.assertAlmostEqual(self.last().iou, 8 / 27, places=9)
 
 
 if __name__ == "__main__":

@@ -285,7 +285,7 @@ def test_hostile_grid_headers_are_refused_naming_the_limit():
     huge = evaluation.grid_geometry_error(20000, 20000, 1.0, (0.0, 0.0, 0.0), 4000000, 2.0)
     assert "20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000" in huge
     fine = evaluation.grid_geometry_error(60, 60, 0.001, (0.0, 0.0, 0.0), 4000000, 2.0)
-    assert "grid resolution 0.001 m is outside [0.01, 100.0] m" in fine
+    assert "grid resolution 0.001 m is outside [0.01, 100] m" in fine
     element = evaluation.grid_geometry_error(60, 60, 0.01, (0.0, 0.0, 0.0), 100000, 2.0)   # 401 x 401
     assert "safety element of 401 x 401 cells" in element and "max_cells = 100000" in element
     for resolution in (math.nan, math.inf, 0.0, -1.0, 1e3):
