@@ -279,6 +279,8 @@ class TestEvaluator(unittest.TestCase):
         claim = conversions.array_to_grid(np.zeros((1, 1), np.int8), META)
         claim.info.width = claim.info.height = 20000          # refused on its header, before its data
         hand_made = conversions.array_to_grid(hand_made_grid(), META)
+        fine = conversions.array_to_grid(np.zeros((60, 60), np.int8), GridMeta(0.001, 0.0, 0.0, "map"))
+        far = conversions.array_to_grid(np.zeros((10, 10), np.int8), GridMeta(1.0, 1e300, 0.0, "map"))
         now = rospy.Time.now()
         # (the same complaint with other numbers is throttled: the claim is looked for at evaluator_strict)
         for grid, stamp, node, text in (
@@ -286,11 +288,9 @@ class TestEvaluator(unittest.TestCase):
                  "grid of 400 x 400 = 160000 cells exceeds the cell budget max_cells = 100000"),
                 (claim, None, "/evaluator_strict",
                  "grid of 20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000"),
-                (conversions.array_to_grid(np.zeros((60, 60), np.int8), GridMeta(0.001, 0.0, 0.0, "map")), None, "/evaluator",
-                 "grid resolution 0.001 m is outside [0.01, 100] m"),
-                (conversions.array_to_grid(np.zeros((10, 10), np.int8), GridMeta(1.0, 1e300, 0.0, "map")), None, "/evaluator",
-                 "reaches beyond 1e+06 m of the map origin"),
-                (hand_made, now + rospy.Duration(1e6), "/evaluator", "dropped map: stamped 99999"),
+                (fine, None, "/evaluator", "grid resolution 0.001 m is outside [0.01, 100] m"),
+                (far, None, "/evaluator", "reaches beyond 1e+06 m of the map origin"),
+                (hand_made, now + rospy.Duration(1e6), "/evaluator", "dropped map: stamped 99999"),   # 999 99x s ahead
                 (hand_made, rospy.Time(1), "/evaluator", "s before now")):
             world.publish_map(grid_msg=grid, stamp=stamp)
             wait_for(lambda: self.logged(node, text), 5.0, f"the log line '{text}' of {node}")

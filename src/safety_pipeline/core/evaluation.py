@@ -110,7 +110,7 @@ def grid_geometry_error(width, height, resolution, origin, max_cells, safety_rad
     resolution in [MIN_RESOLUTION, MAX_RESOLUTION], every corner finite and within MAX_COORDINATE,
     at most ``max_cells`` cells in the grid and in the safety element of ``safety_radius``."""
     if not (math.isfinite(resolution) and MIN_RESOLUTION <= resolution <= MAX_RESOLUTION):
-        return f"grid resolution {resolution} m is outside [{MIN_RESOLUTION}, {MAX_RESOLUTION}] m"
+        return f"grid resolution {resolution:g} m is outside [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}] m"
     far = (origin[0] + width * resolution, origin[1] + height * resolution)
     if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in (*origin, *far)):
         return (f"grid origin {tuple(origin)} with extent {width * resolution} x {height * resolution} m reaches "
@@ -120,7 +120,7 @@ def grid_geometry_error(width, height, resolution, origin, max_cells, safety_rad
                 f"max_cells = {max_cells}")
     side = 2 * kernel_radius(safety_radius, resolution) + 1
     if side * side > max_cells:
-        return (f"safety element of {side} x {side} cells (safety radius {safety_radius} m at {resolution} m "
+        return (f"safety element of {side} x {side} cells (safety radius {safety_radius:g} m at {resolution:g} m "
                 f"cells) exceeds the cell budget max_cells = {max_cells}")
     return None
 

@@ -76,7 +76,8 @@ def _offset(value):
 class Evaluator:
     def __init__(self):
         self.safety_radius = get_param("safety_radius", 2.0, float, finite(lambda v: v > 0), "> 0 (finite)")
-        self.safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES, " or ".join(SAFETY_MODES))
+        self.safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES,
+                                     " or ".join(SAFETY_MODES))
         rate = get_param("publish_rate", 10.0, float, lambda v: 0 < v <= 100, "in (0, 100] Hz")
         path = get_param("summary_path", "evaluation_summary.json", str)
         self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path)) if path else ""
