@@ -281,11 +281,19 @@ class TestEvaluator(unittest.TestCase):
         hand_made = conversions.array_to_grid(hand_made_grid(), META)
         fine = conversions.array_to_grid(np.zeros((60, 60), np.int8), GridMeta(0.001, 0.0, 0.0, "map"))
         far = conversions.array_to_grid(np.zeros((10, 10), np.int8), GridMeta(1.0, 1e300, 0.0, "map"))
+        # a real all-free grid over the budget, six times: one log line (the same complaint is throttled)
+        too_large = conversions.array_to_grid(np.zeros((400, 400), np.int8), META)
+        for _ in range(6):
+            world.publish_map(grid_msg=too_large)
+            rospy.sleep(0.1)
+        text = "on /occupancy_output: grid of 400 x 400 = 160000 cells exceeds the cell budget max_cells = 100000"
+        wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
+        rospy.sleep(0.3)
+        budget = [m.msg for m in list(self.logs) if m.name == "/evaluator" and "exceeds the cell budget" in m.msg]
+        self.assertEqual(len(budget), 1, budget)
+        # the others (other numbers are the same complaint: the header claim is looked for at evaluator_strict)
         now = rospy.Time.now()
-        # (the same complaint with other numbers is throttled: the claim is looked for at evaluator_strict)
         for grid, stamp, node, text in (
-                (conversions.array_to_grid(np.zeros((400, 400), np.int8), META), None, "/evaluator",
-                 "grid of 400 x 400 = 160000 cells exceeds the cell budget max_cells = 100000"),
                 (claim, None, "/evaluator_strict",
                  "grid of 20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000"),
                 (fine, None, "/evaluator", "grid resolution 0.001 m is outside [0.01, 100] m"),
