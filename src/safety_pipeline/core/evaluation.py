@@ -117,11 +117,11 @@ def grid_geometry_error(width, height, resolution, origin, max_cells, safety_rad
                 f"beyond {MAX_COORDINATE:g} m of the map origin (or is not finite)")
     if width * height > max_cells:
         return (f"grid of {width} x {height} = {width * height} cells exceeds the cell budget "
-                f"max_cells = {max_cells}")
+                f"max_cells = {max_cells} (raise the parameter max_cells to evaluate such grids)")
     side = 2 * kernel_radius(safety_radius, resolution) + 1
     if side * side > max_cells:
         return (f"safety element of {side} x {side} cells (safety radius {safety_radius:g} m at {resolution:g} m "
-                f"cells) exceeds the cell budget max_cells = {max_cells}")
+                f"cells) exceeds the cell budget max_cells = {max_cells} (coarser cells, or raise max_cells)")
     return None
 
 
@@ -131,9 +131,11 @@ def stamp_error(stamp, now, max_ahead, max_age):
     if stamp == 0.0:
         return None
     if stamp > now + max_ahead:
-        return f"stamped {stamp - now:.3f} s ahead of now ({now:.3f} s; the limit is max_stamp_ahead = {max_ahead} s)"
+        return (f"stamped {stamp - now:.3f} s ahead of now ({now:.3f} s; the limit is max_stamp_ahead = {max_ahead} s:"
+                f" is its publisher on another clock? check use_sim_time)")
     if stamp < now - max_age:
-        return f"stamped {now - stamp:.3f} s before now ({now:.3f} s; the limit is max_stamp_age = {max_age} s)"
+        return (f"stamped {now - stamp:.3f} s before now ({now:.3f} s; the limit is max_stamp_age = {max_age} s:"
+                f" a replayed bag needs rosbag play --clock and use_sim_time)")
     return None
 
 
