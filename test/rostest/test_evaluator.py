@@ -298,8 +298,8 @@ class TestEvaluator(unittest.TestCase):
                  "grid of 20000 x 20000 = 400000000 cells exceeds the cell budget max_cells = 4000000"),
                 (fine, None, "/evaluator", "grid resolution 0.001 m is outside [0.01, 100] m"),
                 (far, None, "/evaluator", "reaches beyond 1e+06 m of the map origin"),
-                (hand_made, now + rospy.Duration(1e6), "/evaluator", "dropped map: stamped 99999"),   # 999 99x s ahead
-                (hand_made, rospy.Time(1), "/evaluator", "s before now")):
+                (hand_made, now + rospy.Duration(1e6), "/evaluator", "s ahead of now"),
+                (hand_made, rospy.Time(1), "/evaluator", "more than ~max_stamp_age = 300.0 s")):
             world.publish_map(grid_msg=grid, stamp=stamp)
             wait_for(lambda: self.logged(node, text), 5.0, f"the log line '{text}' of {node}")
         # then a valid map unlike the hand-made one: nothing occupied, no candidate

@@ -1,6 +1,6 @@
 """core/evaluation.py: IoU, alignment, the people raster, valid landing points, distances and the
 success rule on hand-made grids; the recorded IoU and valid points of the shared bags recomputed;
-the mission bookkeeping (descent, touchdown, summary); hostile grids and stamps refused; Gazebo
+the mission bookkeeping (descent, touchdown, summary); hostile grid headers refused; Gazebo
 model states; the published ground-truth grid read back as the authors'; launch defaults =
 config/evaluator.yaml."""
 import json
@@ -293,15 +293,6 @@ def test_hostile_grid_headers_are_refused_naming_the_limit():
     for origin in ((math.nan, 0.0, 0.0), (0.0, -math.inf, 0.0), (0.0, 0.0, 2e6), (1e6 - 5.0, 0.0, 0.0)):
         assert "beyond" in evaluation.grid_geometry_error(10, 10, 1.0, origin, 10000, 2.0), origin
     assert evaluation.grid_geometry_error(10, 10, 1.0, (1e6 - 10.0, 0.0, 0.0), 10000, 2.0) is None
-
-
-def test_stamps_far_ahead_or_absurdly_old_are_refused():
-    now = 1000.0
-    for stamp in (0.0, now, now + 0.5, now - 299.0):
-        assert evaluation.stamp_error(stamp, now, 1.0, 300.0) is None, stamp
-    assert "1000000.000 s ahead of now" in evaluation.stamp_error(now + 1e6, now, 1.0, 300.0)
-    assert "max_stamp_ahead = 1.0 s" in evaluation.stamp_error(now + 1.5, now, 1.0, 300.0)
-    assert "max_stamp_age = 300.0 s" in evaluation.stamp_error(1e-9, now, 1.0, 300.0)
 
 
 def test_gazebo_people_are_the_prefixed_models_moved_by_the_world_offset():

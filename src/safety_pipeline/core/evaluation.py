@@ -14,8 +14,8 @@ Grids are ``(height, width)`` arrays with ``conversions.GridMeta`` geometry (row
   ground truth raster; for points (targets in metres), at least the safety radius from every person.
 - Success: landed, and the touchdown at least the safety radius from the nearest person.
 - Hostile input: ``grid_geometry_error`` refuses a grid from its header alone (resolution, extent,
-  origin, a cell budget for the grid and the safety element) before anything is allocated;
-  ``stamp_error`` refuses stamps far ahead of the clock or absurdly old.
+  origin, a cell budget for the grid and the safety element) before anything is allocated (stamps:
+  ``landing_fsm.stamp_problem``, the landing commander's rule).
 """
 import dataclasses
 import math
@@ -122,20 +122,6 @@ def grid_geometry_error(width, height, resolution, origin, max_cells, safety_rad
     if side * side > max_cells:
         return (f"safety element of {side} x {side} cells (safety radius {safety_radius:g} m at {resolution:g} m "
                 f"cells) exceeds the cell budget max_cells = {max_cells} (coarser cells, or raise max_cells)")
-    return None
-
-
-def stamp_error(stamp, now, max_ahead, max_age):
-    """Why a message stamped ``stamp`` (s) is refused at ``now`` (s): more than ``max_ahead`` ahead
-    of it or more than ``max_age`` old; None when it is fine. A zero stamp (unset) is fine."""
-    if stamp == 0.0:
-        return None
-    if stamp > now + max_ahead:
-        return (f"stamped {stamp - now:.3f} s ahead of now ({now:.3f} s; the limit is max_stamp_ahead = {max_ahead} s:"
-                f" is its publisher on another clock? check use_sim_time)")
-    if stamp < now - max_age:
-        return (f"stamped {now - stamp:.3f} s before now ({now:.3f} s; the limit is max_stamp_age = {max_age} s:"
-                f" a replayed bag needs rosbag play --clock and use_sim_time)")
     return None
 
 

@@ -33,6 +33,7 @@ from rospy.numpy_msg import numpy_msg
 from safety_pipeline import conversions
 from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import MissionEvaluator
+from safety_pipeline.core.landing_fsm import stamp_problem
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
 from safety_pipeline.core.landing import SAFETY_MODES
 from safety_pipeline.nodes.params import ParameterError, finite, get_param
@@ -96,7 +97,7 @@ class Evaluator:
         self.world_offset = tuple(float(v) for v in get_param(
             "world_offset", [0.0, 0.0, 0.0], list, _offset, "[x, y, z]: three finite numbers (m)"))
         self.max_cells = get_param("max_cells", 4000000, int, lambda v: 0 < v <= 10 ** 9, "in [1, 1e9] cells")
-        self.max_ahead = get_param("max_stamp_ahead", 1.0, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
+        self.stamp_tolerance = get_param("stamp_tolerance", 0.5, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
         self.max_age = get_param("max_stamp_age", 300.0, float, finite(lambda v: v > 0), "> 0 s (finite)")
         self.ground_truth_size = get_param("ground_truth_size", 300.0, float, finite(lambda v: v >= 0),
                                            ">= 0 m (finite; 0: the evaluated grid's own cells)")
@@ -138,14 +139,15 @@ class Evaluator:
             rospy.logerr("evaluator: %s", text)
 
     def _header_ok(self, header, what):
-        """The message's frame is ours (or empty) and its stamp is near now."""
+        """The message's frame is ours (or empty) and its stamp, unless zero (unset), is near now."""
         if header.frame_id not in ("", self.frame_id):
             self.complain(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
             return False
-        error = evaluation.stamp_error(header.stamp.to_sec(), rospy.get_time(), self.max_ahead, self.max_age)
-        if error:
-            self.complain(f"dropped {what}: {error}")
-        return error is None
+        stamp = header.stamp.to_sec()
+        problem = stamp and stamp_problem(rospy.get_time(), stamp, 0.0, self.stamp_tolerance, self.max_age)[1]
+        if problem:
+            self.complain(f"dropped {what}: {problem}")
+        return not problem
 
     @guarded("map")
     def accept_grid(self, msg):
