@@ -144,10 +144,11 @@ class Evaluator:
             self.complain(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
             return False
         stamp = header.stamp.to_sec()
-        problem = stamp and stamp_problem(rospy.get_time(), stamp, 0.0, self.stamp_tolerance, self.max_age)[1]
+        problem = None if stamp == 0.0 else stamp_problem(rospy.get_time(), stamp, 0.0, self.stamp_tolerance,
+                                                           self.max_age)[1]
         if problem:
             self.complain(f"dropped {what}: {problem}")
-        return not problem
+        return problem is None
 
     @guarded("map")
     def accept_grid(self, msg):
