@@ -59,6 +59,7 @@
   <!-- evaluation (Gazebo ground truth) -->
   <arg name="evaluate" default="false" doc="true: the evaluator against Gazebo's model states"/>
   <arg name="model_states" default="/gazebo/model_states" doc="Gazebo's model states (evaluate)"/>
+  <arg name="world_offset" default="[0.0, 0.0, 0.0]" doc="m, the vehicle's spawn point in Gazebo's world (MAVROS's map origin), subtracted from the model states (evaluate)"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="rviz" default="false" doc="true: rviz with the pipeline view (config/rviz/pipeline.rviz)"/>
   <arg name="output" default="screen"/>
@@ -141,6 +142,7 @@
     <arg name="safety_mode" value="$(arg safety_mode)"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="model_states" value="$(arg model_states)"/>
+    <arg name="world_offset" value="$(arg world_offset)"/>
     <arg name="summary_path" value="$(arg summary_path)"/>
     <arg name="mavros" value="$(arg mavros)"/>
     <arg name="output" value="$(arg output)"/>

@@ -22,6 +22,7 @@
   <arg name="approach_altitude" default="10.0" doc="m, local z of the approach"/>
   <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages"/>
   <arg name="evaluate" default="false" doc="true: the evaluator against Gazebo's model states"/>
+  <arg name="world_offset" default="[0.0, 0.0, 0.0]" doc="m, the vehicle's spawn point in Gazebo's world (evaluate)"/>
   <arg name="output" default="screen"/>
   <include file="$(find safety_pipeline)/launch/safety_pipeline.launch" pass_all_args="true">
     <arg name="rviz" value="true"/>
