@@ -89,6 +89,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/landing_commander_bag.test ARGS bag:=${_landing_repo}/../shared/data/bags/Test4.bag)
   add_rostest(test/rostest/hostile_commander.test)
   add_rostest(test/rostest/landing_commander_authors.test)
+  add_rostest(test/rostest/landing_commander_home.test)
   # == rviz views tests ==
   add_rostest(test/rostest/rviz_views.test)
   # == simulator tests ==

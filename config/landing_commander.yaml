@@ -7,7 +7,7 @@ unknown_is_free: false        # true: unknown cells may be landed on (unsafe); t
 selection: nearest            # nearest | score (distance weighed against clearance)
 selection_margin: 0.5         # m beyond safety_dist a new target must be free; a chosen one stays valid within safety_dist
 fcu_timeout: 1.5               # s without FCU messages (state, extended_state, pose) -> link lost, command nothing
-land_to_base: false           # search from home (local origin) instead of the vehicle
+land_to_base: false           # search from home (mavros/home_position/home; the local origin until it comes)
 max_targets: 20               # targets published, best first
 score_clearance_weight: 2.0   # m of extra flight per m of clearance below the goal (selection: score)
 score_clearance_goal: 4.0     # m, clearance that costs nothing; also the cap of published clearances

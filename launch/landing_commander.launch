@@ -8,7 +8,7 @@
   <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
   <arg name="selection_margin" default="0.5" doc="m beyond safety_dist a new target must be free; a chosen one stays valid within safety_dist (hysteresis)"/>
   <arg name="fcu_timeout" default="1.5" doc="s without FCU messages (state, extended_state, pose): the link counts as lost"/>
-  <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
+  <arg name="land_to_base" default="false" doc="search from home (mavros/home_position/home; the local origin until it comes) instead of the vehicle"/>
   <arg name="max_targets" default="20" doc="targets published, best first"/>
   <arg name="score_clearance_weight" default="2.0" doc="m of extra flight per m of clearance below the goal (selection: score)"/>
   <arg name="score_clearance_goal" default="4.0" doc="m, clearance that costs nothing; also the cap of published clearances"/>
@@ -105,6 +105,7 @@
     <remap from="mavros/state" to="$(arg mavros)/state"/>
     <remap from="mavros/extended_state" to="$(arg mavros)/extended_state"/>
     <remap from="mavros/local_position/pose" to="$(arg mavros)/local_position/pose"/>
+    <remap from="mavros/home_position/home" to="$(arg mavros)/home_position/home"/>
     <remap from="mavros/setpoint_position/local" to="$(arg setpoint_topic)"/>
     <remap from="mavros/set_mode" to="$(arg set_mode_service)"/>
   </node>

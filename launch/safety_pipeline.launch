@@ -54,7 +54,7 @@
   <arg name="map_timeout" default="3.0" doc="s without a fresh map: hold, never descend"/>
   <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour); ~engage always does"/>
   <arg name="auto_engage" default="false" doc="engage as soon as the vehicle is armed and airborne"/>
-  <arg name="land_to_base" default="false" doc="search from home (local origin) instead of the vehicle"/>
+  <arg name="land_to_base" default="false" doc="search from home (mavros/home_position/home; the local origin until it comes) instead of the vehicle"/>
 
   <!-- evaluation (Gazebo ground truth) -->
   <arg name="evaluate" default="false" doc="true: the evaluator against Gazebo's model states"/>

@@ -19,7 +19,7 @@ from safety_pipeline.sim.mavlink_bridge import (Bridge, SetpointError, attitude_
 from safety_pipeline.sim.mavlink_link import (FcuUrl, FcuUrlError, MavlinkEndpoint, SerialTransport,
                                               UdpTransport, parse_fcu_url, signing_key)
 from safety_pipeline.sim.vehicle import ACCEPTED, ON_GROUND, TEMPORARILY_REJECTED, Vehicle, VehicleConfig
-from safety_pipeline.sim.vehicle_mavlink import VehicleEmulator
+from safety_pipeline.sim.vehicle_mavlink import DATUM, VehicleEmulator
 
 
 # ---- fcu_url --------------------------------------------------------------------------------
@@ -200,6 +200,25 @@ def test_auto_land_lands_and_disarms_where_it_was(link):
     assert z == pytest.approx(0.0, abs=0.01)
     assert math.hypot(x - 3.0, y - 4.0) < 0.5
     np.testing.assert_allclose(vehicle.vehicle.position[:2], (y, x), atol=1e-3)  # NED on the vehicle
+
+
+def test_home_is_where_the_vehicle_armed(link):
+    vehicle, bridge, record = link
+    homes = []
+    bridge.on_home = lambda position, geo: homes.append((position, geo))
+    wait_for(lambda: homes, 2.0, "HOME_POSITION")
+    np.testing.assert_allclose(homes[-1][0], (0.0, 0.0, 0.0), atol=1e-6)
+    np.testing.assert_allclose(homes[-1][1], DATUM, atol=1e-6)
+    take_off(bridge, record, 3.0)
+    stream(bridge, (3.0, 4.0, 3.0), 1.5)  # ENU: 3 m east, 4 m north
+    assert bridge.set_mode("AUTO.LAND") == ACCEPTED
+    wait_for(lambda: record.states[-1][1] is False, 6.0, "auto-disarm")
+    np.testing.assert_allclose(homes[-1][0], (0.0, 0.0, 0.0), atol=0.01)   # home stays until the next arming
+    take_off(bridge, record, 3.0)   # from where it landed
+    wait_for(lambda: math.hypot(homes[-1][0][0] - 3.0, homes[-1][0][1] - 4.0) < 0.5, 2.0, "home at the new take-off")
+    latitude, longitude, _altitude = homes[-1][1]
+    assert latitude - DATUM[0] == pytest.approx(math.degrees(4.0 / 6378137.0), rel=0.15)   # 4 m north
+    assert longitude > DATUM[1]                                                          # 3 m east
 
 
 def armed_offboard_heartbeat(mav):

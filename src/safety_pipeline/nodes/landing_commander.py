@@ -20,7 +20,7 @@ import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Point, PoseStamped
-from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.msg import ExtendedState, HomePosition, State
 from mavros_msgs.srv import SetMode
 from nav_msgs.msg import OccupancyGrid
 from rospy.numpy_msg import numpy_msg
@@ -133,6 +133,7 @@ class LandingCommander:
         self.stamp_tolerance = get_param("stamp_tolerance", 0.5, float, *nonneg)
         self.max_stamp_age = get_param("max_stamp_age", 60.0, float, *positive)
         self.land_to_base = get_param("land_to_base", False, bool)
+        self.home = (0.0, 0.0)   # frame_id x, y: mavros/home_position/home once it comes, the local origin until then
         self.fcu_timeout = get_param("fcu_timeout", 1.5, float, *positive)
         rate = get_param("setpoint_rate", 30.0, float, finite(lambda v: 20.0 <= v <= 200.0), "in 20..200 Hz")
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
@@ -173,6 +174,7 @@ class LandingCommander:
 
         rospy.Subscriber("mavros/state", State, self.on_state, queue_size=10)
         rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
+        self.home_sub = rospy.Subscriber("mavros/home_position/home", HomePosition, self.on_home, queue_size=2)
         if self.pose_source == "topic":
             rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=10)
         self.map_sub = rospy.Subscriber("projected_map", NumpyGrid, self.on_map, queue_size=1, buff_size=2 ** 26)
@@ -215,6 +217,17 @@ class LandingCommander:
             self.landed_state = msg.landed_state
             self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
             self.last_fcu_time = rospy.get_time()
+
+    @_guarded
+    def on_home(self, msg):
+        p = msg.position
+        if msg.header.frame_id.strip("/") not in ("", self.frame_id) or not all(map(math.isfinite, (p.x, p.y))):
+            self.throttle.error(f"landing_commander: dropped home position on {self.home_sub.resolved_name}: frame "
+                                f"'{msg.header.frame_id}' (not '{self.frame_id}') or not finite ({p.x}, {p.y})")
+            return
+        if self.home == (0.0, 0.0) and (p.x, p.y) != (0.0, 0.0):
+            rospy.loginfo("landing_commander: home at (%.2f, %.2f) from %s", p.x, p.y, self.home_sub.resolved_name)
+        self.home = (p.x, p.y)
 
     @_guarded
     def on_pose(self, msg):
@@ -348,7 +361,7 @@ class LandingCommander:
             self.predicted_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=mask.ravel().view(_NumpyData)))
         t1 = time.perf_counter()
         pose = self.current_pose()
-        ref = (0.0, 0.0) if self.land_to_base or pose is None else pose[0][:2]
+        ref = self.home if self.land_to_base or pose is None else pose[0][:2]
         result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells)
         if cells is not None:
             grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)   # shown as inflated

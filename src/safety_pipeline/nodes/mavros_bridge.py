@@ -1,8 +1,8 @@
 """mavros_bridge: the MAVROS topics and services the pipeline uses, over pymavlink.
 
 Run it under the name ``mavros`` and its private names are MAVROS's: ``/mavros/state``,
-``/mavros/extended_state``, ``/mavros/local_position/pose``, ``/mavros/setpoint_position/local``,
-``/mavros/set_mode``, ``/mavros/cmd/arming``. The MAVLink side (``safety_pipeline.sim.mavlink_*``)
+``/mavros/extended_state``, ``/mavros/local_position/pose``, ``/mavros/home_position/home``,
+``/mavros/setpoint_position/local``, ``/mavros/set_mode``, ``/mavros/cmd/arming``. The MAVLink side (``safety_pipeline.sim.mavlink_*``)
 is ROS-free; this node converts messages and publishes tf ``map -> base_link`` and /diagnostics.
 Every callback drops what it cannot handle with a throttled error; none ends the node.
 """
@@ -14,7 +14,7 @@ import rospy
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TransformStamped
-from mavros_msgs.msg import ExtendedState, State
+from mavros_msgs.msg import ExtendedState, HomePosition, State
 from mavros_msgs.srv import CommandBool, CommandBoolResponse, SetMode, SetModeResponse
 
 from safety_pipeline.nodes.params import ParameterError, finite, get_param
@@ -78,13 +78,14 @@ class MavrosBridge:
         self.state_pub = rospy.Publisher("~state", State, queue_size=10)
         self.extended_pub = rospy.Publisher("~extended_state", ExtendedState, queue_size=10)
         self.pose_pub = rospy.Publisher("~local_position/pose", PoseStamped, queue_size=10)
+        self.home_pub = rospy.Publisher("~home_position/home", HomePosition, queue_size=2)
         self.diagnostics_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
         self.tf = tf2_ros.TransformBroadcaster()
         self.bridge = Bridge(endpoint, target_system, target_component, conn_timeout=conn_timeout,
                              command_timeout=command_timeout, heartbeat_period=1.0 / heartbeat_rate,
                              max_setpoint_distance=max_setpoint_distance, on_state=self.on_state,
                              on_extended_state=self.on_extended_state, on_pose=self.on_pose,
-                             on_text=self.on_text, on_error=self.on_bridge_error)
+                             on_home=self.on_home, on_text=self.on_text, on_error=self.on_bridge_error)
         self.rejected_setpoints = 0
         self.dropped = (0, 0, 0, 0)
         self.last_tf_stamp = rospy.Time(0)
@@ -117,6 +118,14 @@ class MavrosBridge:
         msg = ExtendedState(vtol_state=vtol_state, landed_state=landed_state)
         msg.header.stamp = rospy.Time.now()
         self.extended_pub.publish(msg)
+
+    def on_home(self, position, geo):
+        msg = HomePosition()
+        msg.header.stamp, msg.header.frame_id = rospy.Time.now(), self.frame_id
+        msg.geo.latitude, msg.geo.longitude, msg.geo.altitude = geo
+        msg.position.x, msg.position.y, msg.position.z = position
+        msg.orientation.w = 1.0
+        self.home_pub.publish(msg)
 
     def on_pose(self, position, attitude, _velocity):
         stamp = rospy.Time.now()

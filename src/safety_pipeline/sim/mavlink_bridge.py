@@ -85,7 +85,8 @@ class Bridge:
 
     ``on_state(AutopilotState)`` at every autopilot heartbeat and connection change,
     ``on_extended_state(vtol_state, landed_state)``, ``on_pose(position_enu, attitude_enu,
-    velocity_enu)`` at every valid LOCAL_POSITION_NED, ``on_text(severity, text)`` for STATUSTEXT,
+    velocity_enu)`` at every valid LOCAL_POSITION_NED, ``on_home(position_enu, (latitude, longitude,
+    altitude))`` at every valid HOME_POSITION, ``on_text(severity, text)`` for STATUSTEXT,
     ``on_error(what, text)`` for a message dropped as invalid (``rejected_telemetry``), one whose
     handling failed (``malformed``) and a failed read (``receive_errors``). No exception ends the
     receive thread.
@@ -93,7 +94,7 @@ class Bridge:
 
     def __init__(self, endpoint, target_system=1, target_component=1, conn_timeout=1.5,
                  command_timeout=2.0, heartbeat_period=1.0, max_setpoint_distance=1000.0, on_state=None,
-                 on_extended_state=None, on_pose=None, on_text=None, on_error=None):
+                 on_extended_state=None, on_pose=None, on_home=None, on_text=None, on_error=None):
         self.endpoint = endpoint
         self.target = (target_system, target_component)
         self.conn_timeout = conn_timeout
@@ -103,6 +104,7 @@ class Bridge:
         self.on_state = on_state or (lambda state: None)
         self.on_extended_state = on_extended_state or (lambda vtol, landed: None)
         self.on_pose = on_pose or (lambda position, attitude, velocity: None)
+        self.on_home = on_home or (lambda position, geo: None)
         self.on_text = on_text or (lambda severity, text: None)
         self.on_error = on_error or (lambda what, text: None)
         self.state = AutopilotState()
@@ -242,6 +244,12 @@ class Bridge:
                 velocity, _ = ned_to_enu(v)
                 self.position = position
                 self.on_pose(position, attitude, velocity)
+        elif kind == "HOME_POSITION":
+            p, geo = (message.x, message.y, message.z), (message.latitude * 1e-7, message.longitude * 1e-7,
+                                                         message.altitude * 1e-3)
+            if self._plausible(kind, p + geo, math.hypot(*p) <= MAX_POSITION and abs(geo[0]) <= 90.0
+                               and abs(geo[1]) <= 180.0):
+                self.on_home(ned_to_enu(p)[0], geo)
         elif kind == "EXTENDED_SYS_STATE":
             self.on_extended_state(message.vtol_state, message.landed_state)
         elif kind == "COMMAND_ACK":  # ours: addressed to us (or to all, as older firmware does)

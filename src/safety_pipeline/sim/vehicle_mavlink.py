@@ -4,7 +4,9 @@
 (COMMAND_LONG DO_SET_MODE and COMPONENT_ARM_DISARM, SET_MODE, SET_POSITION_TARGET_LOCAL_NED),
 steps the vehicle and sends LOCAL_POSITION_NED, ATTITUDE_QUATERNION (every tick on which the
 clock advanced), HEARTBEAT, EXTENDED_SYS_STATE (on every change and once a second), SYS_STATUS
-(once a second), COMMAND_ACK and STATUSTEXT, the way PX4 talks to an onboard computer.
+and HOME_POSITION (once a second), COMMAND_ACK and STATUSTEXT, the way PX4 talks to an onboard
+computer. Home is where the vehicle stands when it arms (the start before that), as in PX4; its
+latitude and longitude are PX4 SITL's default home shifted by the local offset (flat earth).
 """
 import math
 
@@ -19,6 +21,8 @@ _FORCE_DISARM = 21196  # param2 of COMPONENT_ARM_DISARM that PX4 takes as "force
 _SENSORS = (mavlink.MAV_SYS_STATUS_SENSOR_3D_GYRO | mavlink.MAV_SYS_STATUS_SENSOR_3D_ACCEL
             | mavlink.MAV_SYS_STATUS_SENSOR_3D_MAG | mavlink.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
             | mavlink.MAV_SYS_STATUS_SENSOR_GPS)
+DATUM = (47.397742, 8.545594, 488.0)  # PX4 SITL's default home: latitude, longitude (deg), altitude (m)
+EARTH_RADIUS = 6378137.0              # m, WGS 84 equatorial
 
 
 class VehicleEmulator:
@@ -33,6 +37,8 @@ class VehicleEmulator:
         self.last_tick = None
         self.unsupported_setpoints = 0
         self.invalid_setpoints = 0
+        self.home = tuple(vehicle.position)   # local NED
+        self.was_armed = vehicle.armed
 
     def step(self, now):
         """One tick at ``now`` seconds: receive and answer, step the vehicle, send telemetry."""
@@ -126,10 +132,22 @@ class VehicleEmulator:
             self.last_reported = reported
             self._send_heartbeat()
             self.endpoint.send(mav.extended_sys_state_encode(mavlink.MAV_VTOL_STATE_MC, vehicle.landed_state))
+        if vehicle.armed and not self.was_armed:
+            self.home = tuple(vehicle.position)
+        self.was_armed = vehicle.armed
         if periodic:
             self.last_status = now
             self.endpoint.send(mav.sys_status_encode(_SENSORS, _SENSORS, _SENSORS, 0, 0xFFFF, -1, -1,
                                                      0, 0, 0, 0, 0, 0))
+            self._send_home()
+
+    def _send_home(self):
+        north, east, down = self.home
+        latitude = DATUM[0] + math.degrees(north / EARTH_RADIUS)
+        longitude = DATUM[1] + math.degrees(east / (EARTH_RADIUS * math.cos(math.radians(DATUM[0]))))
+        self.endpoint.send(self.endpoint.mav.home_position_encode(
+            int(round(latitude * 1e7)), int(round(longitude * 1e7)), int(round((DATUM[2] - down) * 1000.0)),
+            north, east, down, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0))
 
     def _send_heartbeat(self):
         vehicle = self.vehicle

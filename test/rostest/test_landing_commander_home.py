@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""land_to_base ranks the landing targets from home: the local origin until MAVROS's
+home_position/home comes, then the home it gives; a home that is not finite is dropped and the
+last one kept. The vehicle stands elsewhere (tf map -> base_link), so ranking from it would differ."""
+import math
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from mavros_msgs.msg import HomePosition
+from nav_msgs.msg import OccupancyGrid
+
+from safety_pipeline import conversions
+from safety_pipeline.conversions import GridMeta
+from safety_pipeline.msg import LandingTargets
+from rostest_helpers import wait_for
+
+META = GridMeta(1.0, -20.0, -20.0, "map")   # 40 x 40 m, all free
+VEHICLE = (15.0, -15.0, 10.0)
+HOME = (-10.0, 12.0)
+
+
+class TestHome(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_landing_commander_home")
+        transform = TransformStamped()
+        transform.header.stamp = rospy.Time.now()
+        transform.header.frame_id, transform.child_frame_id = "map", "base_link"
+        (transform.transform.translation.x, transform.transform.translation.y,
+         transform.transform.translation.z) = VEHICLE
+        transform.transform.rotation.w = 1.0
+        cls.tf = tf2_ros.StaticTransformBroadcaster()
+        cls.tf.sendTransform(transform)
+        cls.targets = []
+        rospy.Subscriber("/Debug_Landing_Targets", LandingTargets, cls.targets.append)
+        cls.map_pub = rospy.Publisher("/projected_map", OccupancyGrid, queue_size=5)
+        cls.home_pub = rospy.Publisher("/mavros/home_position/home", HomePosition, queue_size=5)
+        cls.grid = np.zeros((40, 40), np.int8)
+
+    def best_after_maps(self, maps=3):
+        count = len(self.targets)
+        wait_for(lambda: self.map_pub.publish(conversions.array_to_grid(self.grid, META, stamp=rospy.Time.now()))
+                 or (len(self.targets) >= count + maps and self.targets[-1].targets), 20.0, "targets")
+        best = self.targets[-1].targets[0]
+        return best.x, best.y
+
+    def send_home(self, x, y):
+        home = HomePosition()
+        home.header.stamp, home.header.frame_id = rospy.Time.now(), "map"
+        home.position.x, home.position.y = x, y
+        wait_for(lambda: self.home_pub.get_num_connections() > 0, 10.0, "the home subscription")
+        self.home_pub.publish(home)
+        rospy.sleep(0.3)
+
+    def test_targets_are_ranked_from_home(self):
+        self.assertLess(math.hypot(*self.best_after_maps()), 1.5, "before any home: from the local origin")
+        self.send_home(*HOME)
+        x, y = self.best_after_maps()
+        self.assertLess(math.hypot(x - HOME[0], y - HOME[1]), 1.5, (x, y))
+        self.send_home(math.nan, 3.0)   # dropped: home stays
+        x, y = self.best_after_maps()
+        self.assertLess(math.hypot(x - HOME[0], y - HOME[1]), 1.5, (x, y))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("safety_pipeline", "landing_commander_home", TestHome)
