@@ -2,6 +2,8 @@
 import subprocess
 
 import rospy
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
 
 
 def wait_for(condition, timeout, what):
@@ -18,3 +20,17 @@ def run_node(node_type, name, *args):
     result = subprocess.run(["rosrun", "safety_pipeline", node_type, f"__name:={name}", *args],
                             capture_output=True, text=True, timeout=30)
     return result.returncode, result.stdout + result.stderr
+
+
+def static_transform(parent, child, xyz):
+    """Send ``parent -> child`` (translation ``xyz``, no rotation) on /tf_static; keep the returned
+    broadcaster alive while the transform is needed."""
+    transform = TransformStamped()
+    transform.header.stamp = rospy.Time.now()
+    transform.header.frame_id, transform.child_frame_id = parent, child
+    t = transform.transform.translation
+    t.x, t.y, t.z = xyz
+    transform.transform.rotation.w = 1.0
+    broadcaster = tf2_ros.StaticTransformBroadcaster()
+    broadcaster.sendTransform(transform)
+    return broadcaster

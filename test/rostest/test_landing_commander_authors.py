@@ -11,14 +11,12 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import LandingCommanderDebug, LandingTargets
-from rostest_helpers import wait_for
+from rostest_helpers import static_transform, wait_for
 
 META = GridMeta(1.0, -20.0, -20.0, "map")
 VEHICLE = (8.0, 5.0, 10.0)       # map -> authors_uav
@@ -31,14 +29,7 @@ class TestAuthorsParameters(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_landing_commander_authors")
-        transform = TransformStamped()
-        transform.header.stamp = rospy.Time.now()
-        transform.header.frame_id, transform.child_frame_id = "map", "authors_uav"
-        (transform.transform.translation.x, transform.transform.translation.y,
-         transform.transform.translation.z) = VEHICLE
-        transform.transform.rotation.w = 1.0
-        cls.tf = tf2_ros.StaticTransformBroadcaster()
-        cls.tf.sendTransform(transform)
+        cls.tf = static_transform("map", "authors_uav", VEHICLE)
         cls.debug, cls.targets = [], []
         rospy.Subscriber("/authors/landing_commander/debug", LandingCommanderDebug, cls.debug.append)
         rospy.Subscriber("/authors/Debug_Landing_Targets", LandingTargets, cls.targets.append)

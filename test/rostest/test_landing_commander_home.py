@@ -8,15 +8,13 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from mavros_msgs.msg import HomePosition
 from nav_msgs.msg import OccupancyGrid
 
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import LandingTargets
-from rostest_helpers import wait_for
+from rostest_helpers import static_transform, wait_for
 
 META = GridMeta(1.0, -20.0, -20.0, "map")   # 40 x 40 m, all free
 VEHICLE = (15.0, -15.0, 10.0)
@@ -27,14 +25,7 @@ class TestHome(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_landing_commander_home")
-        transform = TransformStamped()
-        transform.header.stamp = rospy.Time.now()
-        transform.header.frame_id, transform.child_frame_id = "map", "base_link"
-        (transform.transform.translation.x, transform.transform.translation.y,
-         transform.transform.translation.z) = VEHICLE
-        transform.transform.rotation.w = 1.0
-        cls.tf = tf2_ros.StaticTransformBroadcaster()
-        cls.tf.sendTransform(transform)
+        cls.tf = static_transform("map", "base_link", VEHICLE)
         cls.targets = []
         rospy.Subscriber("/Debug_Landing_Targets", LandingTargets, cls.targets.append)
         cls.map_pub = rospy.Publisher("/projected_map", OccupancyGrid, queue_size=5)

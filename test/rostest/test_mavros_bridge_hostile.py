@@ -16,6 +16,8 @@ from mavros_msgs.msg import State
 from mavros_msgs.srv import CommandBool, SetMode
 from pymavlink.dialects.v20 import common as mavlink
 
+from rostest_helpers import wait_for
+
 
 def setpoint(x, y, z):
     msg = PoseStamped()
@@ -65,19 +67,12 @@ class TestMavrosBridgeHostile(unittest.TestCase):
         self.set_mode = rospy.ServiceProxy("/mavros/set_mode", SetMode)
         self.arming = rospy.ServiceProxy("/mavros/cmd/arming", CommandBool)
 
-    def wait(self, condition, timeout, what):
-        deadline = rospy.get_time() + timeout
-        while not condition():
-            if rospy.get_time() > deadline:
-                self.fail(f"timed out after {timeout} s waiting for {what}")
-            rospy.sleep(0.05)
-
     def counts(self):
         return {kv.key: kv.value for kv in self.diagnostics.status[0].values}
 
     def test_spoofer_and_absurd_setpoints(self):
-        self.wait(lambda: self.states and self.states[-1].connected and self.poses, 20.0, "the FCU")
-        self.wait(lambda: self.publisher.get_num_connections() > 0, 5.0, "the bridge's setpoint subscription")
+        wait_for(lambda: self.states and self.states[-1].connected and self.poses, 20.0, "the FCU")
+        wait_for(lambda: self.publisher.get_num_connections() > 0, 5.0, "the bridge's setpoint subscription")
         streaming = threading.Event()
 
         def stream():  # 30 Hz, as an offboard controller
@@ -95,10 +90,10 @@ class TestMavrosBridgeHostile(unittest.TestCase):
             rospy.sleep(2.0)
             self.assertTrue(self.set_mode(custom_mode="OFFBOARD").mode_sent)
             self.assertTrue(self.arming(value=True).success)
-            self.wait(lambda: self.poses[-1].pose.position.z > 1.0, 10.0, "the climb")
-            self.wait(lambda: self.diagnostics is not None and int(self.counts()["other_sender"]) > 100, 3.0,
+            wait_for(lambda: self.poses[-1].pose.position.z > 1.0, 10.0, "the climb")
+            wait_for(lambda: self.diagnostics is not None and int(self.counts()["other_sender"]) > 100, 3.0,
                       "the count of the spoofer's datagrams")
-            self.wait(lambda: self.counts()["rejected_setpoints"] == "3", 3.0, "the refused setpoints")
+            wait_for(lambda: self.counts()["rejected_setpoints"] == "3", 3.0, "the refused setpoints")
         finally:
             spoofer.stop.set()
             spoofer.join()

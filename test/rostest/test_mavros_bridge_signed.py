@@ -10,25 +10,20 @@ from diagnostic_msgs.msg import DiagnosticArray
 from mavros_msgs.msg import State
 from mavros_msgs.srv import SetMode
 
+from rostest_helpers import wait_for
+
 
 class TestMavrosBridgeSigned(unittest.TestCase):
-    def wait(self, condition, timeout, what):
-        deadline = rospy.get_time() + timeout
-        while not condition():
-            if rospy.get_time() > deadline:
-                self.fail(f"timed out after {timeout} s waiting for {what}")
-            rospy.sleep(0.05)
-
     def test_signed_link(self):
         rospy.init_node("test_mavros_bridge_signed")
         state, diagnostics = [], []
         rospy.Subscriber("/mavros/state", State, state.append)
         rospy.Subscriber("/diagnostics", DiagnosticArray, diagnostics.append)
-        self.wait(lambda: state and state[-1].connected, 20.0, "a signed connection")
+        wait_for(lambda: state and state[-1].connected, 20.0, "a signed connection")
         rospy.wait_for_service("/mavros/set_mode", 10.0)
         self.assertTrue(rospy.ServiceProxy("/mavros/set_mode", SetMode)(custom_mode="AUTO.LOITER").mode_sent)
-        self.wait(lambda: state[-1].mode == "AUTO.LOITER", 3.0, "AUTO.LOITER")
-        self.wait(lambda: diagnostics, 3.0, "diagnostics")
+        wait_for(lambda: state[-1].mode == "AUTO.LOITER", 3.0, "AUTO.LOITER")
+        wait_for(lambda: diagnostics, 3.0, "diagnostics")
         values = {kv.key: kv.value for kv in diagnostics[-1].status[0].values}
         self.assertEqual(values["signing"], "on")
         self.assertEqual(values["bad_signature"], "0")
