@@ -10,15 +10,12 @@ at shutdown when the mission never touched down.
 Hostile input never reaches the synchronizer or the core: grids are refused from their header
 (geometry, cell budget), stamps far from now are refused, and every callback drops its message on
 any unexpected error (message_filters' synchronizer holds a lock around ``on_map``), each
-complaint logged once per ``ERROR_PERIOD``.
+complaint logged once per ``ERROR_PERIOD`` (numbers aside).
 """
-import functools
 import json
 import math
 import os
-import re
 import threading
-import time
 
 import message_filters
 import numpy as np
@@ -36,24 +33,10 @@ from safety_pipeline.core.evaluation import MissionEvaluator
 from safety_pipeline.core.landing_fsm import stamp_problem
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
 from safety_pipeline.core.landing import SAFETY_MODES
+from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param
 
 ERROR_PERIOD = 10.0   # s between two log lines of the same complaint (numbers aside)
-
-
-def guarded(what):
-    """The callback drops its message on any unexpected error, with one (throttled) log line: no
-    exception leaves it, so the node serves the next message and message_filters' lock is freed."""
-    def wrap(method):
-        @functools.wraps(method)
-        def callback(self, *args):
-            try:
-                return method(self, *args)
-            except Exception as error:   # the node must survive whatever a message does to it
-                self.complain(f"dropped {what}: unexpected {type(error).__name__}: {error}")
-                return None
-        return callback
-    return wrap
 
 
 class Gate(message_filters.SimpleFilter):
@@ -103,7 +86,7 @@ class Evaluator:
                                            ">= 0 m (finite; 0: the evaluated grid's own cells)")
 
         self.lock = threading.Lock()
-        self.complaints = {}   # complaint (digits masked) -> monotonic time it was last logged
+        self.log = ThrottledLog("evaluator: ", ERROR_PERIOD)
         self.mission = MissionEvaluator(self.safety_radius, self.safety_mode)
         self.stats_pub = rospy.Publisher("~stats", EvaluationStats, queue_size=10)
         self.ground_truth_pub = rospy.Publisher("Ground_Truth_Occupancy_Grid", OccupancyGrid, queue_size=2,
@@ -129,28 +112,19 @@ class Evaluator:
                       self.ground_truth_pub.resolved_name, self.summary_path or "not written")
 
     # ------------------------------------------------------------------ inputs
-    def complain(self, text):
-        """Log ``text`` as an error, once per ERROR_PERIOD for the same complaint (numbers aside)."""
-        key, now = re.sub(r"\d+", "#", text), time.monotonic()
-        if now - self.complaints.get(key, -math.inf) >= ERROR_PERIOD:
-            if len(self.complaints) > 256:   # hostile input of ever new texts: forget the old ones
-                self.complaints.clear()
-            self.complaints[key] = now
-            rospy.logerr("evaluator: %s", text)
-
     def _header_ok(self, header, what):
         """The message's frame is ours (or empty) and its stamp, unless zero (unset), is near now."""
         if header.frame_id not in ("", self.frame_id):
-            self.complain(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
+            self.log(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
             return False
         stamp = header.stamp.to_sec()
         problem = None if stamp == 0.0 else stamp_problem(rospy.get_time(), stamp, 0.0, self.stamp_tolerance,
                                                            self.max_age)[1]
         if problem:
-            self.complain(f"dropped {what}: {problem}")
+            self.log(f"dropped {what}: {problem}")
         return problem is None
 
-    @guarded("map")
+    @guarded()
     def accept_grid(self, msg):
         if not self._header_ok(msg.header, "map"):
             return False
@@ -158,55 +132,55 @@ class Evaluator:
         error = evaluation.grid_geometry_error(info.width, info.height, info.resolution,
                                                (origin.x, origin.y, origin.z), self.max_cells, self.safety_radius)
         if error:
-            self.complain(f"dropped map on {self.grid_topic}: {error}")
+            self.log(f"dropped map on {self.grid_topic}: {error}")
         return error is None
 
-    @guarded("targets")
+    @guarded()
     def accept_targets(self, msg):
         return self._header_ok(msg.header, "targets")
 
-    @guarded("people")
+    @guarded()
     def on_people(self, msg):
         if not self._header_ok(msg.header, "people"):
             return
         positions = [(p.position.x, p.position.y) for p in msg.people]
         if not all(math.isfinite(v) for xy in positions for v in xy):
-            self.complain("dropped people: a position is not finite")
+            self.log("dropped people: a position is not finite")
             return
         with self.lock:
             self.mission.update_people(rospy.get_time(), positions)
 
-    @guarded("model states")
+    @guarded()
     def on_model_states(self, msg):
         if len(msg.name) != len(msg.pose):
-            self.complain(f"dropped model states: {len(msg.name)} names but {len(msg.pose)} poses")
+            self.log(f"dropped model states: {len(msg.name)} names but {len(msg.pose)} poses")
             return
         people = evaluation.gazebo_people(msg.name, [(p.position.x, p.position.y) for p in msg.pose],
                                           self.prefixes, self.world_offset)
         if not np.isfinite(people).all():
-            self.complain("dropped model states: a person's position is not finite")
+            self.log("dropped model states: a person's position is not finite")
             return
         with self.lock:
             self.mission.update_people(rospy.get_time(), people)
 
-    @guarded("pose")
+    @guarded()
     def on_pose(self, msg):
         p = msg.pose.position
         if not self._header_ok(msg.header, "pose"):
             return
         if not all(math.isfinite(v) for v in (p.x, p.y, p.z)):
-            self.complain(f"dropped pose: position ({p.x}, {p.y}, {p.z}) is not finite")
+            self.log(f"dropped pose: position ({p.x}, {p.y}, {p.z}) is not finite")
             return
         with self.lock:
             self.mission.update_pose(rospy.get_time(), (p.x, p.y, p.z))
 
-    @guarded("state")
+    @guarded()
     def on_state(self, msg):
         if self._header_ok(msg.header, "state"):
             with self.lock:
                 self.mission.update_state(rospy.get_time(), mode=msg.mode)
 
-    @guarded("extended state")
+    @guarded()
     def on_extended_state(self, msg):
         if not self._header_ok(msg.header, "extended state"):
             return
@@ -220,16 +194,16 @@ class Evaluator:
             self.publish(stats)
             self.write_summary()
 
-    @guarded("map")
+    @guarded()
     def on_map(self, grid_msg, targets_msg):
         try:
             grid, meta = conversions.grid_to_array(grid_msg)
         except conversions.ConversionError as error:
-            self.complain(f"dropped map on {self.grid_topic}: {error}")
+            self.log(f"dropped map on {self.grid_topic}: {error}")
             return
         points = [(t.x, t.y) for t in targets_msg.targets]
         if not all(math.isfinite(v) for xy in points for v in xy):
-            self.complain("dropped targets: a target position is not finite")
+            self.log("dropped targets: a target position is not finite")
             return
         with self.lock:
             evaluated = self.mission.update_grid(rospy.get_time(), grid, meta, points) is not None
@@ -240,7 +214,7 @@ class Evaluator:
         self.publish_ground_truth(people, meta, grid.shape, points, grid_msg.header.stamp)
 
     # ------------------------------------------------------------------ outputs
-    @guarded("stats tick")
+    @guarded()
     def on_tick(self, _event):
         with self.lock:
             stats = self.mission.sample(rospy.get_time())
@@ -252,7 +226,7 @@ class Evaluator:
         if self.ground_truth_size:
             meta, shape = evaluation.ground_truth_square(meta, self.ground_truth_size)
         if shape[0] * shape[1] > self.max_cells:
-            self.complain(f"ground truth not published: {shape[0]} x {shape[1]} cells of {meta.resolution} m exceed "
+            self.log(f"ground truth not published: {shape[0]} x {shape[1]} cells of {meta.resolution} m exceed "
                           f"max_cells = {self.max_cells} (lower ~ground_truth_size or raise ~max_cells)")
             return
         grid = evaluation.ground_truth_grid(people, meta, shape, self.safety_radius, self.safety_mode, targets)
@@ -266,7 +240,7 @@ class Evaluator:
         msg.header.frame_id = self.frame_id
         self.stats_pub.publish(msg)
 
-    @guarded("summary at shutdown")
+    @guarded()
     def on_shutdown(self):
         if not self.summary_written:   # a mission that never touched down ends here
             self.write_summary()

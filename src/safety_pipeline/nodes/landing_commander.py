@@ -7,13 +7,10 @@ its outputs published; a timer at ``~setpoint_rate`` steps the state machine (co
 Hostile input (stamps from the future or another clock, grids beyond the bounds, anything a
 callback did not foresee) is dropped with one throttled error; the node serves the next message.
 """
-import functools
 import math
 import queue
-import re
 import threading
 import time
-import traceback
 from dataclasses import replace
 
 import numpy as np
@@ -31,6 +28,7 @@ from safety_pipeline import conversions
 from safety_pipeline.core import landing, tracking
 from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine, stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
+from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import Alias, ParameterError, finite, get_param, ignore_params
 
 NumpyGrid = numpy_msg(OccupancyGrid)
@@ -38,34 +36,6 @@ NumpyGrid = numpy_msg(OccupancyGrid)
 # serialising the marker stays a few ms on large maps.
 MARKER_CANDIDATES = 5000
 LOG_PERIOD = 5.0   # s between two error lines of the same kind
-
-
-class _Throttle:
-    """At most one error line per kind (the text without its numbers) and LOG_PERIOD."""
-
-    def __init__(self):
-        self.last = {}
-
-    def error(self, text):
-        key, now = re.sub(r"[-+]?\d[\d.eE+-]*", "#", text), time.monotonic()
-        if now - self.last.get(key, -math.inf) >= LOG_PERIOD:
-            self.last[key] = now
-            rospy.logerr(text)
-
-
-def _guarded(callback):
-    """A callback that never raises: an unexpected exception is logged (throttled) and the
-    message dropped, so the node keeps serving (a raising rospy.Timer callback would end the stream)."""
-    @functools.wraps(callback)
-    def guarded(self, *args):
-        try:
-            return callback(self, *args)
-        except Exception as error:   # noqa: BLE001 -- whatever it is, the node must go on
-            where = traceback.extract_tb(error.__traceback__)[-1]
-            self.throttle.error((
-                f"landing_commander: {callback.__name__} dropped its input: unexpected {type(error).__name__}: "
-                f"{error} (at {where.filename}:{where.lineno})"))
-    return guarded
 
 
 AUTHORS_NO_EFFECT = {
@@ -87,7 +57,7 @@ class LandingCommander:
     def __init__(self):
         positive = (finite(lambda v: v > 0), "finite, > 0")
         nonneg = (finite(lambda v: v >= 0), "finite, >= 0")
-        self.throttle = _Throttle()
+        self.log = ThrottledLog("landing_commander: ", LOG_PERIOD)
         ignore_params(AUTHORS_NO_EFFECT)
         self.search_config = landing.SearchConfig(
             safety_dist=get_param("safety_dist", 2.0, float, finite(lambda v: 0 < v <= 50), "in (0, 50] m"),
@@ -204,41 +174,41 @@ class LandingCommander:
         return observed_at
 
     # ------------------------------------------------------------------ inputs
-    @_guarded
+    @guarded()
     def on_state(self, msg):
         with self.lock:
             self.fcu = FcuStatus(connected=msg.connected, armed=msg.armed, mode=msg.mode,
                                  landed_state=self.landed_state)
             self.last_fcu_time = rospy.get_time()
 
-    @_guarded
+    @guarded()
     def on_extended_state(self, msg):
         with self.lock:
             self.landed_state = msg.landed_state
             self.fcu = FcuStatus(self.fcu.connected, self.fcu.armed, self.fcu.mode, msg.landed_state)
             self.last_fcu_time = rospy.get_time()
 
-    @_guarded
+    @guarded()
     def on_home(self, msg):
         p = msg.position
         if msg.header.frame_id.strip("/") not in ("", self.frame_id) or not all(map(math.isfinite, (p.x, p.y))):
-            self.throttle.error(f"landing_commander: dropped home position on {self.home_sub.resolved_name}: frame "
+            self.log(f"dropped home position on {self.home_sub.resolved_name}: frame "
                                 f"'{msg.header.frame_id}' (not '{self.frame_id}') or not finite ({p.x}, {p.y})")
             return
         if self.home == (0.0, 0.0) and (p.x, p.y) != (0.0, 0.0):
             rospy.loginfo("landing_commander: home at (%.2f, %.2f) from %s", p.x, p.y, self.home_sub.resolved_name)
         self.home = (p.x, p.y)
 
-    @_guarded
+    @guarded()
     def on_pose(self, msg):
         p, q = msg.pose.position, msg.pose.orientation
         if not all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w)):
-            rospy.logerr_throttle(5.0, f"landing_commander: dropped pose: not finite, position ({p.x}, {p.y}, {p.z})")
+            self.log(f"dropped pose: not finite, position ({p.x}, {p.y}, {p.z})")
             return
         self.pose_msg = msg
         self.last_fcu_time = rospy.get_time()
 
-    @_guarded
+    @guarded()
     def on_tracks(self, msg):
         try:
             self.fresh_stamp(msg.header.stamp)
@@ -246,7 +216,7 @@ class LandingCommander:
                 raise conversions.ConversionError(f"tracks are in frame '{msg.header.frame_id}', not '{self.frame_id}'")
             arrays = conversions.msg_to_tracks(msg)
         except conversions.ConversionError as error:
-            self.throttle.error(f"landing_commander: dropped tracks on {self.tracks_sub.resolved_name}: {error}")
+            self.log(f"dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
         self.tracks_msg = (msg.header.stamp, arrays)
         stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
@@ -346,13 +316,13 @@ class LandingCommander:
             raise conversions.ConversionError(problem)
         return grid, meta, origin, observed_at
 
-    @_guarded
+    @guarded()
     def on_map(self, msg):
         t0 = time.perf_counter()
         try:
             grid, meta, (origin_x, origin_y), observed_at = self.accept_map(msg)
         except conversions.ConversionError as error:
-            self.throttle.error(f"landing_commander: dropped map on {self.map_sub.resolved_name}: {error}")
+            self.log(f"dropped map on {self.map_sub.resolved_name}: {error}")
             return
         cells = None
         if self.predict:
@@ -437,7 +407,7 @@ class LandingCommander:
         return MarkerArray(markers=[candidates, ranked, target, circle])
 
     # ------------------------------------------------------------------ control tick
-    @_guarded
+    @guarded()
     def on_tick(self, _event):
         pose = self.current_pose()
         with self.lock:

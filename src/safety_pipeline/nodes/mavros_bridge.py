@@ -6,9 +6,7 @@ Run it under the name ``mavros`` and its private names are MAVROS's: ``/mavros/s
 is ROS-free; this node converts messages and publishes tf ``map -> base_link`` and /diagnostics.
 Every callback drops what it cannot handle with a throttled error; none ends the node.
 """
-import functools
 import math
-import time
 
 import rospy
 import tf2_ros
@@ -17,6 +15,7 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from mavros_msgs.msg import ExtendedState, HomePosition, State
 from mavros_msgs.srv import CommandBool, CommandBoolResponse, SetMode, SetModeResponse
 
+from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param
 from safety_pipeline.sim.mavlink_bridge import Bridge, SetpointError, attitude_from_quaternion
 from safety_pipeline.sim.mavlink_link import (FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url,
@@ -25,26 +24,11 @@ from safety_pipeline.sim.vehicle import ACCEPTED
 
 _ID = (lambda v: 1 <= v <= 255, "in 1..255")
 _SECONDS = (lambda v: math.isfinite(v) and v > 0.0, "a finite number > 0")
-_LOG_PERIOD = 5.0  # s between two lines of the same complaint
+LOG_PERIOD = 5.0  # s between two lines of the same complaint
 
 
 def _address(address):
     return "unknown" if address is None else "%s:%d" % address
-
-
-def _guarded(fallback=None):
-    """A ROS callback that logs (throttled) and drops what it fails on, answering ``fallback``."""
-    def wrap(callback):
-        @functools.wraps(callback)
-        def guarded(self, *args):
-            try:
-                return callback(self, *args)
-            except Exception as error:  # noqa: BLE001 - a callback must not take the node down
-                self.throttled(callback.__name__, rospy.logerr,
-                               f"mavros_bridge: {callback.__name__} failed and was dropped: {error!r}")
-                return fallback() if fallback else None
-        return guarded
-    return wrap
 
 
 class MavrosBridge:
@@ -65,7 +49,7 @@ class MavrosBridge:
                                           "a finite distance > 0 m")
         key = signing_key(get_param("signing_key", "", str))
         self.url = url
-        self.last_log = {}
+        self.log = ThrottledLog("mavros_bridge: ", LOG_PERIOD)
         try:
             parsed = parse_fcu_url(url)
             system_id, component_id = parsed.ids or (system_id, component_id)
@@ -97,13 +81,6 @@ class MavrosBridge:
         self.diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self.on_diagnostics)
         rospy.loginfo("mavros_bridge: %s, vehicle %d/%d, we are %d/%d, MAVLink 2 signing %s", url, target_system,
                       target_component, system_id, component_id, "on" if key else "off")
-
-    def throttled(self, key, log, text):
-        """``log(text)``, at most once every _LOG_PERIOD s per ``key``."""
-        now = time.monotonic()
-        if now - self.last_log.get(key, -math.inf) >= _LOG_PERIOD:
-            self.last_log[key] = now
-            log(text)
 
     # ---- MAVLink -> ROS (on the bridge's receive thread) ---------------------------------------
     def on_state(self, state):
@@ -150,7 +127,7 @@ class MavrosBridge:
         (rospy.logwarn if severity <= 4 else rospy.loginfo)("FCU: %s", text)
 
     def on_bridge_error(self, what, text):
-        self.throttled(what, rospy.logerr, "mavros_bridge: " + text)
+        self.log(text, key=what)
 
     def on_peer(self, old, new):
         if old is None:
@@ -161,17 +138,16 @@ class MavrosBridge:
                           _address(new), self.bridge.conn_timeout)
 
     # ---- ROS -> MAVLink -----------------------------------------------------------------------
-    @_guarded()
+    @guarded()
     def on_setpoint(self, msg):
         p, q = msg.pose.position, msg.pose.orientation
         try:
             self.bridge.send_setpoint((p.x, p.y, p.z), attitude_from_quaternion(q.x, q.y, q.z, q.w))
         except SetpointError as error:
             self.rejected_setpoints += 1
-            self.throttled("setpoint", rospy.logerr, f"mavros_bridge: setpoint dropped: {error} (parameter "
-                           "~max_setpoint_distance sets the bound)")
+            self.log(f"setpoint dropped: {error} (parameter ~max_setpoint_distance sets the bound)", key="setpoint")
 
-    @_guarded(lambda: SetModeResponse(mode_sent=False))
+    @guarded(lambda: SetModeResponse(mode_sent=False))
     def on_set_mode(self, request):
         if not request.custom_mode:
             rospy.logerr("mavros_bridge: set_mode needs custom_mode (a PX4 mode string); base_mode alone "
@@ -186,7 +162,7 @@ class MavrosBridge:
             rospy.logwarn("mavros_bridge: set_mode %s: %s", request.custom_mode, self._outcome(result))
         return SetModeResponse(mode_sent=result == ACCEPTED)
 
-    @_guarded(lambda: CommandBoolResponse(success=False))
+    @guarded(lambda: CommandBoolResponse(success=False))
     def on_arming(self, request):
         result = self.bridge.arm(request.value)
         if result is None:
@@ -202,7 +178,7 @@ class MavrosBridge:
                     else f"no COMMAND_ACK within {self.bridge.command_timeout:g} s")
         return {1: "temporarily rejected", 2: "denied", 3: "unsupported", 4: "failed"}.get(result, f"result {result}")
 
-    @_guarded()
+    @guarded()
     def on_diagnostics(self, _event):
         bridge, endpoint, state = self.bridge, self.bridge.endpoint, self.bridge.state
         status = DiagnosticStatus(name="mavros_bridge: FCU link", hardware_id=self.url,
@@ -220,12 +196,10 @@ class MavrosBridge:
                           KeyValue(key="mode", value=state.mode)]
         dropped = (endpoint.foreign, endpoint.garbage, endpoint.strangers, endpoint.bad_signature)
         if dropped != self.dropped:
-            self.throttled("dropped", rospy.logwarn,
-                           f"mavros_bridge: ignored so far: {endpoint.foreign} message(s) from other systems than "
-                           f"{bridge.target[0]}, {endpoint.garbage} chunk(s) of non-MAVLink bytes, "
-                           f"{endpoint.bad_signature} unsigned or badly signed message(s), {endpoint.strangers} "
-                           f"datagram(s) from other addresses than the FCU's (latest from "
-                           f"{_address(endpoint.last_stranger)})")
+            self.log(f"ignored so far: {endpoint.foreign} message(s) from other systems than {bridge.target[0]}, "
+                     f"{endpoint.garbage} chunk(s) of non-MAVLink bytes, {endpoint.bad_signature} unsigned or badly "
+                     f"signed message(s), {endpoint.strangers} datagram(s) from other addresses than the FCU's "
+                     f"(latest from {_address(endpoint.last_stranger)})", level=rospy.logwarn, key="dropped")
             self.dropped = dropped
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = rospy.Time.now()

@@ -11,10 +11,8 @@ in one image only, or with an implausible disparity, are placed on a horizontal 
 and every callback drops what it cannot handle with one throttled error: the node keeps running.
 """
 import collections
-import functools
 import threading
 import time
-import traceback
 
 import cv2
 import numpy as np
@@ -27,6 +25,7 @@ from safety_pipeline import conversions
 from safety_pipeline.core.detection import BACKENDS, DetectorError, make_detector
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
+from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param, ignore_params
 from safety_pipeline.sim.camera import transform
 
@@ -52,20 +51,6 @@ AUTHORS_IGNORED = {
 
 def _gpu_index(value):
     return isinstance(value, int) and not isinstance(value, bool) and value >= 0
-
-
-def guarded(callback):
-    """A subscriber callback that logs (throttled) and drops whatever it raises: the node never dies."""
-    @functools.wraps(callback)
-    def run(self, msg, side):
-        try:
-            callback(self, msg, side)
-        except Exception as error:  # noqa: BLE001 -- the last line of defence of a running node
-            where = traceback.extract_tb(error.__traceback__)[-1]
-            rospy.logerr_throttle(LOG_PERIOD, f"point_cloud_generator: failed on a {side} {type(msg).__name__} "
-                                              f"(dropped): {type(error).__name__}: {error} (in {where.name}, "
-                                              f"line {where.lineno})")
-    return run
 
 
 class PointCloudGenerator:
@@ -135,7 +120,7 @@ class PointCloudGenerator:
             rospy.logwarn(f"point_cloud_generator: {self.detector.warning}")
         self.names = self.detector.names or ["person"]
         self.info = {"left": None, "right": None}
-        self.quiet_until = {}  # _reject key -> monotonic time of its next allowed line
+        self.log = ThrottledLog("point_cloud_generator: ", LOG_PERIOD)
 
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
@@ -163,16 +148,11 @@ class PointCloudGenerator:
         return device
 
     def _reject(self, what, reason, key=None):
-        """One error line: identical lines at most every LOG_PERIOD, or with ``key`` (for reasons whose text
-        changes with every message) one line per key and LOG_PERIOD."""
-        line = f"point_cloud_generator: dropped {what}: {reason}"
-        if key is None:
-            rospy.logerr_throttle_identical(LOG_PERIOD, line)
-        elif time.monotonic() >= self.quiet_until.get(key, 0.0):
-            self.quiet_until[key] = time.monotonic() + LOG_PERIOD
-            rospy.logerr(line)
+        """One error line per kind of reason (``key``, for a reason whose text changes with every message)
+        and LOG_PERIOD."""
+        self.log(f"dropped {what}: {reason}", key=key)
 
-    @guarded
+    @guarded()
     def on_info(self, msg, side):
         self.info[side] = msg
 
@@ -208,7 +188,7 @@ class PointCloudGenerator:
             return None
         return array
 
-    @guarded
+    @guarded()
     def on_image(self, msg, side):
         """Pair each image with the other side's image of the closest stamp within ~max_stereo_skew."""
         problem = self._stamp_problem(msg.header.stamp)  # before any tf lookup: tf2 crashes on stamps >= 2^31 s
