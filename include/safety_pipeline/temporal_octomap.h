@@ -62,6 +62,15 @@ void validate(const TemporalOctomapConfig& config);
 // The same message format for any other parameter (used by the node for its own ones).
 void checkParameter(bool ok, const std::string& name, double value, const std::string& expectation);
 
+// Why a cloud stamped `stamp` (s) is refused at `now` (s, the same clock): more than `max_lead`
+// ahead of now (~max_stamp_lead) or more than `max_age` behind it (~max_stamp_age). Empty when
+// the stamp is acceptable. Such stamps wiped the map (a clock that seems to jump) or crashed tf.
+std::string stampProblem(double stamp, double now, double max_lead, double max_age);
+
+// A cloud whose points all land more than this far (m) outside [min_z, max_z] in the map is
+// refused: its frame is not the one its points were computed in (a body frame for optical points).
+constexpr double kBandSlack = 3.0;
+
 // Pinhole intrinsics of a rectified image (sensor_msgs/CameraInfo K, width, height).
 struct CameraModel {
   double fx = 0, fy = 0, cx = 0, cy = 0;
@@ -111,6 +120,11 @@ class TemporalOctomap {
 
   // Brings the projection up to date, recomputing only the columns changed since the last call.
   const ProjectedMap& project();
+
+  // Why the points (sensor frame) do not belong in this map (empty when they do): they hold
+  // finite points within max_range and every one lands more than kBandSlack outside
+  // [min_z, max_z] once put in the map by sensor_in_map. Such a cloud is not to be inserted.
+  std::string bandProblem(const std::vector<octomap::point3d>& points, const octomath::Pose6D& sensor_in_map) const;
 
   std::vector<OccupiedVoxel> occupiedVoxels(double now) const;
   unsigned leafCount() const { return leaves_; }

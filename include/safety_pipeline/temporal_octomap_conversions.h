@@ -15,10 +15,12 @@
 
 namespace safety_pipeline {
 
-// x, y, z of every point (organised or not); NaN / inf are kept for the core to count. Requires
-// float32 fields x, y, z inside point_step, row_step >= width x point_step, data size equal to
-// row_step x height and the host's byte order.
-std::vector<octomap::point3d> cloudToPoints(const sensor_msgs::PointCloud2& cloud);
+// x, y, z of every point (organised or not); NaN / inf are kept for the core to count. First,
+// before reading or allocating anything: width x height x point_step within the data, and width,
+// height and width x height at most max_points (~max_points). Then requires float32 fields x, y, z
+// inside point_step, row_step >= width x point_step, data size equal to row_step x height and the
+// host's byte order.
+std::vector<octomap::point3d> cloudToPoints(const sensor_msgs::PointCloud2& cloud, uint64_t max_points);
 
 // Pinhole model from K and the image size; requires fx, fy > 0, width, height > 0, finite K.
 CameraModel cameraFromInfo(const sensor_msgs::CameraInfo& info);

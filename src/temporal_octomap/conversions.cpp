@@ -34,7 +34,19 @@ bool hostIsBigEndian() {
 
 }  // namespace
 
-std::vector<octomap::point3d> cloudToPoints(const sensor_msgs::PointCloud2& cloud) {
+std::vector<octomap::point3d> cloudToPoints(const sensor_msgs::PointCloud2& cloud, uint64_t max_points) {
+  const uint64_t declared = static_cast<uint64_t>(cloud.width) * cloud.height;
+  const std::string shape = std::to_string(cloud.width) + " x " + std::to_string(cloud.height);
+  // The budget first: within it, declared x point_step cannot overflow.
+  if (cloud.width > max_points || cloud.height > max_points || declared > max_points) {
+    throw std::invalid_argument("cloud width x height = " + shape + " is over the budget of ~max_points = " +
+                                std::to_string(max_points) + " points (and rows): raise ~max_points for larger clouds");
+  }
+  if (declared * cloud.point_step > cloud.data.size()) {
+    throw std::invalid_argument("cloud data size " + std::to_string(cloud.data.size()) +
+                                " is less than width x height x point_step = " + shape + " x " +
+                                std::to_string(cloud.point_step) + " = " + std::to_string(declared * cloud.point_step));
+  }
   const uint32_t offsets[3] = {floatFieldOffset(cloud, "x"), floatFieldOffset(cloud, "y"), floatFieldOffset(cloud, "z")};
   if (static_cast<uint64_t>(cloud.row_step) < static_cast<uint64_t>(cloud.width) * cloud.point_step) {
     throw std::invalid_argument("cloud row_step " + std::to_string(cloud.row_step) + " is less than width " +

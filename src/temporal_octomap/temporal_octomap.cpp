@@ -20,6 +20,10 @@ constexpr unsigned kMinGridMargin = 16;  // cells added beside the observed area
 
 uint32_t columnId(const OcTreeKey& key) { return static_cast<uint32_t>(key[0]) << 16 | key[1]; }
 
+bool isFinite(const point3d& point) {
+  return std::isfinite(point.x()) && std::isfinite(point.y()) && std::isfinite(point.z());
+}
+
 }  // namespace
 
 void checkParameter(bool ok, const std::string& name, double value, const std::string& expectation) {
@@ -42,6 +46,24 @@ void validate(const TemporalOctomapConfig& c) {
   checkParameter(std::isfinite(c.ground_z), "ground_z", c.ground_z, "finite");
   checkParameter(std::isfinite(c.min_z), "min_z", c.min_z, "finite");
   checkParameter(std::isfinite(c.max_z) && c.max_z > c.min_z, "max_z", c.max_z, "finite and > ~min_z");
+}
+
+std::string stampProblem(double stamp, double now, double max_lead, double max_age) {
+  std::ostringstream message;
+  message.setf(std::ios::fixed);
+  message.precision(3);
+  if (!std::isfinite(stamp)) {
+    message << "its stamp " << stamp << " s is not finite";
+  } else if (stamp > now + max_lead) {
+    message << "its stamp " << stamp << " s is " << stamp - now << " s ahead of now (" << now
+            << " s), more than ~max_stamp_lead = " << max_lead
+            << " s: check the sender's clock (with use_sim_time, that /clock runs)";
+  } else if (stamp < now - max_age) {
+    message << "its stamp " << stamp << " s is " << now - stamp << " s behind now (" << now
+            << " s), more than ~max_stamp_age = " << max_age
+            << " s: check the sender's clock (a replayed bag needs use_sim_time)";
+  }
+  return message.str();
 }
 
 int8_t ProjectedMap::at(double x, double y) const {
@@ -124,7 +146,7 @@ ScanStats TemporalOctomap::insert(const std::vector<point3d>& points, const octo
   octomap::KeySet occupied;
   for (const point3d& point : points) {
     OcTreeKey key;
-    if (!std::isfinite(point.x()) || !std::isfinite(point.y()) || !std::isfinite(point.z())) {
+    if (!isFinite(point)) {
       ++stats.invalid;
     } else if (point.norm() > config_.max_range || !tree_.coordToKeyChecked(sensor_in_map.transform(point), key)) {
       ++stats.out_of_range;
@@ -146,6 +168,27 @@ ScanStats TemporalOctomap::insert(const std::vector<point3d>& points, const octo
   for (const OcTreeKey& key : occupied) observe(key, true, stamp);
   newest_stamp_ = std::max(newest_stamp_, stamp);
   return stats;
+}
+
+std::string TemporalOctomap::bandProblem(const std::vector<point3d>& points,
+                                         const octomath::Pose6D& sensor_in_map) const {
+  unsigned count = 0;
+  double lowest = kNever, highest = -kNever;
+  for (const point3d& point : points) {
+    if (!isFinite(point) || point.norm() > config_.max_range) continue;
+    const double z = sensor_in_map.transform(point).z();
+    if (z >= config_.min_z - kBandSlack && z <= config_.max_z + kBandSlack) return "";
+    ++count;
+    lowest = std::min(lowest, z);
+    highest = std::max(highest, z);
+  }
+  if (count == 0) return "";
+  std::ostringstream message;
+  message.precision(3);
+  message << "all " << count << " of its points land at z = " << lowest << " to " << highest
+          << " m in the map, more than " << kBandSlack << " m outside [~min_z, ~max_z] = [" << config_.min_z << ", "
+          << config_.max_z << "] m";
+  return message.str();
 }
 
 void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp) {

@@ -1,7 +1,9 @@
 // temporal_octomap: the thin roscpp node around safety_pipeline::TemporalOctomap.
-// Clouds wait in a tf2_ros::MessageFilter for their transform to the map frame (dropped after
+// Clouds over ~max_points, malformed or with an implausible stamp are refused first; the others
+// wait in a tf2_ros::MessageFilter for their transform to the map frame (dropped after
 // ~transform_timeout), are inserted with the ground footprint of the camera, and the projection
 // is published on insertion (at most ~max_publish_rate) and at ~publish_rate (so expiry shows).
+// Every callback logs and drops what it cannot handle; the node keeps serving.
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
@@ -12,10 +14,15 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cmath>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,18 +42,63 @@ double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-template <typename T>
-T readParam(const ros::NodeHandle& pnh, const std::string& name, const T& fallback, const char* type) {
-  T value = fallback;
-  if (pnh.hasParam(name) && !pnh.getParam(name, value)) {
-    throw std::invalid_argument("parameter ~" + name + " must be of type " + type);
-  }
-  return value;
-}
+constexpr double kLogPeriod = 5.0;     // s between repeated log lines of one kind
+constexpr double kLongLifetime = 60.0;  // s; a longer ~lifetime gets a warning
 
-double readDouble(const ros::NodeHandle& pnh, const std::string& name, double fallback) {
-  return readParam(pnh, name, fallback, "double");
-}
+// Private parameters: typed reads, older names with one deprecation warning, names without
+// effect with one warning saying why, and a warning for every private parameter nothing read.
+class Params {
+ public:
+  explicit Params(const ros::NodeHandle& pnh) : pnh_(pnh) {}
+
+  template <typename T>
+  T get(const std::string& name, const T& fallback, const char* type) {
+    read_.insert(name);
+    T value = fallback;
+    if (pnh_.hasParam(name) && !pnh_.getParam(name, value)) {
+      throw std::invalid_argument("parameter ~" + name + " must be of type " + type);
+    }
+    return value;
+  }
+  double get(const std::string& name, double fallback) { return get(name, fallback, "double"); }
+
+  // ~name, or, when only the older ~old is set, its value with a deprecation warning.
+  double get(const std::string& name, const std::string& old, double fallback) {
+    const double value = get(name, fallback);
+    if (!has(old) || pnh_.hasParam(name)) return value;
+    const double older = get(old, fallback);
+    ROS_WARN("parameter ~%s is deprecated: read as ~%s = %g; set ~%s instead", old.c_str(), name.c_str(), older,
+             name.c_str());
+    return older;
+  }
+
+  void ignore(const std::string& name, const std::string& why) {
+    if (has(name)) ROS_WARN("parameter ~%s has no effect in this node (%s); remove it", name.c_str(), why.c_str());
+  }
+
+  bool has(const std::string& name) {
+    read_.insert(name);
+    return pnh_.hasParam(name);
+  }
+
+  void warnUnknown() const {
+    const std::string prefix = pnh_.getNamespace() + "/";
+    std::vector<std::string> names;
+    if (!ros::param::getParamNames(names)) return;
+    for (const std::string& full : names) {
+      if (full.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string name = full.substr(prefix.size());
+      if (read_.count(name) == 0) {
+        ROS_WARN("parameter ~%s is not a parameter of %s: ignored (misspelt? see the node's documentation)",
+                 name.c_str(), pnh_.getNamespace().c_str());
+      }
+    }
+  }
+
+ private:
+  ros::NodeHandle pnh_;
+  std::set<std::string> read_;
+};
 
 const char* failureReason(tf2_ros::FilterFailureReason reason) {
   switch (reason) {
@@ -64,7 +116,8 @@ const char* failureReason(tf2_ros::FilterFailureReason reason) {
 class TemporalOctomapNode {
  public:
   TemporalOctomapNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-      : octomap_(readConfig(pnh)),
+      : params_(pnh),
+        octomap_(readConfig()),
         listener_(buffer_),
         filter_(buffer_, map_frame_, kWaitingClouds, nh) {
     filter_.registerCallback(&TemporalOctomapNode::onTransformable, this);
@@ -76,6 +129,7 @@ class TemporalOctomapNode {
     cloud_sub_ = nh.subscribe("PointCloud", 5, &TemporalOctomapNode::onCloud, this);
     info_sub_ = nh.subscribe("stereo/left/camera_info", 1, &TemporalOctomapNode::onCameraInfo, this);
     timer_ = nh.createTimer(ros::Duration(1.0 / publish_rate_), &TemporalOctomapNode::onTimer, this);
+    params_.warnUnknown();
   }
 
  private:
@@ -83,65 +137,133 @@ class TemporalOctomapNode {
 
   struct Waiting {
     ros::Time received;
+    std::string frame;
     std::vector<octomap::point3d> points;
   };
 
-  TemporalOctomapConfig readConfig(const ros::NodeHandle& pnh) {
+  TemporalOctomapConfig readConfig() {
     TemporalOctomapConfig c;
-    c.resolution = readDouble(pnh, "resolution", c.resolution);
-    c.prob_hit = readDouble(pnh, "sensor_model/hit", c.prob_hit);
-    c.prob_miss = readDouble(pnh, "sensor_model/miss", c.prob_miss);
-    c.clamp_min = readDouble(pnh, "sensor_model/min", c.clamp_min);
-    c.clamp_max = readDouble(pnh, "sensor_model/max", c.clamp_max);
-    c.occupancy_threshold = readDouble(pnh, "occupancy_threshold", c.occupancy_threshold);
-    c.max_range = readDouble(pnh, "max_range", c.max_range);
-    c.lifetime = readDouble(pnh, "lifetime", c.lifetime);
-    c.ground_z = readDouble(pnh, "ground_z", c.ground_z);
-    c.min_z = readDouble(pnh, "min_z", c.min_z);
-    c.max_z = readDouble(pnh, "max_z", c.max_z);
+    c.resolution = params_.get("resolution", "res", c.resolution);
+    c.prob_hit = params_.get("sensor_model/hit", c.prob_hit);
+    c.prob_miss = params_.get("sensor_model/miss", c.prob_miss);
+    c.clamp_min = params_.get("sensor_model/min", c.clamp_min);
+    if (c.clamp_min >= 0.5 && c.clamp_min < 1) {  // the authors' 0.5
+      ROS_WARN("parameter ~sensor_model/min = %g would keep a voxel seen free at probability >= %g, which "
+               "~occupancy_threshold then reads as occupied (the whole observed ground an obstacle): using %g instead",
+               c.clamp_min, c.clamp_min, TemporalOctomapConfig().clamp_min);
+      c.clamp_min = TemporalOctomapConfig().clamp_min;
+    }
+    c.clamp_max = params_.get("sensor_model/max", c.clamp_max);
+    c.occupancy_threshold = params_.get("occupancy_threshold", "Occupancy_Thres", c.occupancy_threshold);
+    c.max_range = params_.get("max_range", c.max_range);
+    c.lifetime = readLifetime(c.lifetime);
+    c.ground_z = params_.get("ground_z", c.ground_z);
+    c.min_z = params_.get("min_z", c.min_z);
+    c.max_z = params_.get("max_z", c.max_z);
     validate(c);
-    publish_rate_ = readDouble(pnh, "publish_rate", 2.0);
+    if (c.lifetime > kLongLifetime) {
+      ROS_WARN("parameter ~lifetime = %g s is unsafe: ground seen free stays free for %g s although people may "
+               "have walked onto it since, out of view, and people stay mapped that long after they left (the "
+               "pipeline is tuned for %g s)", c.lifetime, c.lifetime, TemporalOctomapConfig().lifetime);
+    }
+    publish_rate_ = params_.get("publish_rate", 2.0);
     checkParameter(publish_rate_ > 0 && publish_rate_ <= 1000, "publish_rate", publish_rate_, "in (0, 1000] Hz");
-    max_publish_rate_ = readDouble(pnh, "max_publish_rate", 10.0);
+    max_publish_rate_ = params_.get("max_publish_rate", 10.0);
     checkParameter(max_publish_rate_ > 0 && max_publish_rate_ <= 1000, "max_publish_rate", max_publish_rate_,
                    "in (0, 1000] Hz");
-    const double timeout = readDouble(pnh, "transform_timeout", 0.5);
+    const double timeout = params_.get("transform_timeout", 0.5);
     checkParameter(timeout > 0 && timeout <= 60, "transform_timeout", timeout, "in (0, 60] s");
     transform_timeout_ = ros::Duration(timeout);
-    map_frame_ = readParam<std::string>(pnh, "frame_id", "map", "string");
+    const int max_points = params_.get("max_points", 500000, "int");
+    checkParameter(max_points >= 1, "max_points", max_points, ">= 1");
+    max_points_ = static_cast<uint64_t>(max_points);
+    max_stamp_lead_ = params_.get("max_stamp_lead", 1.0);
+    checkParameter(max_stamp_lead_ >= 0 && max_stamp_lead_ < c.lifetime, "max_stamp_lead", max_stamp_lead_,
+                   ">= 0 s and < ~lifetime (a cloud stamped further ahead would read as a clock jumping back)");
+    max_stamp_age_ = params_.get("max_stamp_age", 10.0);
+    checkParameter(max_stamp_age_ > 0 && std::isfinite(max_stamp_age_), "max_stamp_age", max_stamp_age_, "> 0 s");
+    map_frame_ = params_.get<std::string>("frame_id", "map", "string");
     if (!map_frame_.empty() && map_frame_[0] == '/') map_frame_.erase(0, 1);  // tf2 frames have no leading slash
     if (map_frame_.empty()) throw std::invalid_argument("parameter ~frame_id = '' is out of range: must be a frame name");
+    // The authors' octomap_server names without an equivalent here.
+    params_.ignore("latch", "projected_map is always latched, so a late subscriber gets the current map");
+    params_.ignore("color_factor", "the markers are coloured by remaining lifetime");
+    params_.ignore("publish_Markers_Topic", "the markers are published while someone subscribes");
+    params_.ignore("publish_free_space", "free space is not drawn; projected_map holds it as 0");
+    params_.ignore("min_x_size", "the grid grows with the observed area");
+    params_.ignore("min_y_size", "the grid grows with the observed area");
     return c;
   }
 
-  // Raw clouds: malformed ones are rejected here (naming the field), before waiting for tf.
-  void onCloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
-    dropTimedOut();
-    Waiting waiting{ros::Time::now(), {}};
+  // ~lifetime, or the authors' ~decaytime/sec + ~decaytime/nsec (one deprecation warning).
+  double readLifetime(double fallback) {
+    const double lifetime = params_.get("lifetime", fallback);
+    const bool sec = params_.has("decaytime/sec"), nsec = params_.has("decaytime/nsec");
+    if (params_.has("lifetime") || !(sec || nsec)) return lifetime;
+    const double older = params_.get("decaytime/sec", 0.0) + 1e-9 * params_.get("decaytime/nsec", 0.0);
+    ROS_WARN("parameters ~decaytime/sec and ~decaytime/nsec are deprecated: read as ~lifetime = %g s; set ~lifetime "
+             "instead", older);
+    return older;
+  }
+
+  // Logs an error unless one of the same kind (its text without digits) went out within kLogPeriod.
+  void logError(const std::string& text) {
+    std::string kind;
+    std::remove_copy_if(text.begin(), text.end(), std::back_inserter(kind), [](char c) { return std::isdigit(c); });
+    if (last_error_.size() > 100) last_error_.clear();  // kinds named by hostile input stay bounded
+    const ros::WallTime now = ros::WallTime::now();
+    ros::WallTime& last = last_error_[kind];
+    if (!last.isZero() && (now - last).toSec() < kLogPeriod) return;
+    last = now;
+    ROS_ERROR("%s", text.c_str());
+  }
+
+  // Runs a callback's body: whatever it throws is logged and the message dropped.
+  template <typename Body>
+  void guarded(const char* what, Body body) {
     try {
-      waiting.points = cloudToPoints(*cloud);
-    } catch (const std::invalid_argument& error) {
-      ROS_ERROR("temporal_octomap: dropped cloud on %s: %s", cloud_sub_.getTopic().c_str(), error.what());
-      return;
+      body();
+    } catch (const std::exception& error) {
+      logError(std::string("temporal_octomap: dropped ") + what + ": unexpected error: " + error.what());
     }
-    waiting_[cloud.get()] = std::move(waiting);
-    filter_.add(cloud);
+  }
+
+  // Raw clouds: implausible stamps, clouds over the budget and malformed ones are refused here
+  // (naming the reason), before waiting for tf.
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
+    guarded("a cloud", [&] {
+      dropTimedOut();
+      const std::string dropped = "temporal_octomap: dropped cloud on " + cloud_sub_.getTopic() + ": ";
+      const ros::Time now = ros::Time::now();
+      const std::string stamp = stampProblem(cloud->header.stamp.toSec(), now.toSec(), max_stamp_lead_, max_stamp_age_);
+      if (!stamp.empty()) return logError(dropped + stamp + "; the map is left as it was");
+      if (cloud->header.frame_id.empty()) return logError(dropped + "it has no header.frame_id");
+      Waiting waiting{now, cloud->header.frame_id, {}};
+      try {
+        waiting.points = cloudToPoints(*cloud, max_points_);
+      } catch (const std::invalid_argument& error) {
+        return logError(dropped + error.what());
+      }
+      waiting_[cloud.get()] = std::move(waiting);
+      filter_.add(cloud);
+    });
   }
 
   void onTransformFailure(const sensor_msgs::PointCloud2ConstPtr& cloud, tf2_ros::FilterFailureReason reason) {
-    if (waiting_.erase(cloud.get()) == 0) return;  // already dropped by the timeout
-    ROS_WARN_THROTTLE(5.0, "temporal_octomap: dropped cloud in frame '%s' stamped %.3f: %s",
-                      cloud->header.frame_id.c_str(), cloud->header.stamp.toSec(), failureReason(reason));
+    guarded("a cloud", [&] {
+      if (waiting_.erase(cloud.get()) == 0) return;  // already dropped by the timeout
+      reportDropped(cloud->header.frame_id, failureReason(reason));
+    });
   }
 
-  // Clouds whose transform has not arrived within the timeout: dropped with a warning (the
-  // filter may still release them later; they are then ignored).
+  // Clouds whose transform has not arrived within the timeout: dropped (the filter may still
+  // release them later; they are then ignored).
   void dropTimedOut() {
     const ros::Time now = ros::Time::now();
     for (auto it = waiting_.begin(); it != waiting_.end();) {
       if (now - it->second.received > transform_timeout_) {
-        ROS_WARN_THROTTLE(5.0, "temporal_octomap: dropped a cloud: no transform to '%s' within %.2f s",
-                          map_frame_.c_str(), transform_timeout_.toSec());
+        reportDropped(it->second.frame, "no transform to '" + map_frame_ + "' within " +
+                                            std::to_string(transform_timeout_.toSec()) + " s");
         it = waiting_.erase(it);
       } else {
         ++it;
@@ -149,18 +271,46 @@ class TemporalOctomapNode {
     }
   }
 
-  void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info) {
-    try {
-      camera_ = cameraFromInfo(*info);
-    } catch (const std::invalid_argument& error) {
-      ROS_ERROR_THROTTLE(5.0, "temporal_octomap: ignored camera_info on %s: %s", info_sub_.getTopic().c_str(),
-                         error.what());
+  // A cloud dropped while waiting for tf: a warning when tf knows a transform to the map (not at
+  // the cloud's stamp), else the error that says which transform is missing and how to publish it.
+  void reportDropped(const std::string& frame, const std::string& why) {
+    std::string error;
+    if (buffer_.canTransform(map_frame_, frame, ros::Time(0), &error)) {
+      ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: dropped a cloud in frame '%s': %s", frame.c_str(), why.c_str());
       return;
     }
-    camera_frame_ = info->header.frame_id;
+    std::string missing;
+    if (!buffer_._frameExists(map_frame_)) {
+      missing = "nothing publishes frame '" + map_frame_ + "'";
+    } else if (!buffer_._frameExists(frame)) {
+      missing = "nothing publishes frame '" + frame + "'";
+    } else {
+      missing = "'" + map_frame_ + "' and '" + frame + "' are in separate tf trees";
+    }
+    logError("temporal_octomap: dropping every cloud in frame '" + frame + "': no transform to '" + map_frame_ +
+             "' in tf (" + missing + "), so the map stays empty. The chain is " + map_frame_ +
+             " -> base_link (the vehicle pose) -> camera mount -> optical frame. Fixes: launch safety_pipeline.launch "
+             "with pose_tf:=true (a node publishes " + map_frame_ + " -> base_link from mavros/local_position/pose), "
+             "or set local_position/tf/send: true in MAVROS's px4_config.yaml (it ships false); and publish the "
+             "camera mount base_link -> camera (safety_pipeline.launch publish_camera_tf)");
+  }
+
+  void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info) {
+    guarded("a camera_info", [&] {
+      try {
+        camera_ = cameraFromInfo(*info);
+      } catch (const std::invalid_argument& error) {
+        return logError("temporal_octomap: ignored camera_info on " + info_sub_.getTopic() + ": " + error.what());
+      }
+      camera_frame_ = info->header.frame_id;
+    });
   }
 
   void onTransformable(const sensor_msgs::PointCloud2ConstPtr& cloud) {
+    guarded("a cloud", [&] { insert(cloud); });
+  }
+
+  void insert(const sensor_msgs::PointCloud2ConstPtr& cloud) {
     dropTimedOut();
     const auto found = waiting_.find(cloud.get());
     if (found == waiting_.end()) return;
@@ -175,10 +325,19 @@ class TemporalOctomapNode {
     try {
       sensor_in_map = poseFromTransform(buffer_.lookupTransform(map_frame_, cloud->header.frame_id, stamp).transform);
     } catch (const tf2::TransformException& error) {
-      ROS_WARN_THROTTLE(5.0, "temporal_octomap: dropped cloud: %s", error.what());
+      ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: dropped cloud: %s", error.what());
       return;
     }
     debug.transform_ms = msSince(start);
+    const std::string off_band = octomap_.bandProblem(points, sensor_in_map);
+    if (!off_band.empty()) {
+      return logError(
+          "temporal_octomap: dropped cloud in frame '" + cloud->header.frame_id + "': " + off_band +
+          ". Is the frame in the camera convention of the points? They must be in an optical frame (REP 103: z "
+          "forward, x right, y down, e.g. stereo_cam_optical); in a camera frame of body convention (x forward) the "
+          "depth points forward and the map stays empty. Set the point cloud generator's camera convention (optical "
+          "or body) to the one of its frame; nothing of this cloud is inserted");
+    }
 
     start = Clock::now();
     const octomap::KeySet ground = observedGround(cloud->header);
@@ -191,12 +350,12 @@ class TemporalOctomapNode {
     debug.points_invalid = stats.invalid;
     debug.points_out_of_range = stats.out_of_range;
     if (stats.invalid > 0) {
-      ROS_WARN_THROTTLE(5.0, "temporal_octomap: skipped %u NaN/inf points of %zu in a cloud", stats.invalid,
+      ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: skipped %u NaN/inf points of %zu in a cloud", stats.invalid,
                         points.size());
     }
 
     start = Clock::now();
-    debug.nodes_expired = octomap_.expire(stamp.toSec());
+    debug.nodes_expired = expire(ros::Time::now());  // now, not the stamp: a late cloud is no clock jump
     debug.expire_ms = msSince(start);
 
     start = Clock::now();
@@ -215,7 +374,7 @@ class TemporalOctomapNode {
   // The ground the camera saw when the cloud was taken; empty (with a warning) without camera_info.
   octomap::KeySet observedGround(const std_msgs::Header& cloud_header) {
     if (!camera_) {
-      ROS_WARN_THROTTLE(5.0, "temporal_octomap: no valid camera_info on %s yet: footprint not marked",
+      ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: no valid camera_info on %s yet: footprint not marked",
                         info_sub_.getTopic().c_str());
       return octomap::KeySet();
     }
@@ -224,17 +383,30 @@ class TemporalOctomapNode {
       const auto camera_in_map = buffer_.lookupTransform(map_frame_, frame, cloud_header.stamp);
       return octomap_.footprint(*camera_, poseFromTransform(camera_in_map.transform));
     } catch (const tf2::TransformException& error) {
-      ROS_WARN_THROTTLE(5.0, "temporal_octomap: footprint not marked: %s", error.what());
+      ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: footprint not marked: %s", error.what());
       return octomap::KeySet();
     }
   }
 
   void onTimer(const ros::TimerEvent&) {
-    dropTimedOut();
-    const ros::Time now = ros::Time::now();
-    if (now.isZero()) return;  // simulated time before the first /clock
-    octomap_.expire(now.toSec());
-    publish(now);
+    guarded("a map update", [&] {
+      dropTimedOut();
+      const ros::Time now = ros::Time::now();
+      if (now.isZero()) return;  // simulated time before the first /clock
+      expire(now);
+      publish(now);
+    });
+  }
+
+  // Expires old nodes; says so when the clock jumped back by more than a lifetime (a restarted
+  // bag or simulation), which clears the map.
+  unsigned expire(const ros::Time& now) {
+    const double newest = octomap_.newestStamp();
+    if (now.toSec() + octomap_.config().lifetime < newest) {
+      ROS_WARN("temporal_octomap: the clock went back from %.3f s to %.3f s (a restarted bag or simulation?): the "
+               "map is cleared", newest, now.toSec());
+    }
+    return octomap_.expire(now.toSec());
   }
 
   void publish(const ros::Time& stamp) {
@@ -286,7 +458,9 @@ class TemporalOctomapNode {
     marker_pub_.publish(array);
   }
 
-  double publish_rate_ = 0, max_publish_rate_ = 0;
+  Params params_;
+  double publish_rate_ = 0, max_publish_rate_ = 0, max_stamp_lead_ = 0, max_stamp_age_ = 0;
+  uint64_t max_points_ = 0;
   ros::Duration transform_timeout_;
   std::string map_frame_;
   TemporalOctomap octomap_;
@@ -300,6 +474,7 @@ class TemporalOctomapNode {
   ros::Subscriber cloud_sub_, info_sub_;
   ros::Timer timer_;
   ros::Time last_publish_;
+  std::map<std::string, ros::WallTime> last_error_;  // by kind, see logError
 };
 
 }  // namespace safety_pipeline

@@ -302,6 +302,47 @@ TEST(TemporalOctomap, OccupiedVoxelsCarryTheirRemainingLifetime) {
   }
 }
 
+TEST(StampProblem, StampsFarAheadOfNowOrFarBehindAreRefusedNamingTheLimit) {
+  const double now = 1.7e9;
+  EXPECT_EQ(stampProblem(now, now, 1.0, 10.0), "");
+  EXPECT_EQ(stampProblem(now + 0.9, now, 1.0, 10.0), "");
+  EXPECT_EQ(stampProblem(now - 9.9, now, 1.0, 10.0), "");
+  const std::string ahead = stampProblem(2147483658.0, now, 1.0, 10.0);  // 2^31 + 10 s: it crashed tf
+  EXPECT_NE(ahead.find("its stamp 2147483658.000 s is 447483658.000 s ahead of now"), std::string::npos) << ahead;
+  EXPECT_NE(ahead.find("more than ~max_stamp_lead = 1.000 s"), std::string::npos) << ahead;
+  EXPECT_NE(stampProblem(now + 1e6, now, 1.0, 10.0).find("ahead of now"), std::string::npos);
+  const std::string behind = stampProblem(1.0, now, 1.0, 10.0);  // it once wiped the map
+  EXPECT_NE(behind.find("s behind now"), std::string::npos) << behind;
+  EXPECT_NE(behind.find("more than ~max_stamp_age = 10.000 s"), std::string::npos) << behind;
+  EXPECT_NE(stampProblem(std::nan(""), now, 1.0, 10.0).find("not finite"), std::string::npos);
+  EXPECT_EQ(stampProblem(0.5, 0.0, 1.0, 10.0), "");  // simulated time just started
+}
+
+// base_link level at (0, 0, 10), camera frame in body convention (x forward) looking down:
+// base_link -> stereo_cam with q = (x 0, y 0.707, z 0, w 0.707), as in the authors' bags.
+octomath::Pose6D bodyConventionCamera() {
+  return octomath::Pose6D(octomath::Vector3(0, 0, 10), octomath::Quaternion(M_SQRT1_2, 0, M_SQRT1_2, 0));
+}
+
+TEST(TemporalOctomap, CloudsLandingFarOutsideTheHeightBandAreNamed) {
+  TemporalOctomap octomap(testConfig());
+  const std::vector<point3d> people = {inCamera(point3d(2, 1, 1), 0, 0, 10), inCamera(point3d(-3, 0, 1), 0, 0, 10)};
+  EXPECT_EQ(octomap.bandProblem(people, nadirCamera(0, 0, 10)), "");
+  // Optical points in a body-convention frame: the depth points forward, the points stay ~10 m up.
+  const std::string problem = octomap.bandProblem(people, bodyConventionCamera());
+  EXPECT_NE(problem.find("all 2 of its points land at z = "), std::string::npos) << problem;
+  EXPECT_NE(problem.find("more than 3 m outside [~min_z, ~max_z] = [-1, 3] m"), std::string::npos) << problem;
+  // One point near the band is enough to insert; NaN and out-of-range points do not count.
+  std::vector<point3d> mixed = people;
+  mixed.push_back(point3d(0, 0, 1.5));  // lands at z = 10 m
+  EXPECT_NE(octomap.bandProblem(mixed, bodyConventionCamera()), "");
+  mixed.push_back(point3d(6, 0, 5));  // lands at z = 10 - 6 = 4 m: within 3 m of max_z
+  EXPECT_EQ(octomap.bandProblem(mixed, bodyConventionCamera()), "");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(octomap.bandProblem({point3d(nan, 0, 5), point3d(0, 0, 31)}, bodyConventionCamera()), "");
+  EXPECT_EQ(octomap.bandProblem({}, bodyConventionCamera()), "");
+}
+
 TEST(TemporalOctomapConfig, OutOfRangeValuesNameTheParameter) {
   struct Case {
     void (*breaks)(TemporalOctomapConfig&);

@@ -1,6 +1,7 @@
 // ROS messages -> core types: clouds (layouts, malformed ones naming the field), camera_info, tf.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -39,9 +40,11 @@ sensor_msgs::PointCloud2 goodCloud() {
   return cloud;
 }
 
-void expectRejected(const sensor_msgs::PointCloud2& cloud, const std::string& reason) {
+constexpr uint64_t kBudget = 1000;
+
+void expectRejected(const sensor_msgs::PointCloud2& cloud, const std::string& reason, uint64_t max_points = kBudget) {
   try {
-    cloudToPoints(cloud);
+    cloudToPoints(cloud, max_points);
     ADD_FAILURE() << "accepted, expected: " << reason;
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find(reason), std::string::npos) << error.what();
@@ -49,7 +52,7 @@ void expectRejected(const sensor_msgs::PointCloud2& cloud, const std::string& re
 }
 
 TEST(CloudToPoints, ReadsEveryPointOfAnOrganisedPaddedCloud) {
-  const std::vector<octomap::point3d> points = cloudToPoints(goodCloud());
+  const std::vector<octomap::point3d> points = cloudToPoints(goodCloud(), kBudget);
   ASSERT_EQ(points.size(), 4u);
   EXPECT_FLOAT_EQ(points[2].x(), 2.0f);
   EXPECT_FLOAT_EQ(points[2].y(), 12.0f);
@@ -72,7 +75,11 @@ TEST(CloudToPoints, MalformedCloudsAreRejectedNamingTheField) {
 
   cloud = goodCloud();
   cloud.data.pop_back();
-  expectRejected(cloud, "cloud data size 79 does not equal row_step 40 x height 2");
+  expectRejected(cloud, "cloud data size 79 is less than width x height x point_step = 2 x 2 x 20 = 80");
+
+  cloud = goodCloud();
+  cloud.data.push_back(0);
+  expectRejected(cloud, "cloud data size 81 does not equal row_step 40 x height 2");
 
   cloud = goodCloud();
   cloud.row_step = 30;
@@ -81,6 +88,30 @@ TEST(CloudToPoints, MalformedCloudsAreRejectedNamingTheField) {
   cloud = goodCloud();
   cloud.is_bigendian = !cloud.is_bigendian;
   expectRejected(cloud, "cloud is_bigendian");
+}
+
+TEST(CloudToPoints, CloudsOverTheBudgetAreRefusedBeforeAnythingIsRead) {
+  // 4e9 rows of nothing: it once kept the node (and its map timer) busy for 13.5 s.
+  sensor_msgs::PointCloud2 cloud;
+  cloud.width = 0;
+  cloud.height = 4000000000u;
+  const auto start = std::chrono::steady_clock::now();
+  expectRejected(cloud, "cloud width x height = 0 x 4000000000 is over the budget of ~max_points = 1000");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0.1);
+
+  cloud = goodCloud();  // 4 points
+  expectRejected(cloud, "cloud width x height = 2 x 2 is over the budget of ~max_points = 3", 3);
+  EXPECT_EQ(cloudToPoints(cloud, 4).size(), 4u);
+
+  // Declaring 2^32 x 2^32 points of 2^32 bytes overflows 64 bits: refused by the budget, not wrapped.
+  cloud = goodCloud();
+  cloud.width = cloud.height = cloud.point_step = cloud.row_step = 0xffffffffu;
+  expectRejected(cloud, "is over the budget", 0xffffffffu);
+
+  cloud = goodCloud();  // a huge point_step with no data behind it: refused before the fields are read
+  cloud.point_step = 1u << 30;
+  cloud.fields.clear();
+  expectRejected(cloud, "cloud data size 80 is less than width x height x point_step = 2 x 2 x 1073741824");
 }
 
 TEST(CameraFromInfo, ReadsTheIntrinsicsAndRejectsBadOnes) {
