@@ -12,3 +12,6 @@ max_coast: 15.0               # s an unseen confirmed track out of the camera's 
 view_margin: 2.0              # m inside the image border a detection must lie to be tracked; a track counts as in view 2 x this inside
 frame_id: map                 # frame of the tracks (the clouds are transformed into it)
 tf_timeout: 0.1               # s to wait for the cloud's transform
+max_points: 1000              # a cloud with more points (or rows) is refused: the budget of one message
+max_stamp_lead: 1.0           # s; a cloud stamped further ahead of now is refused (before any tf lookup)
+max_stamp_age: 10.0           # s; a cloud stamped further behind now is refused

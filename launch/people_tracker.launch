@@ -14,6 +14,9 @@
   <arg name="view_margin" default="2.0" doc="m (on the ground) inside the image border a detection must lie to be tracked; a track counts as in view 2 x this inside"/>
   <arg name="frame_id" default="map" doc="frame of the tracks"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
+  <arg name="max_points" default="1000" doc="a cloud with more points (or rows) is refused"/>
+  <arg name="max_stamp_lead" default="1.0" doc="s; a cloud stamped further ahead of now is refused"/>
+  <arg name="max_stamp_age" default="10.0" doc="s; a cloud stamped further behind now is refused"/>
   <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (x, y, z) of the people"/>
   <arg name="camera_info" default="/stereo/left/camera_info" doc="input CameraInfo of the camera the clouds come from (its view)"/>
   <arg name="name" default="people_tracker"/>
@@ -33,6 +36,9 @@
     <param name="view_margin" value="$(arg view_margin)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="tf_timeout" value="$(arg tf_timeout)"/>
+    <param name="max_points" value="$(arg max_points)"/>
+    <param name="max_stamp_lead" value="$(arg max_stamp_lead)"/>
+    <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
     <remap from="PointCloud" to="$(arg cloud)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
   </node>

@@ -16,6 +16,9 @@
   <arg name="max_publish_rate" default="10.0" doc="Hz, at most this often on insertion"/>
   <arg name="transform_timeout" default="0.5" doc="s a cloud waits for its transform to frame_id"/>
   <arg name="frame_id" default="map" doc="map frame"/>
+  <arg name="max_points" default="500000" doc="a cloud with more points (or rows) is refused"/>
+  <arg name="max_stamp_lead" default="1.0" doc="s; a cloud stamped further ahead of now is refused (&lt; lifetime)"/>
+  <arg name="max_stamp_age" default="10.0" doc="s; a cloud stamped further behind now is refused"/>
   <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (float32 x, y, z), in the camera frame"/>
   <arg name="camera_info" default="/stereo/left/camera_info" doc="camera_info of the camera that saw the cloud"/>
   <arg name="projected_map" default="/projected_map"/>
@@ -39,6 +42,9 @@
     <param name="max_publish_rate" value="$(arg max_publish_rate)"/>
     <param name="transform_timeout" value="$(arg transform_timeout)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="max_points" value="$(arg max_points)"/>
+    <param name="max_stamp_lead" value="$(arg max_stamp_lead)"/>
+    <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
     <remap from="PointCloud" to="$(arg cloud)"/>
     <remap from="stereo/left/camera_info" to="$(arg camera_info)"/>
     <remap from="projected_map" to="$(arg projected_map)"/>

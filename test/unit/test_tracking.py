@@ -1,5 +1,6 @@
 """core/tracking.py: the Kalman tracker (association, birth, death, bad input) and predicted cells."""
 import math
+import time
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -10,7 +11,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, path_cells,
-                                            paths_reach, paths_reaching, predicted_cells)
+                                            paths_reach, paths_reaching, predicted_cells, stamp_problem)
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World
@@ -120,6 +121,78 @@ def test_duplicate_detections_make_one_track():
     assert len(tracker.tracks(confirmed_only=False)) == 3
     merged = clean_points(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [5.0, 5.0]]), 0.35)
     assert sorted(map(tuple, np.round(merged, 6))) == [(0.3, 0.0), (5.0, 5.0)]   # a chain is one person
+
+
+def brute_force_merge(xy, radius):
+    """clean_points by definition: components of the pairs within radius (union-find over all
+    pairs), in the order of their first point, replaced by their mean."""
+    parent = list(range(len(xy)))
+
+    def root(i):
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i in range(len(xy)):
+        for j in range(i + 1, len(xy)):
+            if np.hypot(*(xy[i] - xy[j])) <= radius:
+                a, b = sorted((root(i), root(j)))
+                parent[b] = a
+    groups = {}
+    for i in range(len(xy)):
+        groups.setdefault(root(i), []).append(i)
+    return np.array([xy[members].mean(axis=0) for _, members in sorted(groups.items())]).reshape(-1, 2)
+
+
+@pytest.mark.parametrize("layout", ["scattered", "chain", "lattice with duplicates", "crowd"])
+def test_merging_equals_the_components_of_the_close_pairs(layout):
+    # Few and many points (beyond 64 the Delaunay edges stand for the pairs), with collinear
+    # chains and coincident points, which a triangulation finds degenerate.
+    rng = np.random.default_rng(11)
+    for n in (0, 1, 2, 5, 30, 64, 65, 150, 400):
+        if layout == "scattered":
+            xy = rng.uniform(0.0, 12.0, (n, 2))
+        elif layout == "chain":
+            xy = np.column_stack([0.45 * np.arange(n), np.zeros(n)])
+        elif layout == "lattice with duplicates":
+            xy = np.round(rng.uniform(0.0, 4.0, (n, 2)), 1)
+        else:
+            xy = rng.normal(0.0, 1.5, (n, 2))
+        for radius in (0.35, 0.5):
+            merged = clean_points(xy, radius)
+            np.testing.assert_allclose(merged, brute_force_merge(xy, radius), atol=1e-9, err_msg=f"{n} {radius}")
+
+
+def test_hostile_clouds_merge_in_sub_quadratic_time():
+    # 16,000 points on one spot (1.3e8 close pairs: query_pairs raised MemoryError), in a 0.2 m
+    # disc (no two equal) and in a 0.4 m chain (one component across 6.4 km).
+    rng = np.random.default_rng(12)
+    chain = np.column_stack([0.4 * np.arange(16000), np.zeros(16000)])
+    for xy, expected in ((np.full((16000, 3), 2.5), [[2.5, 2.5]]), (rng.uniform(0.0, 0.2, (16000, 2)), None),
+                         (chain, [[0.2 * 15999, 0.0]])):
+        start = time.process_time()
+        merged = clean_points(xy, 0.5)
+        assert time.process_time() - start < 2.0
+        assert merged.shape == (1, 2)
+        if expected is not None:
+            np.testing.assert_allclose(merged, expected)
+    tracker = Tracker()
+    assert len(tracker.step(np.full((16000, 3), 1.0), 0.0)) == 0   # one tentative track
+    assert len(tracker.tracks(confirmed_only=False)) == 1
+
+
+def test_stamps_far_ahead_or_behind_now_are_named():
+    now = 1.7e9
+    assert stamp_problem(now + 0.9, now, 1.0, 10.0) is None
+    assert stamp_problem(now - 9.9, now, 1.0, 10.0) is None
+    assert stamp_problem(0.5, 0.0, 1.0, 10.0) is None           # simulated time just started
+    ahead = stamp_problem(2.0 ** 31 + 10, now, 1.0, 10.0)        # it crashed tf2
+    assert "its stamp 2147483658.000 s is 447483658.000 s ahead of now" in ahead
+    assert "more than ~max_stamp_lead = 1.0 s" in ahead
+    assert "ahead of now" in stamp_problem(now + 1e6, now, 1.0, 10.0)   # it deleted every track
+    behind = stamp_problem(1.0, now, 1.0, 10.0)
+    assert "s behind now" in behind and "more than ~max_stamp_age = 10.0 s" in behind
+    assert "not finite" in stamp_problem(math.nan, now, 1.0, 10.0)
 
 
 def test_false_positive_burst_does_not_multiply_tracks():

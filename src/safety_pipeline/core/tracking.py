@@ -6,7 +6,8 @@ Tracker
     Every :meth:`Tracker.step` (one point cloud at time t):
 
     1. drops non-finite points and merges detections closer than ``merge_radius`` (duplicates of
-       one person: connected components of the close pairs, replaced by their mean);
+       one person: connected components of the close pairs, replaced by their mean; O(n log n) in
+       the number of points, so a hostile cloud costs what its size costs);
     2. deletes tracks not seen for longer than ``max_age`` s, except a confirmed track whose
        predicted position lies outside the camera's view (``in_view``, when given): not seeing a
        person the camera cannot see says nothing, so it coasts on, up to ``max_coast`` s unseen
@@ -34,11 +35,14 @@ Predicted occupancy
     whether one comes near a point (the landing commander's search and descent check until the
     expected touchdown, seconds beyond what the discs cover).
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial import cKDTree
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import Delaunay, cKDTree
 
 # Cost of a refused pair in the assignment (larger than any gated squared distance).
 _REFUSED = 1e12
@@ -87,10 +91,26 @@ class Tracks:
         return len(self.ids)
 
 
+def stamp_problem(stamp, now, max_lead, max_age):
+    """Why a cloud stamped ``stamp`` (s) is refused at ``now`` (s, the same clock): more than
+    ``max_lead`` ahead of now (~max_stamp_lead) or more than ``max_age`` behind it (~max_stamp_age);
+    None when it is acceptable. Such stamps deleted every track (far ahead: every track unseen for
+    longer than max_age) or crashed tf (2^31 s and beyond)."""
+    if not math.isfinite(stamp):
+        return f"its stamp {stamp} s is not finite"
+    if stamp > now + max_lead:
+        return (f"its stamp {stamp:.3f} s is {stamp - now:.3f} s ahead of now ({now:.3f} s), more than "
+                f"~max_stamp_lead = {max_lead} s: check the sender's clock (with use_sim_time, that /clock runs)")
+    if stamp < now - max_age:
+        return (f"its stamp {stamp:.3f} s is {now - stamp:.3f} s behind now ({now:.3f} s), more than "
+                f"~max_stamp_age = {max_age} s: check the sender's clock (a replayed bag needs use_sim_time)")
+    return None
+
+
 def clean_points(points, merge_radius):
     """(m, 2) finite x, y of ``points`` ((N, >=2) array), detections closer than ``merge_radius``
-    merged into their mean (connected components of the close pairs, by propagating the smallest
-    index along the pairs: a few vectorised passes, cheaper than a sparse graph for a handful)."""
+    merged into their mean (connected components of the close pairs, in the order of their first
+    point; see :func:`_components`)."""
     points = np.asarray(points, dtype=float)
     if points.ndim != 2 or points.shape[1] < 2:
         raise ValueError(f"points must have shape (N, 2) or (N, 3), got {points.shape}")
@@ -98,21 +118,61 @@ def clean_points(points, merge_radius):
     xy = xy[np.isfinite(xy).all(axis=1)]
     if len(xy) < 2:
         return xy
-    pairs = cKDTree(xy).query_pairs(merge_radius, output_type="ndarray")
-    if len(pairs) == 0:
+    label = _components(xy, merge_radius)
+    if np.array_equal(label, np.arange(len(xy))):
         return xy
-    label = np.arange(len(xy))
-    a, b = pairs[:, 0], pairs[:, 1]
-    while True:
-        low = np.minimum(label[a], label[b])
-        if np.array_equal(low, label[a]) and np.array_equal(low, label[b]):
-            break
-        np.minimum.at(label, a, low)
-        np.minimum.at(label, b, low)
     _, label = np.unique(label, return_inverse=True)
     count = label.max() + 1
     sizes = np.bincount(label, minlength=count)[:, None]
     return np.stack([np.bincount(label, xy[:, 0], count), np.bincount(label, xy[:, 1], count)], axis=1) / sizes
+
+
+# Up to this many points every close pair is listed (at most 2016 pairs); beyond, see _components.
+_FEW_POINTS = 64
+
+
+def _components(xy, radius):
+    """(n,) for each point of ``xy`` the smallest index in its connected component of the graph of
+    the pairs at most ``radius`` apart (single linkage).
+
+    Few points: the close pairs of a k-d tree, the smallest index propagated along them (a few
+    vectorised passes, cheaper than a sparse graph for a handful). Many: coincident points are one,
+    and the components are those of the Delaunay triangulation's edges no longer than ``radius``
+    (the Euclidean minimum spanning tree is a subgraph of the triangulation): O(n log n), where the
+    close pairs of 16,000 points on one spot (a hostile cloud) number 1.3e8.
+    """
+    if len(xy) <= _FEW_POINTS:
+        return _pair_components(xy, radius)
+    unique, inverse = np.unique(xy, axis=0, return_inverse=True)
+    if len(unique) <= _FEW_POINTS:
+        label = _pair_components(unique, radius)
+    else:
+        # QJ: joggled input, so that collinear or cocircular points still triangulate.
+        simplices = Delaunay(unique, qhull_options="QJ").simplices
+        edges = np.concatenate([simplices[:, [0, 1]], simplices[:, [1, 2]], simplices[:, [0, 2]]])
+        gap = unique[edges[:, 0]] - unique[edges[:, 1]]
+        edges = edges[np.einsum("ij,ij->i", gap, gap) <= radius * radius]
+        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(len(unique), len(unique)))
+        label = connected_components(graph, directed=False)[1]
+    label = label[np.ravel(inverse)]
+    smallest = np.full(label.max() + 1, len(xy))
+    np.minimum.at(smallest, label, np.arange(len(xy)))
+    return smallest[label]
+
+
+def _pair_components(xy, radius):
+    """:func:`_components` for few points."""
+    label = np.arange(len(xy))
+    pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
+    if len(pairs) == 0:
+        return label
+    a, b = pairs[:, 0], pairs[:, 1]
+    while True:
+        low = np.minimum(label[a], label[b])
+        if np.array_equal(low, label[a]) and np.array_equal(low, label[b]):
+            return label
+        np.minimum.at(label, a, low)
+        np.minimum.at(label, b, low)
 
 
 class Tracker:

@@ -3,10 +3,13 @@
 Every cloud is transformed into ``~frame_id`` through tf2 at its stamp and handed to the core
 ``Tracker`` (core/tracking.py), with the view of the camera of ``camera_info`` at that stamp (a
 track out of view coasts instead of dying); the confirmed tracks go out on ``~tracks`` and as
-velocity arrows on ``~markers``.
+velocity arrows on ``~markers``. A cloud with an implausible stamp (before any tf lookup) or more
+than ``~max_points`` points is refused with an error; no callback lets an exception out.
 """
 import functools
 import math
+import re
+import time
 
 import numpy as np
 import rospy
@@ -17,9 +20,9 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image
+from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image, stamp_problem
 from safety_pipeline.msg import Tracks
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import ParameterError, finite, get_param
 from safety_pipeline.sim.camera import transform
 
 LOG_PERIOD = 5.0   # s between repeated log lines of one kind
@@ -42,6 +45,10 @@ class PeopleTracker:
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
         self.view_margin = get_param("view_margin", 2.0, float, lambda v: v >= 0, ">= 0 m")
+        self.max_points = get_param("max_points", 1000, int, lambda v: v >= 1, ">= 1")
+        self.max_stamp_lead = get_param("max_stamp_lead", 1.0, float, finite(lambda v: v >= 0), "finite, >= 0 s")
+        self.max_stamp_age = get_param("max_stamp_age", 10.0, float, finite(lambda v: v > 0), "finite, > 0 s")
+        self.last_error = {}   # kind of error line (its text without digits) -> monotonic time logged
         try:
             self.tracker = Tracker(self.config)
         except ValueError as error:
@@ -64,14 +71,38 @@ class PeopleTracker:
 
     def on_cloud(self, msg):
         try:
-            points = conversions.cloud_to_array(msg, ("x", "y", "z"))
-            if not msg.header.frame_id:
-                raise conversions.ConversionError("cloud has no frame_id")
-            T = self.lookup(msg.header.frame_id, msg.header.stamp, "cloud")
-            points = points @ T[:3, :3].T + T[:3, 3]
+            self.track(msg)
         except conversions.ConversionError as error:
-            rospy.logerr_throttle_identical(LOG_PERIOD, f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: {error}")
+            self.error(f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: {error}")
+        except Exception as error:  # a callback never dies: the next cloud is served
+            self.error(f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: unexpected "
+                       f"{type(error).__name__}: {error}")
+
+    def error(self, text):
+        """logerr, unless an error of the same kind (the text without its digits) went out within LOG_PERIOD s."""
+        kind, now = re.sub(r"[0-9]", "", text), time.monotonic()
+        if now - self.last_error.get(kind, -math.inf) < LOG_PERIOD:
             return
+        if len(self.last_error) > 100:   # kinds named by hostile input stay bounded
+            self.last_error.clear()
+        self.last_error[kind] = now
+        rospy.logerr(text)
+
+    def track(self, msg):
+        """One cloud through the checks, tf and the tracker; raises ConversionError naming what is wrong."""
+        if not msg.header.frame_id:
+            raise conversions.ConversionError("cloud has no frame_id")
+        # Before any tf lookup: tf2 crashed the node on a stamp of 2^31 s.
+        problem = stamp_problem(msg.header.stamp.to_sec(), rospy.get_time(), self.max_stamp_lead, self.max_stamp_age)
+        if problem:
+            raise conversions.ConversionError(f"{problem}; the tracks are left as they were")
+        if max(msg.width, msg.height, msg.width * msg.height) > self.max_points:
+            raise conversions.ConversionError(
+                f"cloud width x height = {msg.width} x {msg.height} is over the budget of ~max_points = "
+                f"{self.max_points} points (and rows): raise ~max_points for larger clouds")
+        points = conversions.cloud_to_array(msg, ("x", "y", "z"))
+        T = self.lookup(msg.header.frame_id, msg.header.stamp, "cloud")
+        points = points @ T[:3, :3].T + T[:3, 3]
         in_view = self.view(msg.header.stamp)
         if in_view is not None:
             # A person in the border band may be cut by it: its box centre, so its point, moves
