@@ -218,7 +218,8 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
         bad = conversions.array_to_cloud(np.ones((2, 3)), ("x", "y", "z"))
         bad.data = bad.data[:-4]
         self.send(None, cloud=bad)
-        self.logs.wait_for(lambda log: "data size 20 does not equal" in log.msg, what="log on the data size")
+        self.logs.wait_for(lambda log: "data size 20 is less than width x height x point_step" in log.msg,
+                           what="log on the data size")
 
         self.send([[1.0, 1.0, 1.0]], frame="nowhere")
         self.logs.wait_for(lambda log: "no transform to 'map'" in log.msg, what="warning on the unknown frame")
