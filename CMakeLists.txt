@@ -111,6 +111,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
   add_rostest(test/rostest/temporal_octomap.test)
   add_rostest(test/rostest/temporal_octomap_sim_time.test)
+  add_rostest(test/rostest/temporal_octomap_real_stack.test)
+  add_rostest(test/rostest/hostile_perception.test)
   # == real stack tests ==
   add_rostest(test/rostest/pose_tf.test)
   add_rostest(test/rostest/real_stack.test)
