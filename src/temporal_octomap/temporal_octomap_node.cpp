@@ -18,6 +18,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
 #include <map>
 #include <memory>
@@ -262,8 +263,9 @@ class TemporalOctomapNode {
     const ros::Time now = ros::Time::now();
     for (auto it = waiting_.begin(); it != waiting_.end();) {
       if (now - it->second.received > transform_timeout_) {
-        reportDropped(it->second.frame, "no transform to '" + map_frame_ + "' within " +
-                                            std::to_string(transform_timeout_.toSec()) + " s");
+        char why[64];
+        std::snprintf(why, sizeof(why), "no transform within %.2f s", transform_timeout_.toSec());
+        reportDropped(it->second.frame, why);
         it = waiting_.erase(it);
       } else {
         ++it;

@@ -222,7 +222,7 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
                            what="log on the data size")
 
         self.send([[1.0, 1.0, 1.0]], frame="nowhere")
-        self.logs.wait_for(lambda log: "no transform to 'map'" in log.msg, what="warning on the unknown frame")
+        self.logs.wait_for(lambda log: "no transform to 'map'" in log.msg, what="error on the unknown frame")
 
         # Still serving; NaN points are skipped and counted.
         person = [-3.0, 1.0, 1.0]
