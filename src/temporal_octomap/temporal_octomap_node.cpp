@@ -291,10 +291,11 @@ class TemporalOctomapNode {
     }
     logError("temporal_octomap: dropping every cloud in frame '" + frame + "': no transform to '" + map_frame_ +
              "' in tf (" + missing + "), so the map stays empty. The chain is " + map_frame_ +
-             " -> base_link (the vehicle pose) -> camera mount -> optical frame. Fixes: launch safety_pipeline.launch "
-             "with pose_tf:=true (a node publishes " + map_frame_ + " -> base_link from mavros/local_position/pose), "
-             "or set local_position/tf/send: true in MAVROS's px4_config.yaml (it ships false); and publish the "
-             "camera mount base_link -> camera (safety_pipeline.launch publish_camera_tf)");
+             " -> base_link (the vehicle pose) -> camera mount -> optical frame. Fixes: safety_pipeline.launch's "
+             "pose_tf:=true (or auto, the default: a node publishes " + map_frame_ + " -> base_link from "
+             "mavros/local_position/pose, so that pose must come), or local_position/tf/send: true in MAVROS's "
+             "px4_config.yaml (it ships false); and the camera mount base_link -> camera -> optical frame "
+             "(safety_pipeline.launch's publish_camera_tf:=true, or a URDF)");
   }
 
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& info) {
@@ -337,8 +338,8 @@ class TemporalOctomapNode {
           "temporal_octomap: dropped cloud in frame '" + cloud->header.frame_id + "': " + off_band +
           ". Is the frame in the camera convention of the points? They must be in an optical frame (REP 103: z "
           "forward, x right, y down, e.g. stereo_cam_optical); in a camera frame of body convention (x forward) the "
-          "depth points forward and the map stays empty. Set the point cloud generator's camera convention (optical "
-          "or body) to the one of its frame; nothing of this cloud is inserted");
+          "depth points forward and the map stays empty. Set safety_pipeline.launch's camera_convention (optical | "
+          "body) to the convention of the images' frame; nothing of this cloud is inserted");
     }
 
     start = Clock::now();

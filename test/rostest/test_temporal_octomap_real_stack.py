@@ -119,7 +119,7 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
         self.assertEqual(len(errors), 1, [m.msg for m in errors])
         for part in ("dropping every cloud in frame 'stereo_cam_optical'", "nothing publishes frame 'map'",
                      "pose_tf:=true", "mavros/local_position/pose", "local_position/tf/send: true",
-                     "px4_config.yaml", "publish_camera_tf"):
+                     "px4_config.yaml", "publish_camera_tf:=true"):
             self.assertIn(part, errors[0].msg)
         self.assertEqual(self.debug.messages, [], "a cloud was inserted without its transform")
 
@@ -137,7 +137,8 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
         time.sleep(0.5)
         self.assertEqual(len(self.errors("camera convention")), 1)
         for part in ("dropped cloud in frame 'authors_cam': all 1 of its points land at z = ",
-                     "outside [~min_z, ~max_z] = [-1, 3] m", "REP 103", "body convention", "nothing of this cloud"):
+                     "outside [~min_z, ~max_z] = [-1, 3] m", "REP 103", "body convention", "camera_convention (optical",
+                     "nothing of this cloud"):
             self.assertIn(part, log.msg)
         self.assertEqual(self.debug.messages, [], "a cloud in the wrong convention was inserted")
         grid = self.maps.wait_for(lambda g: g.header.stamp > log.header.stamp, what="map after the error")
