@@ -34,6 +34,10 @@ Predicted occupancy
     the cells near each moving track's mean path over a time window and :func:`paths_reach` asks
     whether one comes near a point (the landing commander's search and descent check until the
     expected touchdown, seconds beyond what the discs cover).
+
+Stamps
+    :func:`stamp_problem` is the people_tracker node's check of a cloud's stamp against now, made
+    before any tf lookup (the temporal octomap's C++ core has the same rule).
 """
 import math
 from dataclasses import dataclass
