@@ -105,9 +105,7 @@ const char* failureReason(tf2_ros::FilterFailureReason reason) {
   switch (reason) {
     case tf2_ros::filter_failure_reasons::OutTheBack:
       return "it is older than the transforms in the tf buffer";
-    case tf2_ros::filter_failure_reasons::EmptyFrameID:
-      return "its frame_id is empty";
-    default:
+    default:  // EmptyFrameID cannot come: such clouds are refused before the filter
       return "the queue of clouds waiting for their transform is full";
   }
 }
