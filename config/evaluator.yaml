@@ -9,5 +9,5 @@ gazebo_prefixes: [actor, Nurse]         # gazebo/model_states names that are peo
 world_offset: [0.0, 0.0, 0.0]           # m, the map origin (the vehicle's spawn point) in Gazebo's world frame
 ground_truth_size: 300.0                # m, side of the published ground truth around the map origin; 0: the map's cells
 max_cells: 4000000                      # cell budget of one grid and of the safety element; a larger one is dropped
-stamp_tolerance: 0.5                    # s, messages stamped further ahead of now are dropped
+max_stamp_lead: 0.5                    # s, messages stamped further ahead of now are dropped
 max_stamp_age: 300.0                    # s, messages stamped longer ago are dropped

@@ -23,7 +23,7 @@ max_cells: 9000000            # width x height of a grid
 min_resolution: 0.05          # m
 max_resolution: 10.0          # m
 max_extent: 5000.0            # m, side of a grid and distance of its corners from the frame origin
-stamp_tolerance: 0.5          # s a header.stamp / map_load_time may lie ahead of now
+max_stamp_lead: 0.5          # s a header.stamp / map_load_time may lie ahead of now
 max_stamp_age: 60.0           # s, an older stamp is from another clock (replay bags with use_sim_time and --clock)
 # State machine
 approach_altitude: 10.0       # m (local frame z)

@@ -12,7 +12,7 @@
   <arg name="world_offset" default="[0.0, 0.0, 0.0]" doc="m, [x, y, z] of the map origin (the vehicle's spawn point) in Gazebo's world frame, subtracted from model states"/>
   <arg name="ground_truth_size" default="300.0" doc="m, side of the published ground-truth grid, centred on the map origin; 0: the evaluated grid's own cells"/>
   <arg name="max_cells" default="4000000" doc="cell budget of one grid (and of the safety element); a larger one is dropped"/>
-  <arg name="stamp_tolerance" default="0.5" doc="s, messages stamped further ahead of now are dropped"/>
+  <arg name="max_stamp_lead" default="0.5" doc="s, messages stamped further ahead of now are dropped"/>
   <arg name="max_stamp_age" default="300.0" doc="s, messages stamped longer ago are dropped"/>
   <arg name="people" default="/sim/people" doc="ground-truth people (safety_pipeline/People)"/>
   <arg name="model_states" default="/gazebo/model_states" doc="Gazebo's model states (gazebo_msgs/ModelStates)"/>
@@ -34,7 +34,7 @@
     <rosparam param="world_offset" subst_value="true">$(arg world_offset)</rosparam>
     <param name="ground_truth_size" value="$(arg ground_truth_size)"/>
     <param name="max_cells" value="$(arg max_cells)"/>
-    <param name="stamp_tolerance" value="$(arg stamp_tolerance)"/>
+    <param name="max_stamp_lead" value="$(arg max_stamp_lead)"/>
     <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
     <remap from="sim/people" to="$(arg people)"/>
     <remap from="gazebo/model_states" to="$(arg model_states)"/>

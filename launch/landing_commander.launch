@@ -22,7 +22,7 @@
   <arg name="min_resolution" default="0.05" doc="m, finest acceptable grid resolution"/>
   <arg name="max_resolution" default="10.0" doc="m, coarsest acceptable grid resolution"/>
   <arg name="max_extent" default="5000.0" doc="m, largest grid side and distance of its corners from the frame origin"/>
-  <arg name="stamp_tolerance" default="0.5" doc="s a header.stamp / map_load_time may lie ahead of now"/>
+  <arg name="max_stamp_lead" default="0.5" doc="s a header.stamp / map_load_time may lie ahead of now"/>
   <arg name="max_stamp_age" default="60.0" doc="s, an older stamp is from another clock: dropped"/>
   <arg name="approach_altitude" default="10.0" doc="m (local frame z)"/>
   <arg name="arrival_tolerance" default="0.3" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
@@ -76,7 +76,7 @@
     <param name="min_resolution" value="$(arg min_resolution)"/>
     <param name="max_resolution" value="$(arg max_resolution)"/>
     <param name="max_extent" value="$(arg max_extent)"/>
-    <param name="stamp_tolerance" value="$(arg stamp_tolerance)"/>
+    <param name="max_stamp_lead" value="$(arg max_stamp_lead)"/>
     <param name="max_stamp_age" value="$(arg max_stamp_age)"/>
     <param name="approach_altitude" value="$(arg approach_altitude)"/>
     <param name="arrival_tolerance" value="$(arg arrival_tolerance)"/>

@@ -53,15 +53,15 @@ std::string stampProblem(double stamp, double now, double max_lead, double max_a
   message.setf(std::ios::fixed);
   message.precision(3);
   if (!std::isfinite(stamp)) {
-    message << "its stamp " << stamp << " s is not finite";
+    message << "header.stamp " << stamp << " s is not finite";
   } else if (stamp > now + max_lead) {
-    message << "its stamp " << stamp << " s is " << stamp - now << " s ahead of now (" << now
+    message << "header.stamp " << stamp << " s is " << stamp - now << " s ahead of now (" << now
             << " s), more than ~max_stamp_lead = " << max_lead
             << " s: check the sender's clock (with use_sim_time, that /clock runs)";
   } else if (stamp < now - max_age) {
-    message << "its stamp " << stamp << " s is " << now - stamp << " s behind now (" << now
+    message << "header.stamp " << stamp << " s is " << now - stamp << " s behind now (" << now
             << " s), more than ~max_stamp_age = " << max_age
-            << " s: check the sender's clock (a replayed bag needs use_sim_time)";
+            << " s: a stamp of another clock? (replay a bag with use_sim_time true and rosbag play --clock)";
   }
   return message.str();
 }

@@ -308,7 +308,7 @@ TEST(StampProblem, StampsFarAheadOfNowOrFarBehindAreRefusedNamingTheLimit) {
   EXPECT_EQ(stampProblem(now + 0.9, now, 1.0, 10.0), "");
   EXPECT_EQ(stampProblem(now - 9.9, now, 1.0, 10.0), "");
   const std::string ahead = stampProblem(2147483658.0, now, 1.0, 10.0);  // 2^31 + 10 s: it crashed tf
-  EXPECT_NE(ahead.find("its stamp 2147483658.000 s is 447483658.000 s ahead of now"), std::string::npos) << ahead;
+  EXPECT_NE(ahead.find("header.stamp 2147483658.000 s is 447483658.000 s ahead of now"), std::string::npos) << ahead;
   EXPECT_NE(ahead.find("more than ~max_stamp_lead = 1.000 s"), std::string::npos) << ahead;
   EXPECT_NE(stampProblem(now + 1e6, now, 1.0, 10.0).find("ahead of now"), std::string::npos);
   const std::string behind = stampProblem(1.0, now, 1.0, 10.0);  // it once wiped the map

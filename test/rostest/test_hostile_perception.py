@@ -115,7 +115,7 @@ class TestHostilePerception(unittest.TestCase):
 
         # 2^31 + 10 s: tf2 at that stamp killed the tracker (exit -11).
         crash = self.cloud(PEOPLE, rospy.Time(2 ** 31 + 10))
-        self.play(crash, "its stamp 2147483658.000 s is", "its stamp 2147483658.000 s is")
+        self.play(crash, "header.stamp 2147483658.000 s is", "header.stamp 2147483658.000 s is")
         first_logged = time.monotonic()
         self.assertIn("ahead of now", self.errors(OCTOMAP, "2147483658")[0].msg)
         self.assertIn("more than ~max_stamp_lead = 1", self.errors(TRACKER, "2147483658")[0].msg)
@@ -130,10 +130,10 @@ class TestHostilePerception(unittest.TestCase):
 
         # 1 s with a static tf: it wiped the whole map without a word.
         old = self.cloud([[0.0, 0.0, 1.0]], rospy.Time(1))
-        self.play(old, "its stamp 1.000 s is", "its stamp 1.000 s is")
-        self.assertIn("behind now", self.errors(OCTOMAP, "its stamp 1.000 s")[0].msg)
-        self.assertIn("the map is left as it was", self.errors(OCTOMAP, "its stamp 1.000 s")[0].msg)
-        self.assertIn("the tracks are left as they were", self.errors(TRACKER, "its stamp 1.000 s")[0].msg)
+        self.play(old, "header.stamp 1.000 s is", "header.stamp 1.000 s is")
+        self.assertIn("behind now", self.errors(OCTOMAP, "header.stamp 1.000 s")[0].msg)
+        self.assertIn("the map is left as it was", self.errors(OCTOMAP, "header.stamp 1.000 s")[0].msg)
+        self.assertIn("the tracks are left as they were", self.errors(TRACKER, "header.stamp 1.000 s")[0].msg)
 
         # The same kinds of error again (one line per kind and period): after the throttle.
         self.stream(max(0.0, first_logged + LOG_PERIOD + 0.5 - time.monotonic()))

@@ -273,12 +273,12 @@ class TestPointCloudGenerator(unittest.TestCase):
         feed.send(feed.scene.left, feed.scene.right, stamp=rospy.Time(4_000_000_000))  # >= 2^31 s: tf2 segfaulted
         message = feed.expect_log("stamp 4000000000.000 s is")
         self.assertIn("ahead of now", message)
-        self.assertIn("~max_stamp_lead 1.0 s", message)
+        self.assertIn("~max_stamp_lead = 1.0 s", message)
         self.assertIn("/pcg_input", rosnode.get_node_names())
         feed.expect_same_cloud(reference)
         wait_for(lambda: rospy.Time.now().to_sec() > 20.0, 60, "20 s of sim time")
         feed.send(feed.scene.left, feed.scene.right, stamp=rospy.Time.now() - rospy.Duration(10.0))
-        self.assertIn("~max_stamp_age 5.0 s", feed.expect_log("behind now"))  # 5 s in this test
+        self.assertIn("~max_stamp_age = 5.0 s", feed.expect_log("behind now"))  # 5 s in this test
         feed.expect_same_cloud(reference)
 
     def test_empty_images_and_an_unexpected_failure_are_dropped_with_one_error(self):

@@ -3,7 +3,7 @@ import pytest
 
 from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, AUTO_LAND, DESCEND, HOLD, IDLE, LANDED, OFFBOARD,
                                               PREDICTED_INTRUSION, Command, FcuStatus, FsmConfig,
-                                              LandingStateMachine, stamp_problem)
+                                              LandingStateMachine)
 from safety_pipeline.core.tracking import paths_reach
 
 AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
@@ -304,20 +304,6 @@ def test_a_future_observation_time_never_makes_a_map_fresher_than_its_arrival():
     h.map(observed_at=h.clock.now + 1e6)
     h.tick()
     assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
-
-
-def test_stamp_rule_refuses_the_future_another_clock_and_no_stamp():
-    now = 1000.0
-    assert stamp_problem(now, 999.0, 0.0) == (999.0, None)            # map_load_time zero: not given
-    assert stamp_problem(now, 999.0, 990.0) == (990.0, None)          # the age counts from the older time
-    assert stamp_problem(now, now + 0.5, 0.0, tolerance=0.5) == (now + 0.5, None)
-    for stamp, load_time, named in ((now + 0.6, 0.0, "header.stamp"), (999.0, now + 1e6, "info.map_load_time")):
-        observed_at, problem = stamp_problem(now, stamp, load_time, tolerance=0.5)
-        assert observed_at is None and problem.startswith(named) and "~stamp_tolerance = 0.5 s" in problem
-    observed_at, problem = stamp_problem(now, now - 61.0, 0.0, max_age=60.0)
-    assert observed_at is None and "~max_stamp_age = 60.0 s" in problem
-    assert stamp_problem(now, 999.0, 900.0, max_age=60.0)[1] is not None   # an old map_load_time too
-    assert "zero" in stamp_problem(now, 0.0, 999.0)[1]
 
 
 def test_targets_beyond_max_target_distance_are_never_selected_nor_flown_to():

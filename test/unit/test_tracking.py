@@ -11,7 +11,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, path_cells,
-                                            paths_reach, paths_reaching, predicted_cells, stamp_problem)
+                                            paths_reach, paths_reaching, predicted_cells)
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World
@@ -179,20 +179,6 @@ def test_hostile_clouds_merge_in_sub_quadratic_time():
     tracker = Tracker()
     assert len(tracker.step(np.full((16000, 3), 1.0), 0.0)) == 0   # one tentative track
     assert len(tracker.tracks(confirmed_only=False)) == 1
-
-
-def test_stamps_far_ahead_or_behind_now_are_named():
-    now = 1.7e9
-    assert stamp_problem(now + 0.9, now, 1.0, 10.0) is None
-    assert stamp_problem(now - 9.9, now, 1.0, 10.0) is None
-    assert stamp_problem(0.5, 0.0, 1.0, 10.0) is None           # simulated time just started
-    ahead = stamp_problem(2.0 ** 31 + 10, now, 1.0, 10.0)        # it crashed tf2
-    assert "its stamp 2147483658.000 s is 447483658.000 s ahead of now" in ahead
-    assert "more than ~max_stamp_lead = 1.0 s" in ahead
-    assert "ahead of now" in stamp_problem(now + 1e6, now, 1.0, 10.0)   # it deleted every track
-    behind = stamp_problem(1.0, now, 1.0, 10.0)
-    assert "s behind now" in behind and "more than ~max_stamp_age = 10.0 s" in behind
-    assert "not finite" in stamp_problem(math.nan, now, 1.0, 10.0)
 
 
 def test_false_positive_burst_does_not_multiply_tracks():

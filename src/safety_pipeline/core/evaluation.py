@@ -15,7 +15,7 @@ Grids are ``(height, width)`` arrays with ``conversions.GridMeta`` geometry (row
 - Success: landed, and the touchdown at least the safety radius from the nearest person.
 - Hostile input: ``grid_geometry_error`` refuses a grid from its header alone (resolution, extent,
   origin, a cell budget for the grid and the safety element) before anything is allocated (stamps:
-  ``landing_fsm.stamp_problem``, the landing commander's rule).
+  ``core.stamps.stamp_problem``, every node's rule).
 """
 import dataclasses
 import math

@@ -31,8 +31,8 @@ choice of targets and the approach leave those paths to the map: the commander m
 Reach: the machine never selects nor flies to a target farther than ``max_target_distance``
 (horizontally) from the vehicle, whatever a map says.
 Time comes from the injected ``clock`` (seconds), so every transition is testable; a map's
-observation time is never taken as later than its arrival, and :func:`stamp_problem` is the rule by
-which the node refuses stamps from the future or from another clock.
+observation time is never taken as later than its arrival (the node refuses stamps from the future
+or from another clock by ``core.stamps.stamp_problem``).
 """
 import math
 from dataclasses import dataclass
@@ -62,26 +62,6 @@ class FsmConfig:
     engage_on_offboard: bool = True
     auto_engage: bool = False
     max_target_distance: float = 100.0   # m, horizontal, vehicle to target
-
-
-def stamp_problem(now, stamp, load_time=0.0, tolerance=0.5, max_age=60.0):
-    """(observed_at, None) for a message whose times are plausible at clock time ``now``, else
-    (None, the reason). ``stamp``: header.stamp (s); ``load_time``: info.map_load_time, 0 when not
-    given. The message's age is now - min(the given times): a time more than ``tolerance`` ahead of
-    now, or an age beyond ``max_age`` (a stamp of another clock), is refused."""
-    if stamp == 0.0:
-        return None, "header.stamp is zero (not set): stamp the message with the time of its data"
-    times = {"header.stamp": stamp, **({"info.map_load_time": load_time} if load_time else {})}
-    for name, value in times.items():
-        if not value - now <= tolerance:
-            return None, (f"{name} {value:.3f} s is {value - now:.3f} s ahead of now ({now:.3f} s), more than "
-                          f"~stamp_tolerance = {tolerance} s: clocks out of sync?")
-    observed_at = min(times.values())
-    if not now - observed_at <= max_age:
-        return None, (f"data {now - observed_at:.3f} s old (stamp {observed_at:.3f} s, now {now:.3f} s), more than "
-                      f"~max_stamp_age = {max_age} s: a stamp of another clock? (replay bags with "
-                      "use_sim_time true and rosbag play --clock)")
-    return observed_at, None
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ Predicted occupancy
     expected touchdown, seconds beyond what the discs cover).
 
 Stamps
-    :func:`stamp_problem` is the people_tracker node's check of a cloud's stamp against now, made
+    The people_tracker node checks a cloud's stamp against now with ``core.stamps.stamp_problem``
     before any tf lookup (the temporal octomap's C++ core has the same rule).
 """
 import math
@@ -93,22 +93,6 @@ class Tracks:
 
     def __len__(self):
         return len(self.ids)
-
-
-def stamp_problem(stamp, now, max_lead, max_age):
-    """Why a cloud stamped ``stamp`` (s) is refused at ``now`` (s, the same clock): more than
-    ``max_lead`` ahead of now (~max_stamp_lead) or more than ``max_age`` behind it (~max_stamp_age);
-    None when it is acceptable. Such stamps deleted every track (far ahead: every track unseen for
-    longer than max_age) or crashed tf (2^31 s and beyond)."""
-    if not math.isfinite(stamp):
-        return f"its stamp {stamp} s is not finite"
-    if stamp > now + max_lead:
-        return (f"its stamp {stamp:.3f} s is {stamp - now:.3f} s ahead of now ({now:.3f} s), more than "
-                f"~max_stamp_lead = {max_lead} s: check the sender's clock (with use_sim_time, that /clock runs)")
-    if stamp < now - max_age:
-        return (f"its stamp {stamp:.3f} s is {now - stamp:.3f} s behind now ({now:.3f} s), more than "
-                f"~max_stamp_age = {max_age} s: check the sender's clock (a replayed bag needs use_sim_time)")
-    return None
 
 
 def clean_points(points, merge_radius):

@@ -30,7 +30,7 @@ from rospy.numpy_msg import numpy_msg
 from safety_pipeline import conversions
 from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import MissionEvaluator
-from safety_pipeline.core.landing_fsm import stamp_problem
+from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
 from safety_pipeline.core.landing import SAFETY_MODES
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
@@ -80,7 +80,7 @@ class Evaluator:
         self.world_offset = tuple(float(v) for v in get_param(
             "world_offset", [0.0, 0.0, 0.0], list, _offset, "[x, y, z]: three finite numbers (m)"))
         self.max_cells = get_param("max_cells", 4000000, int, lambda v: 0 < v <= 10 ** 9, "in [1, 1e9] cells")
-        self.stamp_tolerance = get_param("stamp_tolerance", 0.5, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
+        self.max_stamp_lead = get_param("max_stamp_lead", 0.5, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
         self.max_age = get_param("max_stamp_age", 300.0, float, finite(lambda v: v > 0), "> 0 s (finite)")
         self.ground_truth_size = get_param("ground_truth_size", 300.0, float, finite(lambda v: v >= 0),
                                            ">= 0 m (finite; 0: the evaluated grid's own cells)")
@@ -118,7 +118,7 @@ class Evaluator:
             self.log(f"dropped {what} in frame '{header.frame_id}': expected '{self.frame_id}'")
             return False
         stamp = header.stamp.to_sec()
-        problem = None if stamp == 0.0 else stamp_problem(rospy.get_time(), stamp, 0.0, self.stamp_tolerance,
+        problem = None if stamp == 0.0 else stamp_problem(rospy.get_time(), stamp, self.max_stamp_lead,
                                                            self.max_age)[1]
         if problem:
             self.log(f"dropped {what}: {problem}")

@@ -26,7 +26,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.core import landing, tracking
-from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine, stamp_problem
+from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine
+from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import Alias, ParameterError, finite, get_param, ignore_params
@@ -100,7 +101,7 @@ class LandingCommander:
             engage_on_offboard=get_param("engage_on_offboard", True, bool),
             auto_engage=get_param("auto_engage", False, bool),
             max_target_distance=get_param("max_target_distance", 100.0, float, *positive))
-        self.stamp_tolerance = get_param("stamp_tolerance", 0.5, float, *nonneg)
+        self.max_stamp_lead = get_param("max_stamp_lead", 0.5, float, *nonneg)
         self.max_stamp_age = get_param("max_stamp_age", 60.0, float, *positive)
         self.land_to_base = get_param("land_to_base", False, bool)
         self.home = (0.0, 0.0)   # frame_id x, y: mavros/home_position/home once it comes, the local origin until then
@@ -167,8 +168,8 @@ class LandingCommander:
     def fresh_stamp(self, stamp, load_time=0.0):
         """The observation time (s) of a message stamped ``stamp`` (and ``map_load_time``), or raise
         ConversionError when a time is ahead of now or from another clock (core stamp_problem)."""
-        observed_at, problem = stamp_problem(rospy.get_time(), stamp.to_sec(), load_time,
-                                             self.stamp_tolerance, self.max_stamp_age)
+        observed_at, problem = stamp_problem(rospy.get_time(), stamp.to_sec(), self.max_stamp_lead,
+                                             self.max_stamp_age, load_time)
         if problem:
             raise conversions.ConversionError(problem)
         return observed_at

@@ -8,8 +8,6 @@ than ``~max_points`` points is refused with an error; no callback lets an except
 """
 import functools
 import math
-import re
-import time
 
 import numpy as np
 import rospy
@@ -20,8 +18,10 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image, stamp_problem
+from safety_pipeline.core.stamps import stamp_problem
+from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image
 from safety_pipeline.msg import Tracks
+from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param
 from safety_pipeline.sim.camera import transform
 
@@ -48,7 +48,7 @@ class PeopleTracker:
         self.max_points = get_param("max_points", 1000, int, lambda v: v >= 1, ">= 1")
         self.max_stamp_lead = get_param("max_stamp_lead", 1.0, float, finite(lambda v: v >= 0), "finite, >= 0 s")
         self.max_stamp_age = get_param("max_stamp_age", 10.0, float, finite(lambda v: v > 0), "finite, > 0 s")
-        self.last_error = {}   # kind of error line (its text without digits) -> monotonic time logged
+        self.log = ThrottledLog("people_tracker: ", LOG_PERIOD)
         try:
             self.tracker = Tracker(self.config)
         except ValueError as error:
@@ -61,6 +61,7 @@ class PeopleTracker:
         self.cloud_sub = rospy.Subscriber("PointCloud", PointCloud2, self.on_cloud, queue_size=5)
         self.info_sub = rospy.Subscriber("camera_info", CameraInfo, self.on_camera_info, queue_size=1)
 
+    @guarded()
     def on_camera_info(self, msg):
         if len(msg.P) != 12 or not all(math.isfinite(v) for v in msg.P) or msg.P[0] <= 0 \
                 or msg.width == 0 or msg.height == 0 or not msg.header.frame_id:
@@ -69,31 +70,19 @@ class PeopleTracker:
             return
         self.camera_info = msg
 
+    @guarded()
     def on_cloud(self, msg):
         try:
             self.track(msg)
         except conversions.ConversionError as error:
-            self.error(f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: {error}")
-        except Exception as error:  # a callback never dies: the next cloud is served
-            self.error(f"people_tracker: dropped cloud on {self.cloud_sub.resolved_name}: unexpected "
-                       f"{type(error).__name__}: {error}")
-
-    def error(self, text):
-        """logerr, unless an error of the same kind (the text without its digits) went out within LOG_PERIOD s."""
-        kind, now = re.sub(r"[0-9]", "", text), time.monotonic()
-        if now - self.last_error.get(kind, -math.inf) < LOG_PERIOD:
-            return
-        if len(self.last_error) > 100:   # kinds named by hostile input stay bounded
-            self.last_error.clear()
-        self.last_error[kind] = now
-        rospy.logerr(text)
+            self.log(f"dropped cloud on {self.cloud_sub.resolved_name}: {error}")
 
     def track(self, msg):
         """One cloud through the checks, tf and the tracker; raises ConversionError naming what is wrong."""
         if not msg.header.frame_id:
             raise conversions.ConversionError("cloud has no frame_id")
         # Before any tf lookup: tf2 crashed the node on a stamp of 2^31 s.
-        problem = stamp_problem(msg.header.stamp.to_sec(), rospy.get_time(), self.max_stamp_lead, self.max_stamp_age)
+        _, problem = stamp_problem(rospy.get_time(), msg.header.stamp.to_sec(), self.max_stamp_lead, self.max_stamp_age)
         if problem:
             raise conversions.ConversionError(f"{problem}; the tracks are left as they were")
         if max(msg.width, msg.height, msg.width * msg.height) > self.max_points:

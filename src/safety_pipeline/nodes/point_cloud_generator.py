@@ -23,6 +23,7 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from safety_pipeline import conversions
 from safety_pipeline.core.detection import BACKENDS, DetectorError, make_detector
+from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
@@ -156,20 +157,6 @@ class PointCloudGenerator:
     def on_info(self, msg, side):
         self.info[side] = msg
 
-    def _stamp_problem(self, stamp):
-        """``(kind, why)`` of an image stamp too far ahead of now or behind it, or None."""
-        now = rospy.Time.now()
-        lead = (stamp - now).to_sec()
-        if lead > self.max_lead:
-            return "ahead", (f"stamp {stamp.to_sec():.3f} s is {lead:.3f} s ahead of now ({now.to_sec():.3f} s), "
-                             f"more than ~max_stamp_lead {self.max_lead} s: check the camera driver's clock "
-                             f"(or, with /use_sim_time, that /clock runs)")
-        if -lead > self.max_age:
-            return "behind", (f"stamp {stamp.to_sec():.3f} s is {-lead:.3f} s behind now ({now.to_sec():.3f} s), "
-                              f"more than ~max_stamp_age {self.max_age} s: check the camera driver's clock "
-                              f"(or /use_sim_time)")
-        return None
-
     def _image(self, msg, side):
         """BGR array of one image, or None (with one error line) when it cannot be used."""
         topic = self.image_subs[side == "right"].name
@@ -191,10 +178,10 @@ class PointCloudGenerator:
     @guarded()
     def on_image(self, msg, side):
         """Pair each image with the other side's image of the closest stamp within ~max_stereo_skew."""
-        problem = self._stamp_problem(msg.header.stamp)  # before any tf lookup: tf2 crashes on stamps >= 2^31 s
+        # before any tf lookup: tf2 crashes on stamps >= 2^31 s
+        _, problem = stamp_problem(rospy.get_time(), msg.header.stamp.to_sec(), self.max_lead, self.max_age)
         if problem:
-            topic = self.image_subs[side == "right"].name
-            self._reject(f"image on {topic}", problem[1], key=(topic, problem[0]))
+            self._reject(f"image on {self.image_subs[side == 'right'].name}", problem)
             return
         other = "right" if side == "left" else "left"
         stamp = msg.header.stamp.to_sec()
