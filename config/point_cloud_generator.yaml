@@ -17,7 +17,8 @@ appearance_weight: 1.0    # matching cost of the mean-colour difference (0..1 sc
 refine_search: 6.0        # px, +- window of the sub-pixel disparity correlation around the box disparity
 ground_fallback: true     # unmatched or implausible detections placed on the ground plane through tf
 fallback_height: 0.85     # m above the ground plane where a box centre's ray is cut (a person's mid-height)
-ground_frame: map         # frame whose z = 0 plane is the ground
+ground_frame: map         # frame whose z = ground_z plane is the ground
+ground_z: 0.0             # m, height of the ground in ground_frame
 point_heights: [-1.0, 3.0]  # m above the ground: triangulated points outside are implausible (wrong disparity)
 publish_image: false      # annotated left image on ~image
 queue_size: 5             # images per side waiting for their partner

@@ -20,7 +20,8 @@
   <arg name="refine_search" default="6.0" doc="px, sub-pixel disparity search window"/>
   <arg name="ground_fallback" default="true" doc="place unmatched detections on the ground plane through tf"/>
   <arg name="fallback_height" default="0.85" doc="m above the ground plane for fallback points"/>
-  <arg name="ground_frame" default="map" doc="frame whose z = 0 is the ground"/>
+  <arg name="ground_frame" default="map" doc="frame whose z = ground_z plane is the ground"/>
+  <arg name="ground_z" default="0.0" doc="m, height of the ground in ground_frame"/>
   <arg name="point_heights" default="[-1.0, 3.0]" doc="m above the ground: triangulated points outside are implausible"/>
   <arg name="publish_image" default="false" doc="annotated left image on ~image"/>
   <arg name="queue_size" default="5" doc="images per side waiting for their partner"/>
@@ -60,6 +61,7 @@
     <param name="ground_fallback" value="$(arg ground_fallback)"/>
     <param name="fallback_height" value="$(arg fallback_height)"/>
     <param name="ground_frame" value="$(arg ground_frame)"/>
+    <param name="ground_z" value="$(arg ground_z)"/>
     <rosparam param="point_heights" subst_value="true">$(arg point_heights)</rosparam>
     <param name="publish_image" value="$(arg publish_image)"/>
     <param name="queue_size" value="$(arg queue_size)"/>

@@ -13,6 +13,7 @@
   <!-- frames -->
   <arg name="map_frame" default="map" doc="MAVROS local frame (ENU)"/>
   <arg name="base_frame" default="base_link" doc="vehicle frame (FLU)"/>
+  <arg name="ground_z" default="0.0" doc="m, the ground's height in map_frame (MAVROS's local z is 0 at the EKF origin, usually the take-off point): the octomap's footprint and height band, the generator's fallback plane"/>
   <arg name="pose_tf" default="auto" doc="map -> base_link from mavros/local_position/pose: auto (only while no other node publishes it) | true (always) | false (MAVROS local_position/tf/send: true or another source)"/>
   <arg name="publish_camera_tf" default="true" doc="base_frame -> camera_frame -> optical_frame from the args below (false: a URDF publishes them)"/>
   <arg name="camera_frame" default="stereo_cam" doc="camera body frame (x forward, z up)"/>
@@ -101,6 +102,7 @@
     <arg name="threads" value="$(arg detector_threads)"/>
     <arg name="max_range" value="$(arg detector_max_range)"/>
     <arg name="ground_frame" value="$(arg map_frame)"/>
+    <arg name="ground_z" value="$(arg ground_z)"/>
     <arg name="left_image" value="$(arg left_image)"/>
     <arg name="right_image" value="$(arg right_image)"/>
     <arg name="left_info" value="$(arg left_info)"/>
@@ -112,6 +114,9 @@
     <arg name="resolution" value="$(arg octomap_resolution)"/>
     <arg name="lifetime" value="$(arg octomap_lifetime)"/>
     <arg name="max_range" value="$(arg octomap_max_range)"/>
+    <arg name="ground_z" value="$(arg ground_z)"/>
+    <arg name="min_z" value="$(eval ground_z - 1.0)"/>
+    <arg name="max_z" value="$(eval ground_z + 3.0)"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="camera_info" value="$(arg left_info)"/>
     <arg name="output" value="$(arg output)"/>

@@ -85,6 +85,7 @@ class PointCloudGenerator:
         self.ground_fallback = get_param("ground_fallback", True, bool)
         fallback_height = get_param("fallback_height", 0.85, float, lambda v: 0.0 <= v <= 3.0, "in [0, 3] m")
         self.ground_frame = get_param("ground_frame", "map", str, lambda v: v != "", "a non-empty frame name")
+        self.ground_z = get_param("ground_z", 0.0, float, finite(lambda v: abs(v) <= 1e4), "finite, |z| <= 10 km")
         point_heights = get_param("point_heights", [-1.0, 3.0], list,
                                   lambda v: len(v) == 2 and all(isinstance(h, (int, float)) for h in v) and v[0] < v[1],
                                   "[lowest, highest] m above the ground, lowest < highest")
@@ -244,8 +245,8 @@ class PointCloudGenerator:
             points=len(result.points)))
 
     def _ground_pose(self, header):
-        """4x4 left optical frame -> ~ground_frame at the images' stamp (through the images' frame), or
-        None (a warning)."""
+        """4x4 left optical frame -> ~ground_frame shifted down to the ground (z = ~ground_z) at the images'
+        stamp (through the images' frame), or None (a warning)."""
         try:
             tf = self.tf_buffer.lookup_transform(self.ground_frame, header.frame_id, header.stamp, rospy.Duration(0.05))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as error:
@@ -253,7 +254,7 @@ class PointCloudGenerator:
                                                f"{self.ground_frame} -> {header.frame_id}: {error}")
             return None
         t, q = tf.transform.translation, tf.transform.rotation
-        return transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w)) @ self.T_frame_optical
+        return transform((t.x, t.y, t.z - self.ground_z), (q.x, q.y, q.z, q.w)) @ self.T_frame_optical
 
     def _detections(self, header, boxes):
         msg = Detections(header=header)
