@@ -16,7 +16,12 @@ The ``mission:`` section of a scenario YAML (every key optional, unknown keys ar
                                 # offboard: AUTO.LOITER, then the switch to OFFBOARD engages it
                                 # land: AUTO.LAND at once (no landing commander)
 
-Without a survey the vehicle holds over home. ``MissionPlan`` turns the vehicle state into the
+Without a survey the vehicle holds over home. A scenario or world without a ``mission:`` section
+whose people are known gets :func:`auto_survey`'s mission instead: a lawnmower over the box of its
+people (their positions and waypoints) plus ``AUTO_MARGIN``, cut to the world's ground where
+known, at ``AUTO_ALTITUDE``, lanes along x spaced for the camera's ground footprint there (its
+narrower side, less ``AUTO_OVERLAP``, so any heading covers the box), engaged after one pass.
+``MissionPlan`` turns the vehicle state into the
 setpoint to stream and the one request (mode, arming, engage) to make.
 """
 import math
@@ -74,6 +79,39 @@ def lawnmower(origin, size, spacing):
         ends = [(x0, y0 + lane * spacing), (x0 + width, y0 + lane * spacing)]
         points.extend(ends if lane % 2 == 0 else ends[::-1])
     return points
+
+
+# The automatic survey of a scenario without a mission (auto_survey).
+AUTO_ALTITUDE = 10.0   # m, the authors' survey height
+AUTO_MARGIN = 5.0      # m around the people's box
+AUTO_OVERLAP = 0.2     # share of the footprint that neighbouring lanes see twice
+AUTO_SPEED = 3.0       # m/s, the survey speed of the shipped scenarios
+
+
+def survey_box(points, margin=AUTO_MARGIN, bounds=None):
+    """``((x0, y0), (x1, y1))``: the box of ``points`` (x, y) grown by ``margin``, cut to
+    ``bounds`` (the same form) when given."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    low, high = points.min(axis=0) - margin, points.max(axis=0) + margin
+    if bounds is not None:
+        low, high = np.maximum(low, bounds[0]), np.minimum(high, bounds[1])
+    return tuple(map(float, low)), tuple(map(float, high))
+
+
+def auto_survey(points, camera, bounds=None, altitude=AUTO_ALTITUDE, margin=AUTO_MARGIN, overlap=AUTO_OVERLAP):
+    """A ``mission:`` section (as a scenario file would hold it) surveying the people at ``points``:
+    a lawnmower over :func:`survey_box`, lanes along x ``spacing`` apart and centred in the box,
+    ``spacing`` the narrower side of ``camera``'s (a StereoCamera) ground footprint at ``altitude``
+    less ``overlap``; one pass, then the landing is engaged."""
+    (x0, y0), (x1, y1) = survey_box(points, margin, bounds)
+    half_tan = math.tan(camera.hfov / 2.0) * min(camera.width, camera.height) / camera.width
+    spacing = 2.0 * altitude * half_tan * (1.0 - overlap)
+    lanes = max(1, math.ceil((y1 - y0) / spacing - 1e-9))
+    first = (y0 + y1) / 2.0 - (lanes - 1) * spacing / 2.0
+    return {"takeoff_altitude": altitude,
+            "survey": {"lawnmower": {"origin": [x0, first], "size": [x1 - x0, (lanes - 1) * spacing],
+                                     "spacing": spacing}},
+            "survey_speed": AUTO_SPEED, "survey_duration": 0.0, "engage_time": 0.0, "engage": "service"}
 
 
 def parse_mission(section, where="mission"):

@@ -16,9 +16,9 @@ libPedestrianSFMPlugin):
 - keeping right: a push from someone ahead comes with a sideways share (``SIDESTEP``) to a's
   right, so symmetric encounters (head on, an obstacle straight ahead) cannot deadlock.
 
-Velocities are capped at 1.3 v0 and integrated explicitly (semi-implicit Euler). Waypoints
-count as reached within ``goal_tolerance``; cyclic walkers then head for the next one, the
-others stop at their last. Pairs come from a k-d tree (people within reach) and every term is a
+Velocities are capped at 1.3 v0 and integrated explicitly (semi-implicit Euler). A walker
+stands still until its ``start_time`` (s since the crowd's start). Waypoints count as reached
+within ``goal_tolerance``; cyclic walkers then head for the next one, the others stop at their last. Pairs come from a k-d tree (people within reach) and every term is a
 numpy array over pairs: one step for 100 walkers takes well under a millisecond.
 """
 import numpy as np
@@ -52,6 +52,8 @@ class Crowd:
         self.reach = np.array([s.people_distance for s in specs], dtype=float)
         self.weights = np.array([[s.weights[k] for k in WEIGHT_KEYS] for s in specs], dtype=float).reshape(n, 6)
         self.cyclic = np.array([s.cyclic for s in specs], dtype=bool)
+        self.start_time = np.array([s.start_time for s in specs], dtype=float)
+        self.time = 0.0  # s since the start
         longest = max([len(s.waypoints) for s in specs] + [1])
         self.waypoints = np.zeros((n, longest, 2))
         self.waypoint_count = np.ones(n, dtype=int)
@@ -158,6 +160,8 @@ class Crowd:
         speed = np.linalg.norm(velocity, axis=1, keepdims=True)
         limit = MAX_SPEED_FACTOR * self.speed[movers, None]
         velocity *= np.minimum(1.0, limit / np.maximum(speed, 1e-9))
+        velocity[self.time < self.start_time[movers]] = 0.0   # not started yet: standing
+        self.time += dt
         self.velocity[movers] = velocity
         self.position[movers] += velocity * dt
         moving = np.linalg.norm(velocity, axis=1) > 0.05
@@ -180,6 +184,7 @@ class Crowd:
         self.waypoints[i, 0] = goal
         self.waypoint_count[i] = 1
         self.target[i] = 0
+        self.start_time[i] = 0.0   # sent: it walks now
         self.cyclic[i] = False
         self.arrived[i] = False
 

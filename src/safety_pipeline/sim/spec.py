@@ -33,6 +33,7 @@ class PersonSpec:
     people_distance: float = PEOPLE_DISTANCE
     weights: dict = field(default_factory=lambda: dict(DEFAULT_WEIGHTS))
     group: str = ""
+    start_time: float = 0.0   # s of sim time the walker stands before it walks
 
     @property
     def walking(self):
@@ -45,8 +46,9 @@ class Scenario:
     people: list
     ground_seed: int = 0
     camera: dict = field(default_factory=dict)
-    mission: dict = field(default_factory=dict)
+    mission: dict = None      # the file's mission section; None: it has none
     warnings: list = field(default_factory=list)
+    bounds: tuple = None      # ((x0, y0), (x1, y1)) of the ground where the world says, else None
 
 
 def finite(value, where, what="a number"):
