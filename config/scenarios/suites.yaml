@@ -16,6 +16,17 @@ scenarios:
                   args: {intruder: stroller, intrude_on: DESCEND, intrude_timing: touchdown}}
   # A pedestrian on a footpath to the spot, paced to reach it at touchdown, unseen during the descent.
   footpath: {file: footpath.yaml, max_duration: 120, args: {paced_walker: pedestrian, paced_goal: "[14.0, 10.0]"}}
+  # Joggers at 2.2-3.0 m/s crossing the area in every direction.
+  joggers: {file: joggers.yaml, max_duration: 120}
+  # 40 people wandering between random waypoints, alone and in groups.
+  busy_plaza: {file: busy_plaza.yaml, max_duration: 120}
+  # People converging on the take-over point from outside the camera's view there; one paced to
+  # reach it at touchdown.
+  converging: {file: converging.yaml, max_duration: 120, args: {paced_walker: runner, paced_goal: "[30.0, 10.0]"}}
+  # A person seen standing still, then walking onto the target as the descent begins, timed to
+  # arrive at touchdown.
+  stand_then_walk: {file: stand_then_walk.yaml, max_duration: 100,
+                    args: {intruder: waiter, intrude_on: DESCEND, intrude_timing: touchdown}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults: the map stops arriving during the descent -> abort, never land on a stale map.
@@ -34,5 +45,5 @@ suites:
   # Walking crowds and intruders: the paper's commander against prediction (run_scenarios --suite walkers
   # --compare predict).
   walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late,
-            footpath]
+            footpath, joggers, busy_plaza, converging, stand_then_walk]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, no_people]

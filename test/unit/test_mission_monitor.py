@@ -7,7 +7,9 @@ import pytest
 import yaml
 
 from safety_pipeline.conversions import GridMeta
-from safety_pipeline.core.monitor import ON_GROUND, Intrusion, MissionEnd, ModuleTimings, near_cells
+from safety_pipeline.core.monitor import (ON_GROUND, Intrusion, MissionEnd, ModuleTimings, PeopleInView, in_view,
+                                          near_cells)
+from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.tools import run_scenarios as rs
 
 
@@ -189,13 +191,21 @@ def test_seeded_scenario(tmp_path):
     assert copy["mission"]["engage_time"] == original["mission"]["engage_time"] + 3
     from safety_pipeline.sim.scenario import load_scenario
     assert len(load_scenario(tmp_path / "sp2_seed3.yaml").people) == len(load_scenario(scenario.file).people)
+    plaza = rs.load_catalogue()[0]["busy_plaza"]
+    walkers = yaml.safe_load(rs.seeded_scenario(plaza, 2, tmp_path).read_text())["walkers"]
+    original = yaml.safe_load(plaza.file.read_text())["walkers"]
+    assert [w["wander"]["seed"] for w in walkers] == [w["wander"]["seed"] + 2 for w in original]
+    assert load_scenario(tmp_path / "busy_plaza_seed2.yaml").people[0].waypoints != \
+        load_scenario(plaza.file).people[0].waypoints
 
 
-def _summaries(landed=True, success=True, distance=3.0, end="touchdown", intrusion=None):
+def _summaries(landed=True, success=True, distance=3.0, end="touchdown", intrusion=None, people=None, seen=None):
     evaluation = {"landed": landed, "success": success, "min_distance_m": distance, "iou_final": 0.7,
                   "iou_observed_final": 0.8, "valid_percentage": 99.0, "land_points": 40}
     monitor = {"end": end, "end_time": 55.0, "intrusion": intrusion,
                "timings": {m: {"median_ms": 1.0, "p95_ms": 2.0, "count": 3} for m in rs.MODULES}}
+    if people is not None:
+        monitor.update(people=people, people_seen=seen)
     return evaluation, monitor
 
 
@@ -228,7 +238,7 @@ def test_summary_and_table():
     rows = [rs.make_row(run, *_summaries(distance=d), None, 0, 1.0, "/") for d in (3.0, 2.5)]
     rows.append(rs.make_row(run, None, None, None, 1, 1.0, "/"))
     summary = rs.summarise(rows)
-    assert set(summary) == {"runs", "success_rate", "min_distance_m_min", "iou_mean", "iou_observed_mean",
+    assert set(summary) == {"runs", "not_exercised", "success_rate", "min_distance_m_min", "iou_mean", "iou_observed_mean",
                             "valid_percentage_mean", "reaction_s_median"}
     assert summary["runs"] == 3 and summary["success_rate"] == pytest.approx(2 / 3)
     assert summary["iou_mean"] == pytest.approx(0.7) and summary["iou_observed_mean"] == pytest.approx(0.8)
@@ -255,6 +265,43 @@ def test_arguments():
     with pytest.raises(SystemExit, match="neither"):
         rs.resolve(["no_such_scenario"], None, rs.load_catalogue())
     assert [s.name for s in rs.resolve(["sp2"], "paper", rs.load_catalogue())] == ["sp0", "sp1_dense", "sp2", "sp2"]
+
+
+def test_a_success_whose_camera_saw_nobody_in_a_world_with_people_is_not_exercised():
+    run = rs.Run(rs.Scenario("s", rs.SUITES), 0)
+    blind = rs.make_row(run, *_summaries(people=12, seen=0), None, 0, 1.0, "/")
+    assert blind["success"] is None and blind["not_exercised"] and "saw none of the 12 people" in blind["reason"]
+    seen = rs.make_row(run, *_summaries(people=12, seen=3), None, 0, 1.0, "/")
+    assert seen["success"] and not seen["not_exercised"] and (seen["people"], seen["people_seen"]) == (12, 3)
+    empty = rs.make_row(run, *_summaries(people=0, seen=0), None, 0, 1.0, "/")      # nobody to see: a success
+    assert empty["success"] and not empty["not_exercised"]
+    unsafe = rs.make_row(run, *_summaries(success=False, distance=1.0, people=12, seen=0), None, 0, 1.0, "/")
+    assert unsafe["success"] is False and not unsafe["not_exercised"]             # a failure stays one
+    rows = [blind, seen, unsafe]
+    summary = rs.summarise(rows)
+    assert summary["runs"] == 3 and summary["not_exercised"] == 1
+    assert summary["success_rate"] == pytest.approx(1 / 2)                         # over the exercised runs
+    text = rs.table(rows, summary)
+    assert "runs 3, not exercised 1, success 50.0 %" in text
+    assert " n/e " in text.splitlines()[2]
+
+
+def test_people_in_view_of_a_downward_camera():
+    camera = StereoCamera()
+    T = optical_pose(vehicle_pose(5.0, 5.0, 10.0, 0.0), (0.0, 0.0, 0.0))
+    half_x = 9.1 * np.tan(camera.hfov / 2) * 480 / 640   # image up = the vehicle's forward (x at yaw 0)
+    half_y = 9.1 * np.tan(camera.hfov / 2)
+    points = [(5, 5, 0.9), (5 + half_x - 0.2, 5, 0.9), (5 + half_x + 0.2, 5, 0.9), (5, 5 - half_y + 0.2, 0.9),
+              (5, 5 + half_y + 0.2, 0.9), (5, 5, 12.0)]
+    assert in_view(points, T, camera.K, camera.width, camera.height).tolist() == \
+        [True, True, False, True, False, False]     # the last one above the camera
+    view = PeopleInView()
+    view.update(["a", "b"], [(5, 5), (40, 5)], T, camera.K, camera.width, camera.height)
+    view.update(["a", "b", "c"], [(5, 5), (30, 5), (6, 4)], T, camera.K, camera.width, camera.height)
+    view.update([], [], T, camera.K, camera.width, camera.height)
+    assert view.summary() == {"people": 3, "people_seen": 2}
+    turned = optical_pose(vehicle_pose(5.0, 5.0, 10.0, np.pi / 2), (0.0, 0.0, 0.0))   # heading north
+    assert in_view([(5 + half_x + 0.2, 5, 0.9)], turned, camera.K, camera.width, camera.height).tolist() == [True]
 
 
 # ----------------------------------------------------------------------------- the intruder's walk, figures

@@ -2,9 +2,12 @@
 import shutil
 import textwrap
 
+import numpy as np
 import pytest
 from conftest import REPO, SHARED_DATA
 
+from safety_pipeline.sim.camera import StereoCamera
+from safety_pipeline.sim.mission import AUTO_ALTITUDE, AUTO_MARGIN, parse_mission, survey_box
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.spec import ScenarioError
 
@@ -135,6 +138,20 @@ def test_truncated_and_foreign_xml(tmp_path, worlds):
      "walkers[0].weights: unknown key 'gaol'"),
     ("people: [{name: x, position: [1, 2]}, {name: x, position: [3, 4]}]", "two people are named 'x'"),
     ("ground: {seed: -3}", "ground.seed: expected an integer >= 0, got -3"),
+    ("ground: {extent: [[0, 0], [10]]}", "ground.extent[1]: expected [x, y], got [10]"),
+    ("ground: {extent: [[0, 0], [-5, 5]]}", "ground.extent: expected x0 < x1 and y0 < y1"),
+    ("walkers: [{position: [1, 2]}]", "walkers[0]: a walker needs exactly one of 'waypoints', 'wander'"),
+    ("walkers: [{position: [1, 2], waypoints: [[1, 1]], wander: {area: [[0, 0], [5, 5]]}}]",
+     "walkers[0]: a walker needs exactly one of 'waypoints', 'wander'"),
+    ("walkers: [{position: [1, 2], wander: {points: 3}}]", "walkers[0].wander: missing key 'area'"),
+    ("walkers: [{position: [1, 2], wander: {area: [[0, 0], [5, 5]], points: 0}}]",
+     "walkers[0].wander.points: expected an integer >= 1, got 0"),
+    ("walkers: [{position: [1, 2], wander: {area: [[0, 0], [5, 5]], seed: 1.5}}]",
+     "walkers[0].wander.seed: expected an integer >= 0, got 1.5"),
+    ("walkers: [{position: [1, 2], wander: {area: [[0, 0], [5, 5]], every: 2}}]",
+     "walkers[0].wander: unknown key 'every'"),
+    ("walkers: [{position: [1, 2], waypoints: [[1, 1]], start_time: -1}]",
+     "walkers[0].start_time: expected a number >= 0, got -1"),
     ("camera: {fov: 1}", "camera: unknown key 'fov'"),
     ("mission: [1, 2]", "mission: expected a mapping, got list"),
     ("sdf: missing.world", "sdf: no such file"),
@@ -158,3 +175,67 @@ def test_sdf_path_is_relative_to_the_scenario(tmp_path, worlds):
     shutil.copy(worlds / "baylands_bench_SP2.world", tmp_path / "sp2.world")
     scenario = load_scenario(write(tmp_path, "s.yaml", "sdf: sp2.world\npeople: [{name: extra, position: [0, 0]}]"))
     assert len(scenario.people) == 21
+
+
+def test_wandering_walkers_get_seeded_random_waypoints_in_their_area(tmp_path):
+    text = textwrap.dedent("""\
+        walkers:
+          - {name: a, position: [1, 1], wander: {area: [[0, 10], [20, 15]], points: 6, seed: 4}, start_time: 2.5}
+          - {name: b, position: [1, 1], wander: {area: [[0, 10], [20, 15]], points: 6, seed: 4}}
+          - {name: c, position: [1, 1], wander: {area: [[0, 10], [20, 15]], points: 6, seed: 5}, cyclic: false}
+        """)
+    a, b, c = load_scenario(write(tmp_path, "w.yaml", text)).people
+    assert len(a.waypoints) == 6 and a.waypoints == b.waypoints != c.waypoints   # one seed, one walk
+    assert all(0 <= x <= 20 and 10 <= y <= 15 for x, y in a.waypoints + c.waypoints)
+    assert len({round(x) for x, _ in a.waypoints}) > 2                           # spread, not one point
+    assert a.cyclic and not c.cyclic and a.walking
+    assert (a.start_time, b.start_time) == (2.5, 0.0)
+
+
+def _inside(point, box):
+    (x0, y0), (x1, y1) = box
+    return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
+
+
+def test_a_world_without_a_mission_gets_a_survey_over_its_people(worlds):
+    scenario = load_scenario(worlds / "baylands_bench_SP2.world")
+    mission = parse_mission(scenario.mission)
+    camera = StereoCamera()
+    assert mission.altitude == AUTO_ALTITUDE and mission.survey_duration == 0.0 and mission.engage_time == 0.0
+    xs, lanes = sorted({x for x, _ in mission.waypoints}), sorted({y for _, y in mission.waypoints})
+    points = [p.position for p in scenario.people] + [w for p in scenario.people for w in p.waypoints]
+    half = AUTO_ALTITUDE * np.tan(camera.hfov / 2) * camera.height / camera.width   # the footprint's narrow half
+    assert len(lanes) > 1 and np.diff(lanes).max() < 2 * half                        # no gap between lanes
+    for x, y in points:   # every person within the lanes' span and a margin inside their footprints
+        assert xs[0] + AUTO_MARGIN - 1e-6 <= x <= xs[-1] - AUTO_MARGIN + 1e-6
+        assert lanes[0] - half <= y <= lanes[-1] + half
+
+
+def test_the_automatic_survey_box_covers_everyone_and_stays_on_the_ground(tmp_path):
+    text = textwrap.dedent("""\
+        ground: {extent: [[-10, -10], [40, 22]]}
+        people: [{name: p0, position: [-8, 20]}, {name: p1, position: [12, 3]}]
+        walkers: [{name: w, position: [30, 0], waypoints: [[38, -9], [30, 0]]}]
+        camera: {hfov: 1.2}
+        """)
+    scenario = load_scenario(write(tmp_path, "s.yaml", text))
+    box = survey_box([p.position for p in scenario.people] + [(38, -9), (30, 0)], bounds=scenario.bounds)
+    assert box == ((-10.0, -10.0), (40.0, 22.0))                 # cut to the ground on every side
+    assert all(_inside(p.position, box) for p in scenario.people)
+    mission = parse_mission(scenario.mission)
+    assert all(_inside(w, box) for w in mission.waypoints)
+    lanes = sorted({y for _, y in mission.waypoints})
+    narrow = 2 * AUTO_ALTITUDE * np.tan(0.6) * 480 / 640           # the scenario's camera: hfov 1.2
+    assert np.allclose(np.diff(lanes), scenario.mission["survey"]["lawnmower"]["spacing"])
+    assert np.diff(lanes).max() < narrow
+    # the lanes' footprints cover the box's whole height
+    assert lanes[0] - narrow / 2 <= box[0][1] and lanes[-1] + narrow / 2 >= box[1][1]
+    # without a ground extent the box is the people's plus the margin
+    assert survey_box([(0, 0), (10, 4)]) == ((-AUTO_MARGIN, -AUTO_MARGIN), (10 + AUTO_MARGIN, 4 + AUTO_MARGIN))
+
+
+def test_a_mission_section_wins_and_an_empty_world_hovers(tmp_path):
+    own = load_scenario(write(tmp_path, "own.yaml", "people: [{position: [1, 2]}]\nmission: {engage_time: 5}"))
+    assert own.mission == {"engage_time": 5}
+    assert load_scenario(write(tmp_path, "empty.yaml", "ground: {seed: 2}")).mission is None
+    assert parse_mission(None).waypoints == []

@@ -100,3 +100,24 @@ def test_the_world_steps_its_crowd_in_fixed_sim_time_steps():
     assert (walking.id, walking.name, walking.walking, standing.walking) == (0, "w", True, False)
     assert 1.0 < walking.position[0] < 2.0 * 1.3 * 0.9 and walking.velocity[0] > 0.5
     assert standing.position == (3.0, 3.0) and standing.velocity == (0.0, 0.0) and standing.radius == 0.3
+
+
+def test_a_walker_stands_until_its_start_time_then_walks():
+    late = walker("late", (0.0, 0.0), [(10.0, 0.0)])
+    late.start_time = 3.0
+    crowd = Crowd([late, walker("now", (0.0, 5.0), [(10.0, 5.0)])])
+    run(crowd, 2.9)
+    assert tuple(crowd.position[0]) == (0.0, 0.0) and tuple(crowd.velocity[0]) == (0.0, 0.0)
+    assert crowd.position[1, 0] > 1.5
+    run(crowd, 3.0)
+    assert crowd.position[0, 0] > 1.5                 # walking since 3 s
+    assert crowd.position[0, 0] < crowd.position[1, 0]
+
+
+def test_a_redirected_walker_walks_at_once_whatever_its_start_time():
+    late = walker("late", (0.0, 0.0), [(0.0, 0.0)])
+    late.start_time = 100.0
+    crowd = Crowd([late])
+    crowd.redirect("late", (4.0, 0.0))
+    run(crowd, 8.0)
+    assert np.linalg.norm(crowd.position[0] - (4.0, 0.0)) < 0.5

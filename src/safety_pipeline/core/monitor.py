@@ -19,6 +19,10 @@
 - :func:`touchdown_speed`, :func:`time_to_touchdown`: the walking speed that brings the walker
   onto its goal as the vehicle touches down (``intrude_timing: touchdown``: a passer-by arriving
   in the last seconds of a descent, when the sinking camera no longer sees the safety radius).
+- :class:`PeopleInView`: which people (ground truth) came into the camera's image while the
+  vehicle flew (:func:`in_view`: a point at the height of a person's middle projected through the
+  camera's intrinsics from its pose). A mission in a world with people whose camera saw none of
+  them has not exercised the pipeline (run_scenarios: ``not_exercised``).
 - :class:`MissionEnd`: the end of a mission: touchdown (landed state ON_GROUND after the vehicle
   was airborne) plus a linger time, or a time limit.
 """
@@ -186,6 +190,45 @@ def near_cells(mask, meta, point, radius):
         return False
     x, y = meta.cell_centers(rows, cols)
     return bool(np.min(np.hypot(x - point[0], y - point[1])) <= radius)
+
+
+BODY_CENTRE = 0.9   # m above the ground: the point of a person that counts as seen
+
+
+def in_view(points, T_map_optical, K, width, height):
+    """Mask of the map points ``points`` (n, 3) that a pinhole camera at ``T_map_optical`` (4x4,
+    z along the view) with intrinsics ``K`` (3x3) images inside its ``width`` x ``height`` pixels."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    T = np.asarray(T_map_optical, dtype=float)
+    local = (points - T[:3, 3]) @ T[:3, :3]   # R^T (p - t), row-wise
+    z = local[:, 2]
+    ahead = z > 1e-6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pixels = local @ np.asarray(K, dtype=float).T
+        u, v = pixels[:, 0] / z, pixels[:, 1] / z
+    return ahead & (u >= 0.0) & (u < width) & (v >= 0.0) & (v < height)
+
+
+class PeopleInView:
+    """The people of a world (the most seen in one ground-truth message) and those that came into
+    the camera's image at least once."""
+
+    def __init__(self):
+        self.people = 0
+        self.seen = set()
+
+    def update(self, names, positions, T_map_optical, K, width, height):
+        """Ground-truth ``names`` at ``positions`` (n, 2), the camera at ``T_map_optical`` then."""
+        self.people = max(self.people, len(names))
+        if not len(names):
+            return
+        positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+        points = np.column_stack([positions, np.full(len(positions), BODY_CENTRE)])
+        mask = in_view(points, T_map_optical, K, width, height)
+        self.seen.update(name for name, visible in zip(names, mask) if visible)
+
+    def summary(self):
+        return {"people": self.people, "people_seen": len(self.seen)}
 
 
 class MissionEnd:

@@ -8,7 +8,8 @@ the commander first engages (HOLD, APPROACH or DESCEND), and records when its re
 publishes again), sends an intruder walker onto the landing commander's active target (core
 ``Intrusion``; with ``~intrude_timing: touchdown`` at the speed that brings it there at touchdown)
 and measures the commander's reaction, paces ``~paced_walker`` to reach ``~paced_goal`` at
-touchdown, and ends the mission ``~linger`` s after touchdown or at ``~max_duration`` (sim time):
+touchdown, records which people (ground truth) came into the camera's image while the vehicle
+flew (core ``PeopleInView``), and ends the mission ``~linger`` s after touchdown or at ``~max_duration`` (sim time):
 it writes its summary JSON, and beside it (``.npz``) the last ``occupancy_output`` before the
 (last) descent with the ground-truth people of that moment (for the mission figure), and shuts
 down; launched ``required``, it takes the whole launch down with it.
@@ -27,20 +28,23 @@ import rospy
 from geometry_msgs.msg import PoseStamped
 from mavros_msgs.msg import ExtendedState
 from nav_msgs.msg import OccupancyGrid
+from sensor_msgs.msg import CameraInfo
 from rospy.numpy_msg import numpy_msg
 from std_msgs.msg import String
 
 from safety_pipeline import conversions
 from safety_pipeline.core.landing_fsm import PREDICTED_INTRUSION
-from safety_pipeline.core.monitor import (Intrusion, MissionEnd, ModuleTimings, near_cells, time_to_touchdown,
-                                          touchdown_speed)
+from safety_pipeline.core.monitor import (Intrusion, MissionEnd, ModuleTimings, PeopleInView, near_cells,
+                                          time_to_touchdown, touchdown_speed)
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.sim.camera import optical_pose, transform
 
 # Injected faults and the commander states whose first appearance triggers each.
 FAULTS = {"": (), "stop_map": ("DESCEND",), "freeze_bridge": ("APPROACH",),
           "kill_detector": ("HOLD", "APPROACH", "DESCEND")}
+AIRBORNE = 1.0    # m above the ground from which what the camera sees counts as seen in flight
 KILL_GRACE = 1.0  # s after a kill within which the killed process's last messages may still arrive
 MODULES = (("point_cloud_generator", "point_cloud_generator/debug", PointCloudGeneratorDebug),
            ("temporal_octomap", "temporal_octomap/debug", TemporalOctomapDebug),
@@ -91,6 +95,9 @@ class MissionMonitor:
         self.predicted = None    # (array, GridMeta) of the commander's latest predicted cells (with predict)
         self.people = np.zeros((0, 2))
         self.vehicle = None      # the vehicle's (x, y, z) in the local frame
+        self.T_map_base = None   # and its pose (4x4)
+        self.camera = None       # (K, width, height) of the left camera
+        self.in_view = PeopleInView()
         self.bad_grids = 0
         self.goal_pub = rospy.Publisher("sim/walker_goal", Person, queue_size=1, latch=True)
         for module, topic, kind in MODULES:
@@ -102,6 +109,7 @@ class MissionMonitor:
                              buff_size=2 ** 26)
         rospy.Subscriber("mavros/extended_state", ExtendedState, self.on_extended_state, queue_size=10)
         rospy.Subscriber("mavros/local_position/pose", PoseStamped, self.on_pose, queue_size=1)
+        rospy.Subscriber("stereo/left/camera_info", CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber("mission_driver/status", String, self.on_status, queue_size=10)
         rospy.on_shutdown(lambda: self.finish("shutdown"))
         self.timer = rospy.Timer(rospy.Duration(0.1), self.on_tick)
@@ -229,7 +237,14 @@ class MissionMonitor:
         else:
             self.predicted = grid
 
+    def on_camera_info(self, msg):
+        self.camera = (np.reshape(msg.K, (3, 3)), msg.width, msg.height)
+
     def on_people(self, msg):
+        if self.camera is not None and self.T_map_base is not None and self.vehicle[2] >= AIRBORNE:
+            # the camera's mount is a few centimetres off base_link: left out
+            self.in_view.update([p.name for p in msg.people], [(p.position.x, p.position.y) for p in msg.people],
+                                optical_pose(self.T_map_base, (0.0, 0.0, 0.0)), *self.camera)
         if not self._descending():
             self.people = np.array([(p.position.x, p.position.y) for p in msg.people]).reshape(-1, 2)
         for person in msg.people:
@@ -240,8 +255,13 @@ class MissionMonitor:
                 self.intrusion.on_walker(msg.header.stamp.to_sec(), position)
 
     def on_pose(self, msg):
-        p = msg.pose.position
+        p, q = msg.pose.position, msg.pose.orientation
         self.vehicle = (p.x, p.y, p.z)
+        try:
+            self.T_map_base = transform(self.vehicle, (q.x, q.y, q.z, q.w))
+        except ValueError as error:   # a zero quaternion: the last good pose stays
+            rospy.logerr_throttle(5.0, f"mission_monitor: a pose with an orientation that is no rotation ({error}) "
+                                       "ignored for the camera's view: publish a unit quaternion")
 
     def on_extended_state(self, msg):
         self.end.on_landed_state(rospy.get_time(), msg.landed_state)
@@ -265,7 +285,7 @@ class MissionMonitor:
                    "commander_states": [{"t": t, "state": s, "reason": r} for t, s, r in self.states],
                    "mission_status": [{"t": t, "status": s} for t, s in self.mission_status],
                    "intrusion": self.intrusion.summary() if self.intrusion else None,
-                   "bad_grids": self.bad_grids,
+                   "bad_grids": self.bad_grids, **self.in_view.summary(),
                    "fault": {"kind": self.fault, "time": self.fault_time, "end": self.fault_end}
                    if self.fault else None}
         with open(self.summary_path, "w") as out:

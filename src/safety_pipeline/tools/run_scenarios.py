@@ -9,7 +9,12 @@ table and the aggregate; writes the runs' JSON (``--json``) and the figures (``-
 Scenarios and suites: ``config/scenarios/suites.yaml``. A scenario there may say ``expect: hold``
 (no safe spot: success = the vehicle never landed) and add mission.launch args (``args``). Seed 0
 is the scenario file as it is; seed s > 0 shifts its ground texture seed by s and its engage time
-by s seconds (the walkers are elsewhere when the commander takes over).
+by s seconds and its walkers' ``wander`` seeds by s (the walkers are elsewhere when the commander
+takes over).
+
+A mission in a world with people whose camera never had one in its image (the mission monitor's
+``people_seen``, ground truth projected through the camera) is ``not_exercised``: neither a
+success nor a failure (its ``success`` is null), counted apart; a failed mission stays a failure.
 """
 import argparse
 import concurrent.futures
@@ -111,6 +116,9 @@ def seeded_scenario(scenario, seed, folder):
     if "sdf" in document and not Path(document["sdf"]).is_absolute():
         document["sdf"] = str((scenario.file.parent / document["sdf"]).resolve())
     document.setdefault("ground", {})["seed"] = document.get("ground", {}).get("seed", 0) + seed
+    for walker in document.get("walkers") or []:
+        if isinstance(walker, dict) and isinstance(walker.get("wander"), dict):
+            walker["wander"]["seed"] = walker["wander"].get("seed", 0) + seed
     mission = document.get("mission")
     if mission and "engage_time" in mission:
         mission["engage_time"] = float(mission["engage_time"]) + seed
@@ -187,7 +195,8 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
            "landed": False, "success": False, "min_distance_m": None, "iou_final": None,
            "iou_observed_final": None, "valid_percentage": None, "land_points": None, "iou_mission_mean": None,
            "min_descent_distance_m": None, "reaction_s": None, "duration_s": None,
-           "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder)}
+           "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder),
+           "people": None, "people_seen": None, "not_exercised": False}
     for module in MODULES:
         row[f"{module}_ms"] = None
     if monitor is None:
@@ -195,6 +204,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
         return row
     row["end"] = monitor["end"]
     row["duration_s"] = monitor["end_time"]
+    row["people"], row["people_seen"] = monitor.get("people"), monitor.get("people_seen")
     for module, figures in monitor["timings"].items():
         row[f"{module}_ms"] = figures["median_ms"]
     if monitor.get("intrusion"):
@@ -224,6 +234,10 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
         row["reason"] = "intruder: no intrusion or no reaction measured"
     if reason is not None:   # the runner had to stop the launch: never a success
         row["success"], row["reason"] = False, reason
+    elif row["success"] and row["people"] and row["people_seen"] == 0:
+        # the camera never had any of the world's people in its image: the mission tested nothing
+        row["success"], row["not_exercised"] = None, True
+        row["reason"] = f"not exercised: the camera saw none of the {row['people']} people"
     return row
 
 
@@ -234,8 +248,9 @@ def summarise(rows):
     mins, ious, valid, reactions = values("min_distance_m"), values("iou_final"), values("valid_percentage"), \
         values("reaction_s")
     observed = values("iou_observed_final")
-    return {"runs": len(rows),
-            "success_rate": sum(r["success"] for r in rows) / len(rows) if rows else None,
+    exercised = [r for r in rows if not r.get("not_exercised")]
+    return {"runs": len(rows), "not_exercised": len(rows) - len(exercised),
+            "success_rate": sum(bool(r["success"]) for r in exercised) / len(exercised) if exercised else None,
             "min_distance_m_min": min(mins) if mins else None,
             "iou_mean": statistics.fmean(ious) if ious else None,
             "iou_observed_mean": statistics.fmean(observed) if observed else None,
@@ -300,7 +315,8 @@ def table(rows, summary):
     for r in rows:
         name = r["scenario"] + (f"/{r['variant']}" if r["variant"] else "") + (" (hold)" if r["expect"] == "hold"
                                                                               else "")
-        lines.append(f"{name:<22} {r['seed']:>4} {_fmt(r['success']):>7} {_fmt(r['landed']):>6} "
+        success = "n/e" if r.get("not_exercised") else _fmt(r["success"])
+        lines.append(f"{name:<22} {r['seed']:>4} {success:>7} {_fmt(r['landed']):>6} "
                      f"{_fmt(r['min_distance_m']):>10} {_fmt(r['iou_final']):>5} {_fmt(r['iou_observed_final']):>7} {_fmt(r['iou_mission_mean']):>7} "
                      f"{_fmt(r['valid_percentage'], 1):>7} "
                      f"{_fmt(r['land_points']):>6} {_fmt(r['reaction_s']):>7} "
@@ -308,7 +324,8 @@ def table(rows, summary):
                      f"{_fmt(r['landing_commander_ms'], 1):>6} {_fmt(r['duration_s'], 0):>6}  {r['reason'] or ''}")
     s = summary
     lines.append("-" * len(head))
-    lines.append(f"runs {s['runs']}, success {_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, "
+    lines.append(f"runs {s['runs']}, not exercised {s['not_exercised']}, "
+                 f"success {_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, "
                  f"min touchdown distance {_fmt(s['min_distance_m_min'])} m, mean final IoU {_fmt(s['iou_mean'])} (observed cells {_fmt(s['iou_observed_mean'])}), "
                  f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %, "
                  f"median reaction {_fmt(s['reaction_s_median'])} s")
@@ -329,13 +346,14 @@ class Progress:
             if row is not None:
                 self.running -= 1
                 self.done += 1
-                self.failed += not row["success"]
+                self.failed += row["success"] is False
             width = 30
             filled = int(width * self.done / self.total)
             text = (f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} done, "
                     f"{self.running} running, {self.failed} failed")
             if row is not None:
-                text += f"  last: {row['scenario']}#{row['seed']} {'ok' if row['success'] else 'FAILED'}"
+                outcome = "not exercised" if row.get("not_exercised") else "ok" if row["success"] else "FAILED"
+                text += f"  last: {row['scenario']}#{row['seed']} {outcome}"
             sys.stderr.write(("\r" + text + " " * 10) if self.tty else text + "\n")
             if self.tty and self.done == self.total:
                 sys.stderr.write("\n")
@@ -403,7 +421,7 @@ def main(argv=None):
     if args.compare:
         result["variants"] = compare(rows, variants)
         for label, s in result["variants"].items():
-            print(f"{label}: runs {s['runs']}, success "
+            print(f"{label}: runs {s['runs']}, not exercised {s['not_exercised']}, success "
                   f"{_fmt(None if s['success_rate'] is None else 100 * s['success_rate'], 1)} %, touchdown distance "
                   f"mean {_fmt(s['min_distance_m_mean'])} m, min {_fmt(s['min_distance_m_min'])} m, "
                   f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %")
@@ -417,4 +435,4 @@ def main(argv=None):
             print(f"run_scenarios: figure {path}")
     if args.out is None:
         shutil.rmtree(root, ignore_errors=True)
-    return 0 if all(r["success"] for r in rows) else 1
+    return 0 if all(r["success"] or r["not_exercised"] for r in rows) else 1
