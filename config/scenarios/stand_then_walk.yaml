@@ -1,10 +1,11 @@
 # A person who stands still, then walks onto the landing spot: as intruder_late.yaml the vehicle
 # takes over above a group of three standing people and its target lies a few metres aside; the
-# walker `waiter` stands 8 m north of those targets, in the camera's view for the 12 s of the
-# hover and the approach, until the mission monitor sends it onto the commander's active target
-# as the descent begins, at the speed that brings it there at touchdown (run_scenarios:
-# stand_then_walk, intrude_timing: touchdown; about 0.55 m/s). A person seen standing gives no
-# hint of where it will go; it enters the safety radius in the descent's last seconds.
+# walker `waiter` stands 13 m north-east of those targets, near the corner of the camera's view for
+# the 12 s of the hover and the approach, until the mission monitor sends it onto the commander's
+# active target as the descent begins, at the speed that brings it there at touchdown
+# (run_scenarios: stand_then_walk, intrude_timing: touchdown; about 0.9 m/s). A person seen
+# standing gives no hint of where it will go; it enters the safety radius in the descent's last
+# two seconds, when the sinking camera no longer sees the radius.
 # Format: README, section sim_world -> Scenario files.
 ground:
   seed: 16
@@ -15,8 +16,8 @@ people:
   - {name: bystander, position: [15.0, 2.0]}
 walkers:
   - name: waiter
-    position: [7.0, 18.0]
-    waypoints: [[7.0, 18.0]]
+    position: [16.5, 18.5]
+    waypoints: [[16.5, 18.5]]
     cyclic: false
     velocity: 1.0
 mission:
