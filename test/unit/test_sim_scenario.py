@@ -239,3 +239,18 @@ def test_a_mission_section_wins_and_an_empty_world_hovers(tmp_path):
     assert own.mission == {"engage_time": 5}
     assert load_scenario(write(tmp_path, "empty.yaml", "ground: {seed: 2}")).mission is None
     assert parse_mission(None).waypoints == []
+
+
+def test_an_sdf_world_survey_stays_on_its_ground_plane(tmp_path):
+    plane = ("<model name='ground_plane'><pose>10 0 0 0 0 0</pose><link name='l'><collision name='c'><geometry>"
+             "<plane><normal>0 0 1</normal><size>40 30</size></plane></geometry></collision></link></model>")
+    nurses = "".join(f"<model name='Nurse_{i}'><pose>{x} {y} 0 0 0 0</pose></model>"
+                     for i, (x, y) in enumerate([(-8, -13), (27, 12), (5, 0)]))
+    scenario = load_scenario(write(tmp_path, "w.world", SDF.format(plane + nurses)))
+    assert scenario.bounds == ((-10.0, -15.0), (30.0, 15.0))
+    box = survey_box([p.position for p in scenario.people], bounds=scenario.bounds)
+    assert box == ((-10.0, -15.0), (30.0, 15.0))   # the people's box + 5 m reaches past the plane on every side
+    assert all(_inside(p.position, box) for p in scenario.people)
+    assert all(_inside(w, box) for w in parse_mission(scenario.mission).waypoints)
+    # a world without a plane (an included terrain mesh): no extent, the margin alone
+    assert load_scenario(write(tmp_path, "m.world", SDF.format(nurses))).bounds is None

@@ -37,7 +37,7 @@ import yaml
 
 from safety_pipeline.sim.camera import StereoCamera
 from safety_pipeline.sim.mission import auto_survey
-from safety_pipeline.sim.sdf import load_sdf
+from safety_pipeline.sim.sdf import ground_extent, load_sdf
 from safety_pipeline.sim.spec import (DEFAULT_WEIGHTS, PEOPLE_DISTANCE, STANDING_RADIUS, WALKER_RADIUS,
                                       WALKER_VELOCITY, PersonSpec, Scenario, ScenarioError, finite,
                                       non_negative, positive)
@@ -53,7 +53,7 @@ def load_scenario(path):
         raise ScenarioError(f"{path}: no such file")
     if path.suffix in (".world", ".sdf"):
         people, warnings = load_sdf(path)
-        scenario = Scenario(source=path, people=people, warnings=warnings)
+        scenario = Scenario(source=path, people=people, warnings=warnings, bounds=ground_extent(path))
     elif path.suffix in (".yaml", ".yml"):
         scenario = _load_yaml(path)
     else:
@@ -176,6 +176,7 @@ def _load_yaml(path):
         if not world.is_file():
             raise ScenarioError(f"{path}: sdf: no such file {world}")
         scenario.people, scenario.warnings = load_sdf(world)
+        scenario.bounds = ground_extent(world)
     ground = _mapping(document.get("ground", {}), f"{path}: ground", ("seed", "extent"))
     scenario.ground_seed = _count(ground.get("seed", 0), f"{path}: ground.seed", 0)
     if "extent" in ground:

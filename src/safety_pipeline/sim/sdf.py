@@ -53,6 +53,23 @@ def load_sdf(path):
     return people, warnings
 
 
+def ground_extent(path):
+    """``((x0, y0), (x1, y1))``: the box of the world's ``<plane>`` geometries (their ``<size>``
+    about their model's pose, axis-aligned), or None when it has none (an included terrain mesh)."""
+    world = ElementTree.parse(path).getroot()
+    world = world if world.tag == "world" else world.find("world")
+    boxes = []
+    for model in world.findall("model"):
+        for size in model.findall("link/collision/geometry/plane/size") + model.findall("link/visual/geometry/plane/size"):
+            x, y, _ = _pose(model.find("pose"), f"{path}: <model name='{model.get('name')}'>")
+            w, h = _numbers(size, 2, f"{path}: <model name='{model.get('name')}'>/<plane>/<size>")[:2]
+            boxes.append(((x - w / 2, y - h / 2), (x + w / 2, y + h / 2)))
+    if not boxes:
+        return None
+    return (min(b[0][0] for b in boxes), min(b[0][1] for b in boxes)), \
+        (max(b[1][0] for b in boxes), max(b[1][1] for b in boxes))
+
+
 def _label_groups(people, links):
     """Walkers joined by <group> members (in either direction) share a group label."""
     label = {p.name: p.name for p in people if p.walking}
