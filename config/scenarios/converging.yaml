@@ -12,7 +12,7 @@ people:
   - {name: bystander_0, position: [36.0, 19.0]}
   - {name: bystander_1, position: [23.0, 1.0]}
 walkers:
-  - {name: runner, position: [70.0, 10.0], waypoints: [[30.0, 10.0]], cyclic: false, velocity: 0.8}
+  - {name: runner, position: [70.0, 10.0], waypoints: [[30.0, 10.0]], cyclic: false, velocity: 0.6}
   - {name: west_0, position: [6.0, 6.0], waypoints: [[26.5, 8.5]], cyclic: false, velocity: 1.1, start_time: 24.0}
   - {name: west_1, position: [5.0, 14.0], waypoints: [[26.3, 12.0]], cyclic: false, velocity: 1.2, start_time: 26.0}
   - {name: north_0, position: [22.0, 20.0], waypoints: [[28.0, 13.5]], cyclic: false, velocity: 0.7, start_time: 34.0}

@@ -153,6 +153,8 @@ def test_truncated_and_foreign_xml(tmp_path, worlds):
     ("walkers: [{position: [1, 2], waypoints: [[1, 1]], start_time: -1}]",
      "walkers[0].start_time: expected a number >= 0, got -1"),
     ("camera: {fov: 1}", "camera: unknown key 'fov'"),
+    ("people: [{position: [1, 2]}]\ncamera: {hfov: wide}", "camera.hfov: expected a positive number, got 'wide'"),
+    ("people: [{position: [1, 2]}]\ncamera: {width: 0}", "camera.width: expected an integer >= 1, got 0"),
     ("mission: [1, 2]", "mission: expected a mapping, got list"),
     ("sdf: missing.world", "sdf: no such file"),
 ])

@@ -67,7 +67,9 @@ def automatic_mission(scenario):
     """The mission of a scenario without one: :func:`~safety_pipeline.sim.mission.auto_survey` over
     every position and waypoint of its people, with the scenario's camera, on its ground."""
     points = [p.position for p in scenario.people] + [w for p in scenario.people for w in p.waypoints]
-    camera = StereoCamera(**{k: scenario.camera[k] for k in ("width", "height", "hfov") if k in scenario.camera})
+    default, where = StereoCamera(), f"{scenario.source}: camera"
+    width, height = (_count(scenario.camera.get(k, getattr(default, k)), f"{where}.{k}", 1) for k in ("width", "height"))
+    camera = StereoCamera(width, height, positive(scenario.camera.get("hfov", default.hfov), where + ".hfov"))
     return auto_survey(points, camera, scenario.bounds)
 
 
