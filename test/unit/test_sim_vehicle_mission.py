@@ -130,3 +130,26 @@ def test_engage_by_offboard_switch_loiters_first_and_hands_over_in_offboard():
     modes = [r[1] for r in flight.requests if r[0] == "mode"]
     assert modes[-2:] == ["AUTO.LOITER", "OFFBOARD"]
     assert flight.vehicle.mode == "OFFBOARD" and flight.vehicle.armed
+
+
+@pytest.mark.parametrize("yaw", [0.0, np.pi / 2], ids=["heading east", "heading north"])
+def test_the_automatic_survey_of_a_world_sees_all_its_people_then_engages(yaw):
+    from conftest import SHARED_DATA
+    from safety_pipeline.core.monitor import in_view
+    from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
+
+    scenario = load_scenario(SHARED_DATA / "worlds" / "baylands_bench_SP2.world")   # no mission of its own
+    flight = Flight(scenario.mission)
+    points = np.array([p.position for p in scenario.people] + [w for p in scenario.people for w in p.waypoints])
+    points = np.column_stack([points, np.full(len(points), 0.9)])
+    camera, seen = StereoCamera(), np.zeros(len(points), bool)
+    for tick in range(int(200.0 / 0.05)):
+        flight.tick()
+        x, y, z = flight.track[-1]
+        if tick % 5 == 0 and flight.plan.phase == "SURVEY":
+            seen |= in_view(points, optical_pose(vehicle_pose(x, y, z, yaw), (0.0, 0.0, 0.0)), camera.K,
+                            camera.width, camera.height)
+        if flight.plan.phase in (ENGAGE, HANDED_OVER):
+            break
+    assert flight.phases[:4] == ["TAKEOFF", "TRANSIT", "SURVEY", "HOVER"]   # one pass, then the engage
+    assert seen.all(), points[~seen]
