@@ -1,11 +1,11 @@
 # A person who stands still, then walks onto the landing spot: as intruder_late.yaml the vehicle
-# takes over above a group of three standing people and its target lies a few metres aside; the
-# walker `waiter` stands 13 m north-east of those targets, near the corner of the camera's view for
-# the 12 s of the hover and the approach, until the mission monitor sends it onto the commander's
-# active target as the descent begins, at the speed that brings it there at touchdown
-# (run_scenarios: stand_then_walk, intrude_timing: touchdown; about 0.9 m/s). A person seen
-# standing gives no hint of where it will go; it enters the safety radius in the descent's last
-# two seconds, when the sinking camera no longer sees the radius.
+# takes over above a group of three standing people and its target lies a few metres aside, west of
+# it; the walker `waiter` stands about 10 m north-east of those targets, in the camera's view through
+# the 12 s of the hover, until the mission monitor sends it onto the commander's active target as
+# the approach begins, at the speed that brings it there at touchdown (run_scenarios:
+# stand_then_walk, intrude_on: APPROACH, intrude_timing: touchdown; about 0.65 m/s). It starts
+# walking in view; the sinking camera's view shrinks faster than it walks, so it leaves the view
+# halfway down and enters the safety radius in the descent's last seconds, unseen.
 # Format: README, section sim_world -> Scenario files.
 ground:
   seed: 16
@@ -16,8 +16,8 @@ people:
   - {name: bystander, position: [15.0, 2.0]}
 walkers:
   - name: waiter
-    position: [16.5, 18.5]
-    waypoints: [[16.5, 18.5]]
+    position: [13.5, 17.5]
+    waypoints: [[13.5, 17.5]]
     cyclic: false
     velocity: 1.0
 mission:

@@ -23,10 +23,10 @@ scenarios:
   # People converging on the take-over point from outside the camera's view there; one paced to
   # reach it at touchdown.
   converging: {file: converging.yaml, max_duration: 120, args: {paced_walker: runner, paced_goal: "[30.0, 10.0]"}}
-  # A person seen standing still, then walking onto the target as the descent begins, timed to
+  # A person seen standing still, then walking onto the target as the approach begins, timed to
   # arrive at touchdown.
   stand_then_walk: {file: stand_then_walk.yaml, max_duration: 100,
-                    args: {intruder: waiter, intrude_on: DESCEND, intrude_timing: touchdown}}
+                    args: {intruder: waiter, intrude_on: APPROACH, intrude_timing: touchdown}}
   no_people: {file: no_people.yaml, max_duration: 90}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults: the map stops arriving during the descent -> abort, never land on a stale map.
