@@ -50,8 +50,8 @@ mission:
   home: [0.0, 0.0]
   takeoff_altitude: 10.0
   survey:
-    waypoints: [[10.0, 10.0], [30.0, 30.0], [20.0, 20.0]]
+    waypoints: [[20.0, 20.0]]
   survey_speed: 3.0
   survey_duration: 0.0
-  engage_time: 20.0
+  engage_time: 10.0
   engage: service
