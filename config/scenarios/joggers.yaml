@@ -1,4 +1,4 @@
-# Joggers: 10 runners (numpy default_rng(21)) at 2.2-3.0 m/s going back and forth along chords of a
+# Joggers: 8 runners (numpy default_rng(21)) at 2.2-3.0 m/s going back and forth along chords of a
 # 52 m circle around (20, 20) at random headings, so they cross the area in every direction; a few
 # standing people beside. The vehicle takes over above the circle's centre. A jogger covers the
 # safety radius in under a second and crosses the sinking camera's view in a few: the spot free
@@ -19,8 +19,6 @@ walkers:
   - {name: jogger_5, position: [21.5, 15.4], waypoints: [[-5.6, 25.9], [42.9, 7.1]], velocity: 2.20}
   - {name: jogger_6, position: [19.8, 33.6], waypoints: [[19.0, 46.0], [22.3, -5.9]], velocity: 2.69}
   - {name: jogger_7, position: [9.7, 33.0], waypoints: [[-0.4, 37.8], [46.7, 15.7]], velocity: 2.35}
-  - {name: jogger_8, position: [19.5, 17.3], waypoints: [[15.7, -5.6], [24.2, 45.7]], velocity: 2.51}
-  - {name: jogger_9, position: [29.7, 24.7], waypoints: [[35.2, 42.6], [20.0, -7.2]], velocity: 2.42}
 mission:
   home: [0.0, 0.0]
   takeoff_altitude: 10.0
