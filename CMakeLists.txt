@@ -102,6 +102,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/evaluator.test)
   # == end to end tests ==
   add_rostest(test/rostest/missions.test)
+  add_rostest(test/rostest/ray_campaign.test)
   add_rostest(test/rostest/walker_scenarios.test)
   # == point cloud generator tests ==
   add_rostest(test/rostest/point_cloud_generator.test)

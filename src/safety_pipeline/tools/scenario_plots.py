@@ -139,7 +139,8 @@ def mission_figure(row, path):
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{_label(row)}: {'success' if row['success'] else 'failure'}"
+    outcome = "not exercised" if row.get("not_exercised") else "success" if row["success"] else "failure"
+    ax.set_title(f"{_label(row)}: {outcome}"
                  f" (map: black unsafe, light green candidates, green target)", fontsize=8)
     ax.legend(fontsize=7, loc="best")
     t, iou, valid = _series(evaluation)
