@@ -7,7 +7,8 @@ runs' folders, that folder as a gzipped tar which the driver unpacks. A task who
 (its process killed, its node lost) is submitted once more, spread to another node where there
 is one, and its row says so (``attempts``, ``lost``); a second loss is a failed row with the
 reason, never a missing one. Ctrl-C cancels every task; the kernel sends a killed worker's
-roslaunch SIGINT (``PR_SET_PDEATHSIG``), and roslaunch shuts its nodes down.
+roslaunch SIGINT (``PR_SET_PDEATHSIG``), and roslaunch shuts its nodes down. A mission runs with the
+CPU priority and thread settings of a local run, not those Ray gives its workers.
 
 Every node needs the package set up at the same path as the driver (``make setup``) and its Ray
 started from ``source scripts/env.sh`` (config/ray/cluster.yaml does both).
@@ -67,11 +68,18 @@ def connect(address, timeout=CONNECT_TIMEOUT_S):
     return f"{len(alive)} node(s), {ray.cluster_resources().get('CPU', 0):g} CPUs"
 
 
-def _die_with_parent():
-    """preexec_fn of a mission's roslaunch: SIGINT when the process that started it dies."""
+def _mission_process():
+    """preexec_fn of a mission's roslaunch on a worker: SIGINT when the worker dies; SIGINT
+    unblocked (a Ray worker blocks it, and the signal mask survives exec: every node would then wait
+    out roslaunch's escalation to SIGTERM, 30 s and more, at the end of each mission); and the CPU
+    priority of a local run (Ray starts its workers at niceness 15)."""
     import ctypes
-    import signal
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGINT)  # 1: PR_SET_PDEATHSIG
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, 0)
+    except OSError:
+        pass  # not allowed to raise the priority: the mission runs at the worker's
 
 
 def _fly(run, name, real_time_factor, extra_args, keep):
@@ -79,9 +87,10 @@ def _fly(run, name, real_time_factor, extra_args, keep):
     import ray
     from safety_pipeline.tools.run_scenarios import run_mission
     node = {"node_id": ray.get_runtime_context().get_node_id(), "host": socket.gethostname(), "pid": os.getpid()}
+    os.environ.pop("OMP_NUM_THREADS", None)  # Ray's 1 for a task: the mission's nodes choose their own threads
     scratch = Path(tempfile.mkdtemp(prefix="ray_mission_"))
     try:
-        row = run_mission(run, scratch / name, real_time_factor, extra_args, preexec_fn=_die_with_parent)
+        row = run_mission(run, scratch / name, real_time_factor, extra_args, preexec_fn=_mission_process)
         archive = None
         if keep:
             buffer = io.BytesIO()
