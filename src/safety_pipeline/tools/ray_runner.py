@@ -25,7 +25,7 @@ from pathlib import Path
 
 CONNECT_TIMEOUT_S = 30.0
 RETRIES = 1  # resubmissions of a task whose worker died
-# Ray's switch for clusters beyond this machine; "0" binds every Ray process to the loopback.
+# Ray's switch for clusters beyond one host; "0" binds every Ray process to the loopback.
 LOOPBACK_ONLY = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 
@@ -34,8 +34,8 @@ class RayUnavailable(RuntimeError):
 
 
 def connect(address, timeout=CONNECT_TIMEOUT_S):
-    """``ray.init`` for ``local`` (a one-machine cluster started here, on the loopback only),
-    ``auto`` (the cluster this machine's ``ray start`` joined) or ``ray://host:port`` (Ray Client);
+    """``ray.init`` for ``local`` (a one-host cluster started here, on the loopback only),
+    ``auto`` (the cluster the local host's ``ray start`` joined) or ``ray://host:port`` (Ray Client);
     raises RayUnavailable within ``timeout`` s when it cannot. Call it from the main thread (Ray's
     driver shuts its cluster down when started from another)."""
     if address == "local":

@@ -399,7 +399,7 @@ def parse_args(argv):
     parser.add_argument("--compare", choices=sorted(COMPARISONS), help="run every mission once per variant")
     parser.add_argument("--out", type=Path, help="keep every run's folder (logs, summaries) here")
     parser.add_argument("--ray", nargs="?", const="auto", metavar="ADDRESS",
-                        help="run each mission as a task on a Ray cluster: auto (the cluster this machine joined, "
+                        help="run each mission as a task on a Ray cluster: auto (the cluster the local host joined, "
                              "the default), ray://HOST:10001, or local (start one here); --jobs is then unused")
     parser.add_argument("--cpus-per-mission", type=float, default=2.0,
                         help="Ray CPUs a mission takes (the detector and the renderer each want a core)")
