@@ -27,15 +27,17 @@ RAY_FIELDS = {"executor", "node", "attempts", "lost"}
 SCRATCH = "ray_mission_"  # the prefix of a Ray task's mission folder, in its roslaunch's command line
 
 
-def mission_processes():
-    """PIDs of roslaunch processes of Ray tasks' missions still running."""
+def mission_processes(launch_only=False):
+    """PIDs of the processes of Ray tasks' missions still running (roslaunch, the master and every
+    node name their mission's folder in their command line), or of their roslaunch only."""
     found = []
     for entry in Path("/proc").iterdir():
         try:
             command = (entry / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if any(b"roslaunch" in part for part in command[:2]) and any(SCRATCH.encode() in part for part in command):
+        if any(SCRATCH.encode() in part for part in command) and \
+                (not launch_only or any(b"roslaunch" in part for part in command[:2])):
             found.append(int(entry.name))
     return found
 
@@ -94,9 +96,10 @@ class RayCampaign(unittest.TestCase):
         killed = []
 
         def kill_the_worker():
-            if wait_until(mission_processes, 120):
+            if wait_until(lambda: mission_processes(launch_only=True), 120):
                 time.sleep(15.0)   # the mission is flying
-                worker = int(Path(f"/proc/{mission_processes()[0]}/stat").read_text().split()[3])  # roslaunch's parent
+                launch = mission_processes(launch_only=True)[0]
+                worker = int(Path(f"/proc/{launch}/stat").read_text().split()[3])  # roslaunch's parent
                 os.kill(worker, signal.SIGKILL)
                 killed.append(worker)
         threading.Thread(target=kill_the_worker, daemon=True).start()
@@ -106,16 +109,16 @@ class RayCampaign(unittest.TestCase):
         self.assertEqual(row["attempts"], 2, row)
         self.assertEqual(len(row["lost"]), 1, row)
         self.assertTrue(row["success"], row)
-        self.assertTrue(wait_until(lambda: not mission_processes(), 30), f"roslaunch left: {mission_processes()}")
+        self.assertTrue(wait_until(lambda: not mission_processes(), 30), f"mission processes left: {mission_processes()}")
 
-    def test_ctrl_c_cancels_and_leaves_no_roslaunch(self):
+    def test_ctrl_c_cancels_and_leaves_no_mission_process(self):
         driver = subprocess.Popen([sys.executable, SCRIPT, "--scenario", "no_people", "--seeds", "2", "--ray", "local"],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                   env=dict(os.environ, **{ray_runner.LOOPBACK_ONLY: "0"}))
         self.assertTrue(wait_until(mission_processes, 120), "no mission started")
         driver.send_signal(signal.SIGINT)
         driver.wait(60)
-        self.assertTrue(wait_until(lambda: not mission_processes(), 40), f"roslaunch left: {mission_processes()}")
+        self.assertTrue(wait_until(lambda: not mission_processes(), 40), f"mission processes left: {mission_processes()}")
 
     def test_unreachable_address_fails_before_any_mission(self):
         start = time.monotonic()

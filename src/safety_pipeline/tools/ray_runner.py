@@ -6,7 +6,8 @@ folder on its node, and returns the row, the node it ran on and, when the driver
 runs' folders, that folder as a gzipped tar which the driver unpacks. A task whose worker dies
 (its process killed, its node lost) is submitted once more, spread to another node where there
 is one, and its row says so (``attempts``, ``lost``); a second loss is a failed row with the
-reason, never a missing one. Ctrl-C cancels every task; the kernel sends a killed worker's
+reason, never a missing one. Ctrl-C cancels every task and waits for their missions to shut their
+nodes down; the kernel sends a killed worker's
 roslaunch SIGINT (``PR_SET_PDEATHSIG``), and roslaunch shuts its nodes down. A mission runs with the
 CPU priority and thread settings of a local run, not those Ray gives its workers.
 
@@ -25,6 +26,7 @@ from pathlib import Path
 
 CONNECT_TIMEOUT_S = 30.0
 RETRIES = 1  # resubmissions of a task whose worker died
+CANCEL_GRACE_S = 45.0  # s Ctrl-C waits for the cancelled missions to shut their nodes down
 # Ray's switch for clusters beyond one host; "0" binds every Ray process to the loopback.
 LOOPBACK_ONLY = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
@@ -140,7 +142,10 @@ def run_all(runs, names, root, real_time_factor, extra_args, cpus_per_mission, k
             rows[i] = row
             progress.update(row=row)
     except KeyboardInterrupt:
+        # Not force: the task is interrupted where it waits, and run_mission stops its roslaunch, which
+        # shuts its nodes down (a killed worker leaves them to the kernel's SIGINT to roslaunch alone).
         for ref in pending:
-            ray.cancel(ref, force=True)
+            ray.cancel(ref, force=False)
+        ray.wait(list(pending), num_returns=len(pending), timeout=CANCEL_GRACE_S)
         raise
     return rows

@@ -186,7 +186,8 @@ def run_mission(run, folder, real_time_factor, extra_args, preexec_fn=None):
             process.wait(limit)
         except subprocess.TimeoutExpired:
             reason = f"wall-clock limit of {limit:.0f} s exceeded"
-        _stop(process)
+        finally:   # also when interrupted (Ctrl-C, a cancelled Ray task): roslaunch shuts its nodes down
+            _stop(process)
     return make_row(run, _read_json(folder / "evaluation.json"), _read_json(folder / "monitor.json"),
                     reason, process.returncode, time.monotonic() - start, folder)
 
