@@ -3,7 +3,7 @@ import pytest
 
 from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, AUTO_LAND, DESCEND, HOLD, IDLE, LANDED, OFFBOARD,
                                               PREDICTED_INTRUSION, Command, FcuStatus, FsmConfig,
-                                              LandingStateMachine)
+                                              LandingStateMachine, descent_map_age)
 from safety_pipeline.core.tracking import paths_reach
 
 AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
@@ -22,8 +22,12 @@ class Harness:
 
     def __init__(self, **config):
         self.clock = Clock()
-        # The geometry of these tests was drawn with 1 m arrival tolerance.
-        self.fsm = LandingStateMachine(FsmConfig(**{"arrival_tolerance": 1.0, **config}), self.clock)
+        # The geometry of these tests was drawn with 1 m arrival tolerance; the descent pauses on an
+        # old map only in the tests of that pause (elsewhere a descent runs on its last map until
+        # map_timeout).
+        config = {"arrival_tolerance": 1.0, **config}
+        config.setdefault("max_descent_map_age", config.get("map_timeout", FsmConfig.map_timeout))
+        self.fsm = LandingStateMachine(FsmConfig(**config), self.clock)
         self.blocked = set()          # cells with an observed obstacle nearby
         self.unseen = set()           # cells not observed free within the radius (unknown nearby)
         self.fcu = AIR
@@ -370,6 +374,7 @@ def descending(**config):
     h = Harness(**config)
     h.engaged_in_offboard()
     h.pose = (5.0, 0.0, 10.0)
+    h.map()
     h.tick()
     h.tick(mode=AUTO_LAND if h.fsm.config.descent == "auto_land" else OFFBOARD)
     assert h.fsm.state == DESCEND
@@ -418,6 +423,44 @@ def test_unseen_target_is_never_chosen_for_approach():
     h.unseen.add((5, 0))
     h.engaged_in_offboard()
     assert h.fsm.target == (0.0, 6.0)
+
+
+def test_descent_map_age_is_the_time_an_unseen_walker_takes_from_the_safety_radius_to_the_target():
+    assert descent_map_age(2.0, 1.5) == pytest.approx(1.333, abs=1e-3)
+    assert FsmConfig().max_descent_map_age == pytest.approx(descent_map_age(2.0, 1.5))
+
+
+def test_a_map_older_than_max_descent_map_age_pauses_the_auto_land_descent_until_a_fresh_one():
+    h = descending(max_descent_map_age=0.5, map_timeout=3.0)
+    h.pose = (5.0, 0.0, 6.0)
+    h.map()
+    commands = h.run(0.45)
+    assert all(c.mode is None for c in commands) and h.fsm.state == DESCEND
+    h.pose = (5.0, 0.0, 5.8)
+    command = h.run(0.1)[-1]                         # 0.55 s old: hold 5.8 m in OFFBOARD
+    assert h.fsm.state == DESCEND and h.fsm.reason.startswith("descent paused: map 0.5")
+    assert command.setpoint == (5.0, 0.0, 5.8) and command.mode == OFFBOARD
+    h.pose = (5.0, 0.0, 5.7)                         # the vehicle still sinking as the switch takes effect
+    commands = h.run(1.0, mode=OFFBOARD)
+    assert all(c.setpoint == (5.0, 0.0, 5.8) and c.mode is None for c in commands)
+    h.map()                                          # a fresh map: AUTO.LAND again at once
+    command = h.tick()
+    assert h.fsm.state == DESCEND and h.fsm.reason == "descent resumed" and command.mode == AUTO_LAND
+    h.run(3.1)                                       # no map past map_timeout: the pause ends in an abort
+    assert h.fsm.state == ABORT and h.fsm.reason == "map stale during descent"
+
+
+def test_a_paused_offboard_descent_resumes_from_the_altitude_it_held():
+    h = descending(descent="offboard", descent_rate=2.0, max_descent_map_age=0.5)
+    h.map()
+    command = h.run(0.5)[-1]
+    assert command.setpoint[2] == pytest.approx(9.0, abs=0.11)
+    paused = h.run(1.0)
+    assert {c.setpoint[2] for c in paused[1:]} == {h.pose[2]}   # holds where the vehicle was
+    h.pose = (5.0, 0.0, 9.0)
+    h.map()
+    command = h.run(0.5)[-1]                         # down from 9 m, not from where the clock says
+    assert command.setpoint[2] == pytest.approx(8.0, abs=0.11) and h.fsm.state == DESCEND
 
 
 def test_offboard_descent_ramps_the_setpoint_down():

@@ -62,6 +62,14 @@ class FsmConfig:
     engage_on_offboard: bool = True
     auto_engage: bool = False
     max_target_distance: float = 100.0   # m, horizontal, vehicle to target
+    max_descent_map_age: float = 2.0 / 1.5   # s, descent_map_age(safety_dist 2 m, walking_speed 1.5 m/s)
+
+
+def descent_map_age(safety_dist, walking_speed):
+    """The oldest map (s since its newest observation) on which a descent may go on: the time a
+    person walking at ``walking_speed``, unseen since that observation, takes from the safety
+    radius to the target. On an older map such a person may already stand on the target."""
+    return safety_dist / walking_speed
 
 
 @dataclass(frozen=True)
@@ -106,7 +114,9 @@ class LandingStateMachine:
         self.requested_at = {}       # mode -> clock time of the machine's latest request for it
         self.link_down = False       # the FCU link is lost while engaged
         self.link_back_at = None     # clock time the link came back after such a loss
-        self.descent_start = None
+        self.descent_z = None         # the offboard descent's altitude setpoint
+        self.descent_tick = None      # clock time descent_z was last lowered
+        self.pause_z = None           # altitude held while the descent is paused on an old map
 
     # ------------------------------------------------------------------ inputs
     def on_map(self, targets, is_free, unobstructed, observed_at=None):
@@ -215,9 +225,19 @@ class LandingStateMachine:
         now = self.clock()
         if self.paths_reach is not None and self.paths_reach(self.target, now, now + self.touchdown_in(pose[2])):
             return self._to_abort(pose, PREDICTED_INTRUSION)
+        elapsed, self.descent_tick = now - self.descent_tick, now
+        age = now - self.last_observation_time
+        if age > self.config.max_descent_map_age:
+            if self.pause_z is None:
+                self.pause_z = pose[2]
+                self.reason = f"descent paused: map {age:.2f} s old (max_descent_map_age " \
+                              f"{self.config.max_descent_map_age:.2f} s)"
+            return self._offboard((self.target[0], self.target[1], self.pause_z))
+        if self.pause_z is not None:
+            self.pause_z, self.reason = None, "descent resumed"
         if self.config.descent == "offboard":
-            z = max(0.0, self.config.approach_altitude - self.config.descent_rate * (now - self.descent_start))
-            return self._offboard((self.target[0], self.target[1], z))
+            self.descent_z = max(0.0, self.descent_z - self.config.descent_rate * elapsed)
+            return self._offboard((self.target[0], self.target[1], self.descent_z))
         # The stream goes on during AUTO.LAND so that an abort can switch back to OFFBOARD at once.
         return self._request((self.target[0], self.target[1], pose[2]), AUTO_LAND, wait_for_stream=False)
 
@@ -246,7 +266,7 @@ class LandingStateMachine:
             if state == HOLD:
                 self.hold_point = None
             if state == DESCEND:
-                self.descent_start = self.clock()
+                self.descent_z, self.descent_tick, self.pause_z = self.config.approach_altitude, self.clock(), None
             if state in (IDLE, LANDED):
                 self._expect(None)
 

@@ -26,7 +26,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.core import landing, tracking
-from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine
+from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine, descent_map_age
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
@@ -100,7 +100,9 @@ class LandingCommander:
             request_interval=get_param("request_interval", 1.0, float, *positive),
             engage_on_offboard=get_param("engage_on_offboard", True, bool),
             auto_engage=get_param("auto_engage", False, bool),
-            max_target_distance=get_param("max_target_distance", 100.0, float, *positive))
+            max_target_distance=get_param("max_target_distance", 100.0, float, *positive),
+            max_descent_map_age=descent_map_age(self.search_config.safety_dist,
+                                                get_param("walking_speed", 1.5, float, *positive)))
         self.max_stamp_lead = get_param("max_stamp_lead", 0.5, float, *nonneg)
         self.max_stamp_age = get_param("max_stamp_age", 60.0, float, *positive)
         self.land_to_base = get_param("land_to_base", False, bool)
