@@ -11,7 +11,7 @@
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
   <arg name="selection_margin" default="0.5" doc="m beyond safety_dist the commander's new targets must be free (hysteresis)"/>
-  <arg name="predict" default="false" doc="true: people_tracker runs and the commander avoids the people's predicted paths"/>
+  <arg name="predict" default="true" doc="true: people_tracker runs and the commander avoids the people's predicted paths (recommended) / false: the paper's commander (reproduction mode)"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
   <arg name="max_duration" default="300.0" doc="s of sim time after which the mission ends (timeout)"/>

@@ -15,7 +15,7 @@
   <arg name="point_cloud_generator" default="$(arg pipeline)"/>
   <arg name="landing_commander" default="$(arg pipeline)"/>
   <arg name="temporal_octomap" default="$(arg pipeline)"/>
-  <arg name="method" default="paper" doc="the commander's method: paper | predict (people_tracker + predicted paths)"/>
+  <arg name="method" default="predict" doc="the commander's method: predict (people_tracker + predicted paths, recommended) | paper (reproduction mode)"/>
   <arg name="engage_on_offboard" default="false" doc="commander engaged by the switch to OFFBOARD (mission engage: offboard)"/>
   <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
   <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius"/>

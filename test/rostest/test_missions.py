@@ -13,7 +13,9 @@ run_mission (mission.launch, its own ROS master and UDP ports, sim time), one af
 - the detector killed when the commander engages: roslaunch respawns it, it publishes again, the
   commander never descends on the map that only expires meanwhile, and the mission lands safely;
 - the MAVLink bridge stopped for 3 s during the approach: the commander sees the link lost, the
-  vehicle's failsafe loiters, the commander resumes when the link is back and lands safely.
+  vehicle's failsafe loiters, the commander resumes when the link is back and lands safely;
+- the camera at 0.6 Hz: the map's newest observation gets older than the descent may go on with,
+  the commander pauses the descent on such maps and still lands safely.
 """
 import dataclasses
 import tempfile
@@ -114,6 +116,12 @@ class Missions(unittest.TestCase):
         # the commander carried on after the link came back: it descended after the cut
         after = [s["state"] for s in monitor["commander_states"] if s["t"] >= fault["time"]]
         self.assertIn("DESCEND", after, monitor["commander_states"])
+    def test_6_slow_camera_pauses_the_descent(self):
+        row = self.fly("fault_slow_camera")
+        self.assert_safe_landing(row)
+        states = rs._read_json(Path(row["folder"]) / "monitor.json")["commander_states"]
+        paused = [s for s in states if s["state"] == "DESCEND" and s["reason"].startswith("descent paused")]
+        self.assertTrue(paused, states)
 
 if __name__ == "__main__":
     rostest.rosrun("safety_pipeline", "missions", Missions)

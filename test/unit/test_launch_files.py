@@ -1,7 +1,7 @@
 """What the launch files bring up, read by roslaunch itself (--nodes, --dump-params; no master):
 safety_pipeline.launch is the flight pipeline and nothing of the simulator, writes no
-/use_sim_time unless asked, and runs prediction by default; sim.launch passes its vehicle args
-through."""
+/use_sim_time unless asked; every launch with the commander runs prediction by default; sim.launch
+passes its vehicle args through."""
 import subprocess
 
 import pytest
@@ -59,7 +59,8 @@ def test_bridge_launch_takes_the_fcu_url():
 
 def test_sim_launch_passes_the_vehicle_args_through():
     args = ("world:=false", "mission:=false", "pipeline:=true", "bridge:=false", "emulator:=false")
-    assert nodes("sim.launch", *args) == {"/point_cloud_generator", "/temporal_octomap", "/landing_commander"}
+    assert nodes("sim.launch", *args) == {"/point_cloud_generator", "/temporal_octomap", "/people_tracker",
+                                         "/landing_commander"}
     assert "/use_sim_time" not in params("sim.launch", *args)
     assert params("sim.launch")["/use_sim_time"] is True
 
@@ -67,6 +68,15 @@ def test_sim_launch_passes_the_vehicle_args_through():
 def test_rviz_launch_adds_rviz_and_takes_the_pipeline_args():
     assert nodes("safety_pipeline_rviz.launch", "method:=paper") == PIPELINE - {"/people_tracker"} | {"/rviz"}
     assert params("safety_pipeline_rviz.launch", "safety_dist:=3")["/landing_commander/safety_dist"] == 3
+
+
+@pytest.mark.parametrize("launch, args", [
+    ("safety_pipeline.launch", ()), ("safety_pipeline_rviz.launch", ("rviz:=false",)), ("sim.launch", ("pipeline:=true",)),
+    ("mission.launch", ()),
+])
+def test_every_launch_with_the_commander_runs_prediction_by_default(launch, args):
+    assert "/people_tracker" in nodes(launch, *args)
+    assert params(launch, *args)["/landing_commander/predict"] is True
 
 
 @pytest.mark.parametrize("predict", [False, True])

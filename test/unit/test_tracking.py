@@ -412,9 +412,9 @@ def test_launch_args_default_to_the_yaml_values():
         assert defaults[name] == getattr(config, name), name
 
 
-def test_compare_predict_runs_both_commanders_and_reports_each():
-    variants = rs.COMPARISONS["predict"]
-    assert variants == [("paper", {"predict": "false"}), ("predict", {"predict": "true"})]
+def test_compare_paper_runs_both_commanders_and_reports_each():
+    variants = rs.parse_args(["--compare", "paper"]).compare
+    assert variants == [("predict", {"predict": "true"}), ("paper", {"predict": "false"})]
     rows = [{"variant": v, "success": ok, "min_distance_m": d, "iou_final": 0.5, "valid_percentage": p,
              "reaction_s": None} for v, ok, d, p in
             (("paper", False, 1.0, 90.0), ("paper", True, 3.0, 92.0), ("predict", True, 4.0, 91.5))]
@@ -422,3 +422,11 @@ def test_compare_predict_runs_both_commanders_and_reports_each():
     assert summary["paper"]["runs"] == 2 and summary["paper"]["success_rate"] == 0.5
     assert summary["paper"]["min_distance_m_mean"] == 2.0 and summary["paper"]["valid_percentage_mean"] == 91.0
     assert summary["predict"]["success_rate"] == 1.0 and summary["predict"]["min_distance_m_mean"] == 4.0
+
+
+def test_compare_any_mission_arg_over_its_values():
+    assert rs.parse_args(["--compare", "selection=nearest,score"]).compare == [
+        ("selection=nearest", {"selection": "nearest"}), ("selection=score", {"selection": "score"})]
+    for bad in ("selection", "selection=nearest", "=a,b", "selection=a,a", "predict"):
+        with pytest.raises(SystemExit):
+            rs.parse_args(["--compare", bad])

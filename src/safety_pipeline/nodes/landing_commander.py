@@ -223,7 +223,8 @@ class LandingCommander:
             return
         self.tracks_msg = (msg.header.stamp, arrays)
         stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
-        radius = self.search_config.safety_dist
+        # The body around the mean path, as the predicted cells mark it, plus the safety radius.
+        radius = self.search_config.safety_dist + self.person_radius
 
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:

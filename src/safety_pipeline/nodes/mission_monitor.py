@@ -88,7 +88,7 @@ class MissionMonitor:
         self.timings = ModuleTimings()
         self.intrusion = Intrusion(walker, trigger, radius) if walker else None
         self.targets = None
-        self.states = []         # (t, state, reason) on every change of the commander's state
+        self.states = []         # (t, state, reason) on every change of the commander's state or reason
         self.mission_status = []
         self.done = False
         self.grid = None         # (array, GridMeta) of the last occupancy_output before the descent
@@ -163,7 +163,7 @@ class MissionMonitor:
     def on_commander(self, msg):
         if self.fault and self.fault_time is None and msg.state in FAULTS[self.fault]:
             self.inject_fault()
-        if not self.states or self.states[-1][1] != msg.state:
+        if not self.states or self.states[-1][1:] != (msg.state, msg.reason):
             self.states.append((rospy.get_time(), msg.state, msg.reason))
         targets = self.targets
         if targets is not None and targets.header.stamp == msg.header.stamp:

@@ -196,4 +196,3 @@ def _load_yaml(path):
     return scenario
 
 
-CAMERA_KEYS = ("width", "height", "hfov", "baseline", "camera_rate", "mount_xyz")

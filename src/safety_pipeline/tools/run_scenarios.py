@@ -38,13 +38,24 @@ import yaml
 PACKAGE = Path(__file__).resolve().parents[3]
 SUITES = PACKAGE / "config" / "scenarios" / "suites.yaml"
 MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
-# Comparisons: label -> [(variant label, extra mission.launch args)]; every run of the selection
-# is repeated for each variant (``--compare NAME``).
-COMPARISONS = {
-    # The paper's commander against the one that also avoids the tracked people's predicted paths
-    # (README: people_tracker).
-    "predict": [("paper", {"predict": "false"}), ("predict", {"predict": "true"})],
-}
+# The paper's commander (method:=paper) against the default, which also avoids the tracked
+# people's predicted paths (``--compare paper``; README: people_tracker).
+PAPER_COMPARISON = [("predict", {"predict": "true"}), ("paper", {"predict": "false"})]
+
+
+def comparison(text):
+    """``--compare`` -> [(variant label, extra mission.launch args)]: ``paper`` or ``NAME=V1,V2[,...]``
+    (a mission.launch arg and two or more values); every run of the selection is repeated per variant."""
+    if text == "paper":
+        return PAPER_COMPARISON
+    name, equals, values = text.partition("=")
+    values = [v for v in values.split(",") if v]
+    if not equals or not name or len(values) < 2 or len(set(values)) < len(values):
+        raise argparse.ArgumentTypeError(f"{text!r}: give paper or NAME=V1,V2 (a mission.launch arg and two "
+                                         "or more distinct values)")
+    return [(f"{name}={v}", {name: v}) for v in values]
+
+
 STARTUP_S = 60.0   # wall s allowed for the launch to come up, on top of the mission's own limit
 
 
@@ -397,7 +408,9 @@ def parse_args(argv):
     parser.add_argument("--real-time-factor", type=float, default=1.0, help="sim s per wall s of every mission")
     parser.add_argument("--arg", action="append", default=[], metavar="NAME:=VALUE",
                         help="extra mission.launch arg for every run (repeatable)")
-    parser.add_argument("--compare", choices=sorted(COMPARISONS), help="run every mission once per variant")
+    parser.add_argument("--compare", type=comparison, metavar="paper|NAME=V1,V2",
+                        help="run every mission once per variant: paper (the paper's commander against the "
+                             "default) or a mission.launch arg's values")
     parser.add_argument("--out", type=Path, help="keep every run's folder (logs, summaries) here")
     parser.add_argument("--ray", nargs="?", const="auto", metavar="ADDRESS",
                         help="run each mission as a task on a Ray cluster: auto (the cluster the local host joined, "
@@ -415,7 +428,7 @@ def parse_args(argv):
 def main(argv=None):
     args = parse_args(argv)
     scenarios = resolve(args.scenario, args.suite, load_catalogue())
-    variants = COMPARISONS[args.compare] if args.compare else [("", {})]
+    variants = args.compare or [("", {})]
     runs = [Run(s, seed, label, dict(extra)) for s in scenarios for seed in range(args.seeds)
             for label, extra in variants]
     extra = dict(a.split(":=", 1) for a in args.arg)
