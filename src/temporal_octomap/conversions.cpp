@@ -58,7 +58,7 @@ std::vector<octomap::point3d> cloudToPoints(const sensor_msgs::PointCloud2& clou
   }
   if (static_cast<bool>(cloud.is_bigendian) != hostIsBigEndian()) {
     throw std::invalid_argument("cloud is_bigendian = " + std::to_string(cloud.is_bigendian) +
-                                " differs from this machine's byte order");
+                                " differs from the host's byte order");
   }
   std::vector<octomap::point3d> points;
   points.reserve(static_cast<size_t>(cloud.width) * cloud.height);

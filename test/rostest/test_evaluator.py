@@ -171,7 +171,7 @@ class TestEvaluator(unittest.TestCase):
         rotated.info.origin.orientation.z, rotated.info.origin.orientation.w = math.sin(0.3), math.cos(0.3)
         other_frame = conversions.array_to_grid(np.full((10, 10), 100, np.int8), GridMeta(1.0, -5.0, -5.0, "odom"))
         # One at a time: the node's map queue holds 2, so maps sent back to back may be dropped
-        # unread on a loaded machine (CI saw the first one go so).
+        # unread on a loaded host.
         world = self.world
         for grid, text in ((bad_grid, "dropped map on /occupancy_output: grid data length 97"),
                            (rotated, "dropped map on /occupancy_output: grid origin is rotated"),

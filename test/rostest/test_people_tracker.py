@@ -164,8 +164,8 @@ class TestPeopleTracker(unittest.TestCase):
         coasting = across_border(VIEW_MARGIN, 2 * VIEW_MARGIN, HEIGHT, 0.0)   # tracked, then out of view
         centre = T_MAP_OPTICAL[:2, 3]
         self.source.info_pub = rospy.Publisher("/stereo/left/camera_info", CameraInfo, queue_size=2)
-        # The people appear once the node has the camera's view (in CI the subscription once came
-        # up after the tracks were born, and the border person's track did not coast).
+        # The people appear once the node has the camera's view (on a loaded host the subscription
+        # can come up after the tracks were born, and the border person's track would not coast).
         wait_for(lambda: self.source.info_pub.get_num_connections() > 0, 10.0, "the tracker's camera_info subscription")
         rospy.sleep(0.5)
         self.source.fixed = np.array([outer, coasting, centre])
@@ -174,8 +174,8 @@ class TestPeopleTracker(unittest.TestCase):
                  "tracks of the people in view")
         # A walker's track may have taken over a standing person's detections, with the walker's
         # velocity: after 1 s it can still be 0.4 m/s (core Tracker, offline), enough to carry the
-        # border person's prediction back into view (it has +-0.5 m of room) before max_age; probably
-        # what failed a session-11 CI run. After 3 s it is below 0.1 m/s.
+        # border person's prediction back into view (it has +-0.5 m of room) before max_age. After 3 s
+        # it is below 0.1 m/s.
         rospy.sleep(3.0)
         self.assertEqual(near(self.tracks[-1], outer), [], "a person in the border band is tracked")
         coasting_id = near(self.tracks[-1], coasting)

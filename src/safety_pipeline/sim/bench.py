@@ -1,4 +1,4 @@
-"""bench_sim: the simulator's speed figures against the targets of the simulator issue.
+"""bench_sim: the simulator's speed figures against their targets (docs/simulator.md).
 
 Runs pinned to one CPU core with OpenCV single-threaded and prints one line per figure: wall
 median and 95th percentile (and the CPU-time median, which a busy machine inflates less) of the

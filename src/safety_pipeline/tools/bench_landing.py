@@ -1,4 +1,4 @@
-"""bench_landing: the landing-zone search figures of issue 3 (see README, landing_commander).
+"""bench_landing: the landing-zone search figures against their targets (docs/nodes/landing_commander.md).
 
 1. random grids (2 % occupied) 64x80, 300x300, 1000x1000, 3000x3000 at 1 m and 0.25 m with a
    2 m safety radius: median ms of the stride-1 search (safety map + candidate extraction) and

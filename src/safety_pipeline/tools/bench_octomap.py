@@ -1,4 +1,4 @@
-"""bench_octomap: the temporal octomap figures of issue 4 (see README, temporal_octomap).
+"""bench_octomap: the temporal octomap figures against their targets (docs/nodes/temporal_octomap.md).
 
 Runs the C++ benchmark ``bench_temporal_octomap`` built with the package (the core class is
 C++): survey median ms of footprint + insert + expire + project per frame, the 10-minute soak's

@@ -1,4 +1,4 @@
-"""bench_tracking: the people tracker figures of issue 8 (see README, people_tracker).
+"""bench_tracking: the people tracker figures against their targets (docs/nodes/people_tracker.md).
 
 1. tracker step for 50 people (median and 95th percentile ms over the steps, one core): 50
    people walking at 0.9 m/s in a 40 m x 40 m square, detections at 10 Hz with noise, misses,
