@@ -32,30 +32,30 @@ catkin_package(
 
 # ---- Python nodes and tools: one catkin_install_python block per component.
 catkin_install_python(PROGRAMS scripts/message_validator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == landing commander (Python) ==
+# landing commander (Python)
 catkin_install_python(PROGRAMS scripts/landing_commander scripts/bench_landing scripts/evaluate_bag
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == rviz views ==
+# rviz views
 catkin_install_python(PROGRAMS scripts/rviz_check DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == simulator (Python) ==
+# simulator (Python)
 catkin_install_python(PROGRAMS scripts/sim_world scripts/bench_sim DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/vehicle_emulator scripts/mavros_bridge scripts/mission_driver
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == evaluator (Python) ==
+# evaluator (Python)
 catkin_install_python(PROGRAMS scripts/evaluator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == end to end (Python) ==
+# end to end (Python)
 catkin_install_python(PROGRAMS scripts/mission_monitor scripts/run_scenarios
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == point cloud generator (Python) ==
+# point cloud generator (Python)
 catkin_install_python(PROGRAMS scripts/point_cloud_generator scripts/train_detector scripts/eval_detector
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY models DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-# == people tracker (Python) ==
+# people tracker (Python)
 catkin_install_python(PROGRAMS scripts/people_tracker scripts/bench_tracking
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == real stack (Python): the vehicle pose in tf, the camera mount ==
+# real stack (Python): the vehicle pose in tf, the camera mount
 catkin_install_python(PROGRAMS scripts/pose_tf scripts/static_transform DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# == temporal octomap (C++) ==
+# temporal octomap (C++)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-O2)
@@ -80,7 +80,7 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/rostest/message_validator.test)
-  # == landing commander tests ==
+  # landing commander tests
   add_rostest(test/rostest/landing_commander.test)
   # The shared bags lie beside the checkout (../shared/data); the package folder in the workspace
   # links to the checkout's files, so the real path of package.xml finds it.
@@ -90,33 +90,33 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/hostile_commander.test)
   add_rostest(test/rostest/landing_commander_authors.test)
   add_rostest(test/rostest/landing_commander_home.test)
-  # == rviz views tests ==
+  # rviz views tests
   add_rostest(test/rostest/rviz_views.test)
-  # == simulator tests ==
+  # simulator tests
   add_rostest(test/rostest/sim_world.test)
   add_rostest(test/rostest/sim_vehicle.test)
   add_rostest(test/rostest/sim_vehicle_mission.test)
   add_rostest(test/rostest/mavros_bridge_hostile.test)
   add_rostest(test/rostest/mavros_bridge_signed.test)
-  # == evaluator tests ==
+  # evaluator tests
   add_rostest(test/rostest/evaluator.test)
-  # == end to end tests ==
+  # end to end tests
   add_rostest(test/rostest/missions.test)
   add_rostest(test/rostest/ray_campaign.test)
   add_rostest(test/rostest/walker_scenarios.test)
-  # == point cloud generator tests ==
+  # point cloud generator tests
   add_rostest(test/rostest/point_cloud_generator.test)
-  # == people tracker tests ==
+  # people tracker tests
   add_rostest(test/rostest/people_tracker.test)
   add_rostest(test/rostest/landing_commander_predict.test)
-  # == temporal octomap tests ==
+  # temporal octomap tests
   catkin_add_gtest(test_temporal_octomap test/gtest/test_temporal_octomap.cpp test/gtest/test_temporal_octomap_conversions.cpp)
   target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
   add_rostest(test/rostest/temporal_octomap.test)
   add_rostest(test/rostest/temporal_octomap_sim_time.test)
   add_rostest(test/rostest/temporal_octomap_real_stack.test)
   add_rostest(test/rostest/hostile_perception.test)
-  # == real stack tests ==
+  # real stack tests
   add_rostest(test/rostest/pose_tf.test)
   add_rostest(test/rostest/real_stack.test)
   add_rostest(test/rostest/real_stack.test ARGS camera_convention:=body)
