@@ -16,7 +16,7 @@ unit: setup
 lint:
 	@$(IN_ENV) catkin_lint -W1 --strict . compat/*/
 
-# The README's first command: one headless SP2 mission with the whole pipeline (RVIZ=1: with rviz).
+# The README's quick start: one headless SP2 mission with the whole pipeline (RVIZ=1: with rviz).
 DEMO_RTF ?= 1.0
 demo: setup
 	@$(IN_ENV) python scripts/run_scenarios --suite demo --real-time-factor $(DEMO_RTF) --out artifacts/demo/run \

@@ -2,7 +2,7 @@
 # (`wander`, seeded per walker or group) in a 36 m square at 0.8-1.4 m/s: 22 alone, 6 pairs and 2
 # groups of three (members share their waypoints and walk together). The vehicle takes over above
 # the plaza's centre; any free spot there is crossed within seconds by someone.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 40
 walkers:

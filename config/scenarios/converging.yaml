@@ -6,7 +6,7 @@
 # the sinking camera's view shrinks, so the camera does not see it during the descent. Three more
 # stand beside the survey's line (west_0 and west_1 in its view, north_0 just outside it) and start
 # walking (start_time) towards points 3.5-4 m around the take-over point, where they stop and watch.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 30
 people:

@@ -2,7 +2,7 @@
 # and 38 m at 1.25-1.75 m/s in a band y = 12-28 m, the vehicle taking over above its middle; the
 # ground on either side of the band is free but for a few standing people. The paper's failed
 # experiment (#6) blamed people moving; here the nearest free cells are gaps of the stream.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 8
 people:

@@ -3,7 +3,7 @@
 # 38 m, a 14 m band about twice as dense as crossing_crowd's, the vehicle taking over above its
 # middle; the ground on either side is free but for five standing people. Gaps in the stream are
 # the nearest free cells, and they close as people walk on.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 11
 people:

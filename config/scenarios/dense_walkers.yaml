@@ -1,6 +1,6 @@
 # A dense walking crowd: 30 social-force walkers (numpy default_rng(3)) going back and forth between
 # random points of a 34 m x 34 m square at 0.7-1.4 m/s, among 6 standing people.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 3
 people:

@@ -5,7 +5,7 @@
 # touches down, whichever target the commander lands on: 0.8-1.2 m/s, faster than the sinking
 # camera's view shrinks (0.7 m/s x 1.09), so the camera does not see it during the descent. The
 # paper's commander cannot know it is coming; one that tracked it during the survey can.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 12
 people:

@@ -2,7 +2,7 @@
 # a few metres aside; the walker `intruder` stands still (its only waypoint is where it stands)
 # until the mission monitor sends it onto the commander's active target (run_scenarios:
 # intruder_approach / intruder_descent; reaction_s measured there).
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 6
 people:

@@ -4,7 +4,7 @@
 # that brings it there as the vehicle touches down (run_scenarios: intruder_late,
 # intrude_timing:=touchdown; 0.3-0.7 m/s here). It enters the safety radius in the last seconds of
 # the descent, below 3 m, when the sinking camera no longer sees the whole radius.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 6
 people:

@@ -3,7 +3,7 @@
 # standing people beside. The vehicle takes over above the circle's centre. A jogger covers the
 # safety radius in under a second and crosses the sinking camera's view in a few: the spot free
 # when the descent begins is not free at touchdown unless the commander allows for where they run.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 21
 people:

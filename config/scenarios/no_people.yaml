@@ -1,5 +1,5 @@
 # No people at all: the commander lands at the first safe spot it sees.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 4
 mission:

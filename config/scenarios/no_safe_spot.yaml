@@ -1,7 +1,7 @@
 # No safe spot: 256 standing people on a 2 m lattice over 32 m x 32 m around home (every ground
 # point within 1.42 m of someone, so nothing is 2 m clear). The camera at 10 m sees only the
 # crowd: the vehicle must hold and never land (run_scenarios: expect hold).
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 5
 people:

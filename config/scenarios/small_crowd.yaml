@@ -1,5 +1,5 @@
 # A small self-contained crowd (no Gazebo world needed): 8 standing people, 4 walkers (two of
-# them walking as a group). Format: README, section sim_world -> Scenario files.
+# them walking as a group). Format: docs/simulator.md, Scenario files.
 ground:
   seed: 11
 people:

@@ -1,6 +1,6 @@
 # The authors' SP0 world: 56 standing people (Gazebo models Nurse*) read from the shared data
 # beside the checkout. Mission as in their runs: take-off to ~10 m, survey over the crowd,
-# then the landing commander. Format: README, section sim_world -> Scenario files.
+# then the landing commander. Format: docs/simulator.md, Scenario files.
 sdf: ../../../shared/data/worlds/baylands_bench_SP0.world
 ground:
   seed: 0

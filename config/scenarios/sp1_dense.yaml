@@ -1,7 +1,7 @@
 # SP1-like: a dense static crowd (the authors' SP1 world is not in the shared data): 61 standing
 # people in 8 clusters of 6-10 (normal, sigma 1.6 m, numpy default_rng(1)) over 30 m x 25 m, with
 # free ground between the clusters. Mission as in the authors' runs: take-off to 10 m, survey over
-# the crowd, then the landing commander. Format: README, section sim_world -> Scenario files.
+# the crowd, then the landing commander. Format: docs/simulator.md, Scenario files.
 ground:
   seed: 1
 people:

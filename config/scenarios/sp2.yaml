@@ -1,6 +1,6 @@
 # The authors' SP2 world: 15 standing people and 5 social-force walkers (Gazebo actors with
 # libPedestrianSFMPlugin), read from the shared data beside the checkout.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 sdf: ../../../shared/data/worlds/baylands_bench_SP2.world
 ground:
   seed: 2

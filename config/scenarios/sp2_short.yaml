@@ -1,6 +1,6 @@
 # The authors' SP2 world (shared data) with a short survey: a few seconds over the crowd before
 # the commander takes over (few observations); also the demo mission (make demo).
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 sdf: ../../../shared/data/worlds/baylands_bench_SP2.world
 ground:
   seed: 2

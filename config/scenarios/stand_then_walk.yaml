@@ -6,7 +6,7 @@
 # stand_then_walk, intrude_on: APPROACH, intrude_timing: touchdown; about 0.65 m/s). It starts
 # walking in view; the sinking camera's view shrinks faster than it walks, so it leaves the view
 # halfway down and enters the safety radius in the descent's last seconds, unseen.
-# Format: README, section sim_world -> Scenario files.
+# Format: docs/simulator.md, Scenario files.
 ground:
   seed: 16
 people:

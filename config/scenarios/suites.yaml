@@ -1,4 +1,4 @@
-# Scenarios of run_scenarios and make demo (README: run_scenarios). Per scenario: file (relative to
+# Scenarios of run_scenarios and make demo (docs/simulator.md). Per scenario: file (relative to
 # this folder), expect (land: success = landed >= the safety radius from everyone; hold: success =
 # never landed before max_duration), max_duration (s of sim time), args (extra mission.launch args).
 scenarios:

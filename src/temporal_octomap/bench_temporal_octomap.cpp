@@ -1,4 +1,4 @@
-// bench_temporal_octomap: the figures of scripts/bench_octomap (run through it; see README).
+// bench_temporal_octomap: the figures of scripts/bench_octomap (run through it; docs/nodes/temporal_octomap.md).
 //  1. survey: a 640x480 camera (hfov 1.65 rad, as the simulator's) at 10 m flies a lawnmower over
 //     200 m x 200 m at 0.5 m; each frame inserts 100 people points and its ground footprint,
 //     expires and projects. Lifetime 600 s, so the map fills the whole area. Median ms per frame.

@@ -5,7 +5,7 @@ and UDP ports, sim time), with the commander that avoids the people's predicted 
 safety radius from everyone, within the scenario's max_duration (<= 120 s of sim time), and the
 camera saw the scenario's people (the mission exercised the pipeline). converging and
 stand_then_walk are not here: under load prediction does not yet avoid their walkers every time
-(README, walker scenarios), so they are measured with run_scenarios, not asserted.
+(docs/results.md: Under load), so they are measured with run_scenarios, not asserted.
 """
 import tempfile
 import unittest

@@ -129,7 +129,7 @@ def test_stride_formula_is_eq4_as_printed():
     expected = a * math.sqrt((b * b * h * w - h * w * r) / t)
     assert landing.stride_eq4(a, b, h, w, r, t) == pytest.approx(expected)
     eq3 = a * math.sqrt(b * b * h * w * (1 - r) / t)
-    assert landing.stride_eq4(a, b, h, w, r, t) != pytest.approx(eq3)  # the discrepancy the README notes
+    assert landing.stride_eq4(a, b, h, w, r, t) != pytest.approx(eq3)  # docs/nodes/landing_commander.md notes it
     assert landing.stride_eq4(a, b, h, w, 0.0, t) == pytest.approx(a * math.sqrt(b * b * h * w / t))  # r = 0: they agree
 
 

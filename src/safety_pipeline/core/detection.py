@@ -30,7 +30,7 @@ VOTE_IOU = 0.6         # a kept box becomes the heat-weighted mean of the cell b
 VOTE_FLOOR = 0.05      # heat from which a cell's box votes (or the confidence, if lower)
 BUILTIN_WARNING = ("the builtin detector is trained on the simulator's synthetic renders only and is not meant "
                    "for real cameras: there use a YOLOv8 model trained on real aerial images through backend onnx "
-                   "(README, point_cloud_generator: Your own YOLOv8 weights)")
+                   "(docs/nodes/point_cloud_generator.md: Your own YOLOv8 weights)")
 
 
 class DetectorError(RuntimeError):

@@ -1,4 +1,4 @@
-"""Evaluation of a landing mission against ground truth (ROS-free; see README, evaluator).
+"""Evaluation of a landing mission against ground truth (ROS-free; docs/evaluation.md).
 
 Grids are ``(height, width)`` arrays with ``conversions.GridMeta`` geometry (row = y, column = x,
 ``[0, 0]`` at the origin corner). People are ``(N, 2)`` arrays of map-frame positions (m).

@@ -1,4 +1,4 @@
-"""Bookkeeping of one simulated mission (ROS-free; see README, mission_monitor).
+"""Bookkeeping of one simulated mission (ROS-free; docs/nodes/mission_monitor.md).
 
 - :class:`ModuleTimings`: per-module processing times (the nodes' ``~debug`` total_ms), summarised
   as median and 95th percentile.
@@ -32,7 +32,7 @@ import numpy as np
 
 from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
 
-# Commander states in which it has given up its target (README: landing_commander state machine).
+# Commander states in which it has given up its target (docs/nodes/landing_commander.md: State machine).
 GIVE_UP_STATES = ("HOLD", "ABORT")
 # m beyond the safety radius within which a walker heading for the target counts as the cause of
 # the commander giving the target up: the kernel (square) element's corners reach 2.83 m for a 2 m

@@ -1,4 +1,4 @@
-"""evaluator: the mission measured against ground truth on ROS (see README, evaluator).
+"""evaluator: the mission measured against ground truth on ROS (docs/nodes/evaluator.md).
 
 Each ``occupancy_output`` is paired with the ``Debug_Landing_Targets`` of the same map (by header
 stamp) and evaluated against the latest ground-truth people (core ``MissionEvaluator``); the

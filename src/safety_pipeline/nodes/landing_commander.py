@@ -1,4 +1,4 @@
-"""landing_commander: the landing-zone search and the landing state machine on ROS (see README).
+"""landing_commander: the landing-zone search and the landing state machine on ROS (docs/nodes/landing_commander.md).
 
 Event-driven: every ``projected_map`` is searched when it arrives (core ``LandingSearch``) and
 its outputs published; a timer at ``~setpoint_rate`` steps the state machine (core
@@ -113,7 +113,7 @@ class LandingCommander:
         self.pose_source = get_param("pose_source", "topic", str, lambda v: v in ("topic", "tf"), "topic or tf")
         self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name",
                                     aliases=(Alias("robot_frame", note="the authors' name"),))
-        # Predicted occupancy of the people tracks (beyond the paper; README: people_tracker).
+        # Predicted occupancy of the people tracks (beyond the paper; docs/nodes/people_tracker.md).
         self.predict = get_param("predict", False, bool)
         self.prediction_horizon = get_param("prediction_horizon", 3.0, float, *positive)
         self.prediction_sigma = get_param("prediction_sigma", 2.0, float, *nonneg)

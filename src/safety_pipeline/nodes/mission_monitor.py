@@ -1,4 +1,4 @@
-"""mission_monitor: ends a simulated mission and records what the evaluator does not (README, mission_monitor).
+"""mission_monitor: ends a simulated mission and records what the evaluator does not (docs/nodes/mission_monitor.md).
 
 Collects each pipeline module's processing time from its ``~debug`` topic, optionally injects a
 fault (``~fault``: ``stop_map`` kills the map node when the commander first descends,

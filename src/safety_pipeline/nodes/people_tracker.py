@@ -1,4 +1,4 @@
-"""people_tracker: tracks the people of the point cloud generator's ``PointCloud`` (see README).
+"""people_tracker: tracks the people of the point cloud generator's ``PointCloud`` (docs/nodes/people_tracker.md).
 
 Every cloud is transformed into ``~frame_id`` through tf2 at its stamp and handed to the core
 ``Tracker`` (core/tracking.py), with the view of the camera of ``camera_info`` at that stamp (a

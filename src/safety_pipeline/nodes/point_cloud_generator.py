@@ -1,4 +1,5 @@
-"""point_cloud_generator: people detected in both stereo images, matched and triangulated (README).
+"""point_cloud_generator: people detected in both stereo images, matched and triangulated
+(docs/nodes/point_cloud_generator.md).
 
 Each image is paired with the other side's image of the closest stamp within ``~max_stereo_skew``
 (images further apart are never matched: a warning says so); each must agree with the latest

@@ -25,7 +25,7 @@ YAML format (every section optional; unknown keys are errors, so typos do not pa
         weights: {goal: 2.0, obstacle: 80.0, social: 15.0,
                   group_gaze: 3.0, group_coh: 2.0, group_rep: 1.0}
     camera: {...}                # overrides of sim_world's camera parameters (hfov, baseline, ...)
-    mission: {...}               # read by the mission driver (format in the README); without it a
+    mission: {...}               # read by the mission driver (format in docs/nodes/mission_driver.md); without it a
                                  # world with people gets an automatic survey (mission.auto_survey)
 
 Positions are metres in the ENU ``map`` frame on the ground plane z = 0.
@@ -42,7 +42,7 @@ from safety_pipeline.sim.spec import (DEFAULT_WEIGHTS, PEOPLE_DISTANCE, STANDING
                                       WALKER_VELOCITY, PersonSpec, Scenario, ScenarioError, finite,
                                       non_negative, positive)
 
-# The sim_world parameters a scenario's camera section may set (README: sim_world).
+# The sim_world parameters a scenario's camera section may set (docs/nodes/sim_world.md).
 CAMERA_KEYS = ("width", "height", "hfov", "baseline", "camera_rate", "mount_xyz")
 
 

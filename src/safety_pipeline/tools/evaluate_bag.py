@@ -1,5 +1,5 @@
 """evaluate_bag: the authors' recorded figures of a bag, the IoU recomputed from its grids, and a
-replay of our landing core on its maps (see README, landing_commander).
+replay of our landing core on its maps (docs/evaluation.md: Recorded bags).
 
 Per bag:
   recorded    last /Ground_Truth_Debug (iou, valid percentage, land points) and the median

@@ -1,4 +1,4 @@
-"""run_scenarios on a Ray cluster: each mission one Ray task (README: run_scenarios, --ray).
+"""run_scenarios on a Ray cluster: each mission one Ray task (docs/simulator.md: On a Ray cluster).
 
 A task flies its mission exactly as a local run does (``run_scenarios.run_mission``: its own ROS
 master and UDP ports, roslaunch in its own process group, the wall-clock limit) in a scratch

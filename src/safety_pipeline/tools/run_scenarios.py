@@ -1,4 +1,5 @@
-"""run_scenarios: simulated landing missions, J at a time, each with its own ROS master (README: run_scenarios).
+"""run_scenarios: simulated landing missions, J at a time, each with its own ROS master
+(docs/simulator.md: run_scenarios).
 
 Every run is ``roslaunch -p PORT safety_pipeline mission.launch`` on a free master port with its own
 UDP ports, ``ROS_HOME`` in the run's folder and sim time; the evaluator's and the mission monitor's
@@ -42,7 +43,7 @@ MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
 # is repeated for each variant (``--compare NAME``).
 COMPARISONS = {
     # The paper's commander against the one that also avoids the tracked people's predicted paths
-    # (README: people_tracker).
+    # (docs/nodes/people_tracker.md).
     "predict": [("paper", {"predict": "false"}), ("predict", {"predict": "true"})],
 }
 STARTUP_S = 60.0   # wall s allowed for the launch to come up, on top of the mission's own limit
@@ -266,7 +267,7 @@ TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_mi
            ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
 
 
-# Why a target is missed where the cause is known (README, run_scenarios: "Measured here").
+# Why a target is missed where the cause is known (docs/evaluation.md: IoU).
 MISS_REASONS = {
     "iou_mean": "the grid keeps the whole surveyed extent while its cells expire after the temporal octomap's "
                 "lifetime, so people seen earlier (or never) count as misses; iou_observed_mean is over the "

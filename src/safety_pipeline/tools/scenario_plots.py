@@ -1,4 +1,4 @@
-"""Figures of run_scenarios and make demo (matplotlib, Agg; README: run_scenarios).
+"""Figures of run_scenarios and make demo (matplotlib, Agg; docs/simulator.md: run_scenarios).
 
 - ``fig3_landing_search.png``: the paper's Fig. 3, landing search time (core ``LandingSearch``, full
   update) against the map size, fixed stride 1 against the dynamic stride (target 20 ms), on
