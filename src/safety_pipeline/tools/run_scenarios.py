@@ -1,4 +1,5 @@
-"""run_scenarios: simulated landing missions, J at a time, each with its own ROS master (README: run_scenarios).
+"""run_scenarios: simulated landing missions, J at a time, each with its own ROS master
+(docs/simulator.md: run_scenarios).
 
 Every run is ``roslaunch -p PORT safety_pipeline mission.launch`` on a free master port with its own
 UDP ports, ``ROS_HOME`` in the run's folder and sim time; the evaluator's and the mission monitor's
@@ -39,7 +40,7 @@ PACKAGE = Path(__file__).resolve().parents[3]
 SUITES = PACKAGE / "config" / "scenarios" / "suites.yaml"
 MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
 # The paper's commander (method:=paper) against the default, which also avoids the tracked
-# people's predicted paths (``--compare paper``; README: people_tracker).
+# people's predicted paths (``--compare paper``; docs/nodes/people_tracker.md).
 PAPER_COMPARISON = [("predict", {"predict": "true"}), ("paper", {"predict": "false"})]
 
 
@@ -277,7 +278,7 @@ TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_mi
            ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
 
 
-# Why a target is missed where the cause is known (README, run_scenarios: "Measured here").
+# Why a target is missed where the cause is known (docs/evaluation.md: IoU).
 MISS_REASONS = {
     "iou_mean": "the grid keeps the whole surveyed extent while its cells expire after the temporal octomap's "
                 "lifetime, so people seen earlier (or never) count as misses; iou_observed_mean is over the "
