@@ -11,7 +11,8 @@
   <arg name="max_position_std" default="2.0" doc="m, cap of a track's position std"/>
   <arg name="max_velocity_std" default="2.0" doc="m/s, cap of a track's velocity std"/>
   <arg name="max_coast" default="15.0" doc="s an unseen confirmed track out of the camera's view is kept (>= max_age)"/>
-  <arg name="view_margin" default="2.0" doc="m (on the ground) inside the image border a detection must lie to be tracked; a track counts as in view 2 x this inside"/>
+  <arg name="view_margin" default="2.0" doc="m (on the ground), the image's border band: detections there count with border_noise; a track counts as in view 2 x this inside"/>
+  <arg name="border_noise" default="1.0" doc="m, std of a detection in the border band (a person cut by the border)"/>
   <arg name="frame_id" default="map" doc="frame of the tracks"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
   <arg name="max_points" default="1000" doc="a cloud with more points (or rows) is refused"/>
@@ -34,6 +35,7 @@
     <param name="max_velocity_std" value="$(arg max_velocity_std)"/>
     <param name="max_coast" value="$(arg max_coast)"/>
     <param name="view_margin" value="$(arg view_margin)"/>
+    <param name="border_noise" value="$(arg border_noise)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="tf_timeout" value="$(arg tf_timeout)"/>
     <param name="max_points" value="$(arg max_points)"/>

@@ -3,8 +3,9 @@
 of a camera 12 m above the ground (static tf map -> stereo_cam_optical), two walkers at 0.9 m/s
 and a standing person, every cloud with a NaN point and a duplicate; then malformed clouds and
 clouds in an unknown frame; then a bad parameter; then, with the camera's camera_info, people at the
-image border: one in the outer band (never tracked), one a band further in (tracked, then coasting
-when the clouds empty) and one at the centre (dies after max_age)."""
+image border: one in the outer band (tracked with border_noise: standing, it gets no walking speed),
+one a band further in (tracked, then coasting when the clouds empty) and one at the centre (dies
+after max_age)."""
 import subprocess
 import unittest
 
@@ -177,7 +178,9 @@ class TestPeopleTracker(unittest.TestCase):
         # border person's prediction back into view (it has +-0.5 m of room) before max_age. After 3 s
         # it is below 0.1 m/s.
         rospy.sleep(3.0)
-        self.assertEqual(near(self.tracks[-1], outer), [], "a person in the border band is tracked")
+        border_track = [t for t in self.tracks[-1].tracks if np.hypot(t.position.x - outer[0], t.position.y - outer[1]) < 0.5]
+        self.assertEqual(len(border_track), 1, "the person in the border band is not tracked")
+        self.assertLess(np.hypot(border_track[0].velocity.x, border_track[0].velocity.y), 0.5)   # path_min_speed
         coasting_id = near(self.tracks[-1], coasting)
         self.source.fixed = np.zeros((0, 2))                  # nobody detected any more
         rospy.sleep(MAX_AGE + 1.5)

@@ -119,7 +119,7 @@ def test_duplicate_detections_make_one_track():
     tracks = run(tracker, 40, rng, noise=0.05, extra=copies)
     assert sorted(tracks.ids) == [1, 2, 3]
     assert len(tracker.tracks(confirmed_only=False)) == 3
-    merged = clean_points(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [5.0, 5.0]]), 0.35)
+    merged = clean_points(np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [5.0, 5.0]]), 0.35)[0]
     assert sorted(map(tuple, np.round(merged, 6))) == [(0.3, 0.0), (5.0, 5.0)]   # a chain is one person
 
 
@@ -159,7 +159,7 @@ def test_merging_equals_the_components_of_the_close_pairs(layout):
         else:
             xy = rng.normal(0.0, 1.5, (n, 2))
         for radius in (0.35, 0.5):
-            merged = clean_points(xy, radius)
+            merged = clean_points(xy, radius)[0]
             np.testing.assert_allclose(merged, brute_force_merge(xy, radius), atol=1e-9, err_msg=f"{n} {radius}")
 
 
@@ -171,7 +171,7 @@ def test_hostile_clouds_merge_in_sub_quadratic_time():
     for xy, expected in ((np.full((16000, 3), 2.5), [[2.5, 2.5]]), (rng.uniform(0.0, 0.2, (16000, 2)), None),
                          (chain, [[0.2 * 15999, 0.0]])):
         start = time.process_time()
-        merged = clean_points(xy, 0.5)
+        merged = clean_points(xy, 0.5)[0]
         assert time.process_time() - start < 2.0
         assert merged.shape == (1, 2)
         if expected is not None:
@@ -430,3 +430,41 @@ def test_compare_any_mission_arg_over_its_values():
     for bad in ("selection", "selection=nearest", "=a,b", "selection=a,a", "predict"):
         with pytest.raises(SystemExit):
             rs.parse_args(["--compare", bad])
+
+
+def _border_speeds(border_noise, border):
+    """Speeds of the track of a person standing at x = 10 m whose point swings +-0.5 m with a 2 s
+    period (a body cut by the image border as the camera moves), clouds at 5 Hz, after 2 s."""
+    tracker, rng, speeds = Tracker(TrackerConfig(border_noise=border_noise)), np.random.default_rng(0), []
+    for k in range(100):
+        t = 0.2 * k
+        point = [[10.0 + 0.5 * np.sin(np.pi * t) + rng.normal(0.0, 0.1), 5.0]]
+        tracks = tracker.step(np.array(point), t, border=np.array([border]))
+        if t > 2.0 and len(tracks):
+            speeds.append(float(np.hypot(*tracks.state[0, 2:])))
+    return np.array(speeds)
+
+
+def test_a_standing_person_cut_by_the_border_gets_no_walking_speed_in_the_band():
+    path_min_speed = 0.5   # the landing commander's default: slower tracks count as standing
+    assert _border_speeds(1.0, border=True).max() < path_min_speed
+    # the same person with the interior's noise: a walker's speed out of the cut alone
+    assert _border_speeds(1.0, border=False).max() > path_min_speed
+
+
+def test_a_walker_entering_through_the_border_band_is_tracked_with_its_velocity():
+    tracker, rng = Tracker(TrackerConfig()), np.random.default_rng(1)
+    for k in range(10):                                  # 2 s in the band at 1.5 m/s, clouds at 5 Hz
+        t = 0.2 * k
+        tracks = tracker.step(np.array([[1.5 * t + rng.normal(0.0, 0.15), 0.0]]), t, border=np.array([True]))
+    assert len(tracks) == 1 and tracks.confirmed[0]
+    assert tracks.state[0, 2] == pytest.approx(1.5, abs=0.3)
+
+
+def test_border_flags_must_match_the_points_and_merge_with_them():
+    with pytest.raises(ValueError, match="border must have shape"):
+        Tracker(TrackerConfig()).step(np.zeros((2, 2)), 0.0, border=np.array([True]))
+    points = np.array([[0.0, 0.0], [0.2, 0.0], [5.0, 0.0], [5.2, 0.0], [9.0, 0.0]])
+    merged, border = clean_points(points, 0.5, np.array([True, False, True, True, False]))
+    assert merged.tolist() == [[0.1, 0.0], [5.1, 0.0], [9.0, 0.0]]
+    assert border.tolist() == [False, True, False]      # a detection is in the band only when all of it is

@@ -66,13 +66,14 @@ class TrackerConfig:
     max_position_std: float = 2.0     # m, cap of the position std
     max_velocity_std: float = 2.0     # m/s, cap of the velocity std
     max_coast: float = 15.0           # s an unseen confirmed track out of the camera's view is kept
+    border_noise: float = 1.0         # m, std of a detection in the image's border band (may be cut by the border)
 
     def check(self):
         """Raise ValueError naming the first out-of-range field."""
         rules = [("min_hits", self.min_hits >= 1, ">= 1"),
                  ("max_coast", self.max_coast >= self.max_age, f">= max_age ({self.max_age})")]
         for name in ("max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
-                     "initial_velocity_std", "max_position_std", "max_velocity_std"):
+                     "initial_velocity_std", "max_position_std", "max_velocity_std", "border_noise"):
             rules.append((name, getattr(self, name) > 0, "> 0"))
         for name, ok, expectation in rules:
             if not ok:
@@ -95,24 +96,29 @@ class Tracks:
         return len(self.ids)
 
 
-def clean_points(points, merge_radius):
+def clean_points(points, merge_radius, border=None):
     """(m, 2) finite x, y of ``points`` ((N, >=2) array), detections closer than ``merge_radius``
     merged into their mean (connected components of the close pairs, in the order of their first
-    point; see :func:`_components`)."""
+    point; see :func:`_components`), and (m,) bool: whether every point of a detection lies in the
+    image's border band (``border``, (N,) bool; None: none does)."""
     points = np.asarray(points, dtype=float)
     if points.ndim != 2 or points.shape[1] < 2:
         raise ValueError(f"points must have shape (N, 2) or (N, 3), got {points.shape}")
-    xy = points[:, :2]
-    xy = xy[np.isfinite(xy).all(axis=1)]
+    border = np.zeros(len(points), bool) if border is None else np.asarray(border, bool)
+    if border.shape != (len(points),):
+        raise ValueError(f"border must have shape ({len(points)},), got {border.shape}")
+    finite = np.isfinite(points[:, :2]).all(axis=1)
+    xy, border = points[finite, :2], border[finite]
     if len(xy) < 2:
-        return xy
+        return xy, border
     label = _components(xy, merge_radius)
     if np.array_equal(label, np.arange(len(xy))):
-        return xy
+        return xy, border
     _, label = np.unique(label, return_inverse=True)
     count = label.max() + 1
-    sizes = np.bincount(label, minlength=count)[:, None]
-    return np.stack([np.bincount(label, xy[:, 0], count), np.bincount(label, xy[:, 1], count)], axis=1) / sizes
+    sizes = np.bincount(label, minlength=count)
+    merged = np.stack([np.bincount(label, xy[:, 0], count), np.bincount(label, xy[:, 1], count)], axis=1)
+    return merged / sizes[:, None], np.bincount(label, border, count) == sizes
 
 
 # Up to this many points every close pair is listed (at most 2016 pairs); beyond, see _components.
@@ -178,8 +184,7 @@ class Tracker:
         self.confirmed = np.zeros(0, bool)
         self.last_seen = np.zeros(0)
         self._cap = np.array([config.max_position_std] * 2 + [config.max_velocity_std] * 2)
-        self._R = np.eye(2) * config.measurement_noise ** 2
-        self._P0 = np.diag([config.measurement_noise ** 2] * 2 + [config.initial_velocity_std ** 2] * 2)
+        self._P0 = np.diag([0.0, 0.0] + [config.initial_velocity_std ** 2] * 2)   # + the detection's variance
 
     def tracks(self, confirmed_only=True):
         """The current tracks (confirmed only by default)."""
@@ -188,10 +193,14 @@ class Tracker:
         return Tracks(now, self.ids[keep], self.x[keep].copy(), self.P[keep].copy(), self.hits[keep].copy(),
                       self.confirmed[keep].copy(), now - self.last_seen[keep])
 
-    def step(self, points, t, in_view=None):
+    def step(self, points, t, in_view=None, border=None):
         """Process one cloud of person points (map frame, (N, 2) or (N, 3)) taken at ``t`` (s);
         ``in_view``: optional function of (n, 2) map positions -> bool (n,), whether the camera of
-        this cloud sees them (None: it sees every track).
+        this cloud sees them (None: it sees every track); ``border``: optional (N,) bool, the points
+        in the image's border band. A person there may be cut by the border, and its box centre, so
+        its point, moves with the cut: those detections count with ``border_noise`` instead of
+        ``measurement_noise``, so that a standing person cut by the border gets little velocity,
+        while a person walking in through the band is tracked from its first detection.
 
         Returns the confirmed tracks. Raises ValueError for a time before the previous cloud's
         (the state is left as it was).
@@ -202,7 +211,8 @@ class Tracker:
         if self.time is not None and t < self.time:
             raise ValueError(f"time {t:.3f} s is before the previous cloud's {self.time:.3f} s")
         cfg = self.config
-        z = clean_points(points, cfg.merge_radius)
+        z, in_border = clean_points(points, cfg.merge_radius, border)
+        variance = np.where(in_border, cfg.border_noise, cfg.measurement_noise) ** 2
         unseen = t - self.last_seen
         stale = unseen > cfg.max_age
         if in_view is not None and (stale & self.confirmed).any():
@@ -212,14 +222,14 @@ class Tracker:
         if self.time is not None:
             self._predict(t - self.time)
         self.time = t
-        rows, cols = self._associate(z)
-        self._update(rows, z[cols], t)
+        rows, cols = self._associate(z, variance)
+        self._update(rows, z[cols], variance[cols], t)
         missed = np.ones(len(self.ids), bool)
         missed[rows] = False
         self._delete(missed & ~self.confirmed)
         unmatched = np.ones(len(z), bool)
         unmatched[cols] = False
-        self._birth(z[unmatched], t)
+        self._birth(z[unmatched], variance[unmatched], t)
         self._suppress_duplicates()
         return self.tracks()
 
@@ -242,25 +252,25 @@ class Tracker:
         scale = np.minimum(1.0, self._cap / np.maximum(std, 1e-12))
         self.P = P * scale[:, :, None] * scale[:, None, :]
 
-    def _associate(self, z):
-        """(track rows, detection columns) of the accepted pairs."""
+    def _associate(self, z, variance):
+        """(track rows, detection columns) of the accepted pairs; ``variance`` (m,) of each detection."""
         if len(self.ids) == 0 or len(z) == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        S = self.P[:, :2, :2] + self._R
+        S = self.P[:, None, :2, :2] + variance[None, :, None, None] * np.eye(2)   # (n, m, 2, 2)
         S_inv = np.linalg.inv(S)
         d = z[None, :, :] - self.x[:, None, :2]                      # (n, m, 2)
-        cost = np.einsum("nmi,nij,nmj->nm", d, S_inv, d)
+        cost = np.einsum("nmi,nmij,nmj->nm", d, S_inv, d)
         gate = self.config.gate ** 2
         cost = np.where(cost <= gate, cost, _REFUSED)
         rows, cols = linear_sum_assignment(cost)
         ok = cost[rows, cols] <= gate
         return rows[ok], cols[ok]
 
-    def _update(self, rows, z, t):
+    def _update(self, rows, z, variance, t):
         if len(rows) == 0:
             return
         x, P = self.x[rows], self.P[rows]
-        S = P[:, :2, :2] + self._R
+        S = P[:, :2, :2] + variance[:, None, None] * np.eye(2)
         K = P[:, :, :2] @ np.linalg.inv(S)                            # (k, 4, 2)
         self.x[rows] = x + np.einsum("kij,kj->ki", K, z - x[:, :2])
         P = P - K @ P[:, :2, :]
@@ -269,14 +279,16 @@ class Tracker:
         self.last_seen[rows] = t
         self.confirmed[rows] |= self.hits[rows] >= self.config.min_hits
 
-    def _birth(self, z, t):
+    def _birth(self, z, variance, t):
         n = len(z)
         if n == 0:
             return
+        P0 = np.repeat(self._P0[None], n, axis=0)
+        P0[:, 0, 0] = P0[:, 1, 1] = variance
         self.ids = np.concatenate([self.ids, np.arange(self.next_id, self.next_id + n)])
         self.next_id += n
         self.x = np.concatenate([self.x, np.column_stack([z, np.zeros((n, 2))])])
-        self.P = np.concatenate([self.P, np.repeat(self._P0[None], n, axis=0)])
+        self.P = np.concatenate([self.P, P0])
         self.hits = np.concatenate([self.hits, np.ones(n, np.int64)])
         self.confirmed = np.concatenate([self.confirmed, np.full(n, self.config.min_hits <= 1)])
         self.last_seen = np.concatenate([self.last_seen, np.full(n, t)])

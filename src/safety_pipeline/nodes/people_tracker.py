@@ -41,7 +41,8 @@ class PeopleTracker:
             initial_velocity_std=get_param("initial_velocity_std", 1.5, float, *positive),
             max_position_std=get_param("max_position_std", 2.0, float, *positive),
             max_velocity_std=get_param("max_velocity_std", 2.0, float, *positive),
-            max_coast=get_param("max_coast", 15.0, float, *positive))
+            max_coast=get_param("max_coast", 15.0, float, *positive),
+            border_noise=get_param("border_noise", 1.0, float, *positive))
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
         self.view_margin = get_param("view_margin", 2.0, float, lambda v: v >= 0, ">= 0 m")
@@ -92,13 +93,14 @@ class PeopleTracker:
         points = conversions.cloud_to_array(msg, ("x", "y", "z"))
         T = self.lookup(msg.header.frame_id, msg.header.stamp, "cloud")
         points = points @ T[:3, :3].T + T[:3, 3]
-        in_view = self.view(msg.header.stamp)
+        in_view, border = self.view(msg.header.stamp), None
         if in_view is not None:
             # A person in the border band may be cut by it: its box centre, so its point, moves
-            # with the cut (up to 1 m/s of false velocity on a standing person), so it is not tracked
-            # there; and a track counts as seen by the camera (so dies after max_age unseen) only a
-            # band further in, where the detector finds people reliably.
-            points = points[in_view(points, margin=self.view_margin)]
+            # with the cut (up to 1 m/s of false velocity on a standing person with the detection's
+            # own noise), so it counts there with border_noise; and a track counts as seen by the
+            # camera (so dies after max_age unseen) only a band further in, where the detector
+            # finds people reliably.
+            border = ~in_view(points, margin=self.view_margin)
             in_view = functools.partial(in_view, margin=2.0 * self.view_margin)
         stamp = msg.header.stamp.to_sec()
         if self.tracker.time is not None and stamp < self.tracker.time:
@@ -106,7 +108,7 @@ class PeopleTracker:
             rospy.logwarn(f"people_tracker: cloud stamp {stamp:.3f} s is before the previous "
                           f"{self.tracker.time:.3f} s (time went back): tracks reset")
             self.tracker = Tracker(self.config)
-        tracks = self.tracker.step(points, stamp, in_view)
+        tracks = self.tracker.step(points, stamp, in_view, border)
         header = Header(stamp=msg.header.stamp, frame_id=self.frame_id)
         self.tracks_pub.publish(conversions.tracks_to_msg(tracks.ids, tracks.state, tracks.covariance,
                                                           tracks.hits, tracks.unseen, header))
