@@ -3,38 +3,18 @@ renders, and the start-up errors (missing weights, missing ultralytics)."""
 import importlib.util
 
 import numpy as np
-import onnx
 import pytest
-from onnx import TensorProto, helper, numpy_helper
+from onnx import TensorProto
 
 from safety_pipeline.core.detection import (BUILTIN_WARNING, DetectorError, OnnxDetector, decode_yolov8,
                                             iou_matrix, letterbox, make_detector)
 from safety_pipeline.tools.detector_data import SceneMaker
 
 from conftest import REPO
+from onnx_models import yolo_model
 
 WEIGHTS = REPO / "models" / "person_detector.pt"
 SIZE = 64  # the tiny model's square input
-
-
-def yolo_model(path, predictions, names="{0: 'person', 1: 'car', 2: 'bike'}", dtype=TensorProto.FLOAT):
-    """A YOLOv8-layout ONNX model: input [1, 3, 64, 64], output [1, 4 + C, anchors] = ``predictions``
-    plus 0 x the mean of the input (so the output depends on the graph's input)."""
-    const = numpy_helper.from_array(np.asarray(predictions, np.float32)[None], "predictions")
-    zero = numpy_helper.from_array(np.zeros(1, np.float32), "zero")
-    nodes = [helper.make_node("Cast", ["images"], ["x"], to=TensorProto.FLOAT),
-             helper.make_node("ReduceMean", ["x"], ["mean"], keepdims=0),
-             helper.make_node("Mul", ["mean", "zero"], ["nothing"]),
-             helper.make_node("Add", ["predictions", "nothing"], ["output0"])]
-    graph = helper.make_graph(nodes, "tiny_yolov8", [helper.make_tensor_value_info("images", dtype, [1, 3, SIZE, SIZE])],
-                              [helper.make_tensor_value_info("output0", TensorProto.FLOAT, list(const.dims))],
-                              initializer=[const, zero])
-    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
-    model.ir_version = 8
-    helper.set_model_props(model, {"names": names})
-    onnx.checker.check_model(model)
-    onnx.save(model, path)
-    return path
 
 
 def column(cx, cy, w, h, scores):

@@ -7,9 +7,9 @@ returns one :class:`Boxes` per image. Backends:
 - ``builtin``: :class:`~safety_pipeline.core.detect_net.CentreNet` trained by ``train_detector``
   (torch): every cell of the centre heatmap proposes its box, scored by its heat (at half weight
   unless it is a 3x3 peak), then NMS and box voting (:meth:`BuiltinDetector.decode`);
-- ``onnx``: a YOLOv8 detection model exported to ONNX (output ``[N, 4 + classes, anchors]``, boxes
-  as centre x, centre y, width, height in input pixels), run by onnxruntime with letterbox, class
-  filter and NMS; no ultralytics needed;
+- ``onnx``: a YOLOv8 or YOLOv5 detection model exported to ONNX (the output layouts of
+  YOLO_LAYOUTS, told apart by :func:`yolo_layout`; boxes as centre x, centre y, width, height in
+  input pixels), run by onnxruntime with letterbox, class filter and NMS; no ultralytics needed;
 - ``ultralytics``: a YOLOv8 ``.pt`` through the ultralytics package, when it is installed.
 
 Bad weights, a missing package or an unusable device raise :class:`DetectorError` naming the cause.
@@ -23,6 +23,8 @@ import cv2
 import numpy as np
 
 BACKENDS = ("builtin", "onnx", "ultralytics")
+YOLO_LAYOUTS = {"yolov8": "[batch, 4 + classes, anchors] (YOLOv8: cx, cy, w, h, class scores)",
+                "yolov5": "[batch, anchors, 5 + classes] (YOLOv5: cx, cy, w, h, objectness, class scores)"}
 LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
 # Builtin decoding (chosen on validation renders of the training distribution, models/MODEL_CARD.md)
 NON_PEAK_WEIGHT = 0.5  # score of a cell that is not a 3x3 heat peak, relative to its heat
@@ -183,10 +185,60 @@ def letterbox(image, size):
     return out, scale, (left, top)
 
 
+def yolo_layout(shape, class_count=None):
+    """The layout, a key of YOLO_LAYOUTS, of a YOLO ONNX output of ``shape`` ``[batch, rows,
+    columns]`` (a dynamic axis as a name or None) from a model of ``class_count`` classes (None:
+    unknown); DetectorError naming the shape and the layouts accepted when it fits neither.
+
+    The channels (box, objectness in YOLOv5, class scores) lie along the rows in YOLOv8 and along
+    the columns in YOLOv5, the anchors along the other axis, so the transposition decides:
+
+    - a dynamic axis holds the anchors (exports with dynamic axes keep the channels fixed):
+      ``[batch, 84, anchors]`` is YOLOv8, ``[batch, anchors, 85]`` YOLOv5;
+    - with ``class_count`` known, the channels must be 4 + classes (YOLOv8) or 5 + classes (YOLOv5);
+    - with it unknown, or when both axes still fit, the anchors are the longer fixed axis: at 640,
+      ``[1, 84, 8400]`` is YOLOv8 with 80 classes and ``[1, 25200, 85]`` YOLOv5 with 80 classes
+      (a model of few anchors, such as ``[1, 7, 6]``, needs its class count).
+
+    So a YOLOv8 output transposed to ``[1, 8400, 84]`` fits no layout for 80 classes, and would
+    read as YOLOv5 with 79 classes if the class count were unknown.
+    """
+    dims = list(shape)
+    fits = []  # (layout, channels, anchors or None)
+    if len(dims) == 3:
+        rows, columns = (d if isinstance(d, int) else None for d in dims[1:])
+        if rows and rows > 4 and class_count in (None, rows - 4):
+            fits.append(("yolov8", rows, columns))
+        if columns and columns > 5 and class_count in (None, columns - 5):
+            fits.append(("yolov5", columns, rows))
+    if class_count is None or len(fits) == 2:
+        fits = [fit for fit in fits if fit[2] is None or fit[2] > fit[1]]
+    if len(fits) == 1:
+        return fits[0][0]
+    classes = "" if class_count is None else f" for {class_count} classes"
+    raise DetectorError(f"output shape {dims} fits no YOLO layout{classes}; layouts accepted: "
+                        + " or ".join(YOLO_LAYOUTS.values()))
+
+
 def decode_yolov8(output, confidence, classes=None):
-    """One image's YOLOv8 head output ``(4 + C, anchors)`` -> :class:`Boxes` in input pixels."""
+    """One image's YOLOv8 output ``(4 + C, anchors)`` -> :class:`Boxes` in input pixels."""
     output = np.asarray(output, dtype=np.float32)
-    scores = output[4:]
+    return _decode(output[:4], output[4:], confidence, classes)
+
+
+def decode_yolov5(output, confidence, classes=None):
+    """One image's YOLOv5 output ``(anchors, 5 + C)`` -> :class:`Boxes` in input pixels, each
+    class score times the anchor's objectness."""
+    output = np.asarray(output, dtype=np.float32).T
+    return _decode(output[:4], output[5:] * output[4], confidence, classes)
+
+
+DECODERS = {"yolov8": decode_yolov8, "yolov5": decode_yolov5}
+
+
+def _decode(cxcywh, scores, confidence, classes):
+    """Each anchor's best class among ``classes`` (None: all) of ``scores`` (C, anchors), kept from
+    ``confidence``, with its box ``cxcywh`` (4, anchors) as corners."""
     if classes is not None:
         mask = np.zeros(scores.shape[0], bool)
         mask[[c for c in classes if c < scores.shape[0]]] = True
@@ -194,13 +246,14 @@ def decode_yolov8(output, confidence, classes=None):
     best = scores.argmax(axis=0)
     score = scores[best, np.arange(scores.shape[1])]
     keep = score >= confidence
-    cx, cy, w, h = output[:4, keep]
+    cx, cy, w, h = cxcywh[:, keep]
     xyxy = np.column_stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2]).astype(np.float32)
     return Boxes(xyxy, score[keep].astype(np.float32), best[keep].astype(np.int64))
 
 
 class OnnxDetector:
-    """A YOLOv8 ONNX export through onnxruntime (letterbox, class filter, NMS)."""
+    """A YOLOv8 or YOLOv5 ONNX export through onnxruntime (letterbox, class filter, NMS); its
+    output layout is read from the model's output shape at start-up (:func:`yolo_layout`)."""
     warning = ""
 
     def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
@@ -229,6 +282,11 @@ class OnnxDetector:
         self.batch = entry.shape[0] if isinstance(entry.shape[0], int) else None
         metadata = self.session.get_modelmeta().custom_metadata_map
         self.names = _names(metadata.get("names"))
+        output = self.session.get_outputs()[0]
+        try:
+            self.layout = yolo_layout(output.shape, len(self.names) or None)
+        except DetectorError as error:
+            raise DetectorError(f"weights file {path}: output {output.name}: {error}") from None
         self.confidence, self.iou_thresh, self.max_detections = confidence, iou_thresh, max_detections
         self.classes = classes
 
@@ -242,7 +300,7 @@ class OnnxDetector:
                                       for i in range(0, len(batch), self.batch)])
         results = []
         for output, image, (_, scale, (pad_x, pad_y)) in zip(outputs, images, prepared):
-            boxes = decode_yolov8(output, self.confidence, self.classes)
+            boxes = DECODERS[self.layout](output, self.confidence, self.classes)
             h, w = image.shape[:2]
             boxes.xyxy = np.clip((boxes.xyxy - [pad_x, pad_y, pad_x, pad_y]) / scale, 0, [w, h, w, h]).astype(np.float32)
             results.append(nms(boxes, self.confidence, self.iou_thresh, self.max_detections))
@@ -292,7 +350,7 @@ def _as_bgr(image):
 
 def make_detector(backend, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
                   device="cpu", half=False, classes=None):
-    """The detector of ``backend`` (one of BACKENDS); ``classes`` filters the YOLOv8 backends' classes."""
+    """The detector of ``backend`` (one of BACKENDS); ``classes`` filters the YOLO backends' classes."""
     if backend == "builtin":
         return BuiltinDetector(weights, confidence, iou_thresh, max_detections, img_size, device, half)
     kinds = {"onnx": OnnxDetector, "ultralytics": UltralyticsDetector}
