@@ -1,5 +1,6 @@
 # point_cloud_generator defaults (see README, section point_cloud_generator).
-backend: builtin          # builtin | onnx | ultralytics
+backend: ""               # "": from ~weights (.onnx: onnx, .pt: builtin or ultralytics) | builtin | onnx | ultralytics
+weights: ""               # "": the builtin models/person_detector.pt
 confidence: 0.3           # detection score threshold, (0, 1)
 iou_thresh: 0.5           # NMS overlap, (0, 1]
 max_detections: 300       # boxes per image

@@ -1,8 +1,8 @@
 <launch>
   <!-- The point cloud generator: person detector on both stereo images, matching, triangulation (README).
        Every tunable is an arg (defaults = config/point_cloud_generator.yaml); topics are remappable. -->
-  <arg name="backend" default="builtin" doc="builtin (trained here) | onnx (YOLOv8 ONNX export) | ultralytics (YOLOv8 .pt)"/>
-  <arg name="weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
+  <arg name="backend" default="" doc="empty: chosen from the weights file (.onnx: onnx, .pt: builtin or ultralytics) | builtin (trained here) | onnx (YOLOv8/YOLOv5 ONNX export) | ultralytics (YOLOv8 .pt); a backend named must fit the file"/>
+  <arg name="weights" default="" doc="weights file (empty: the builtin models/person_detector.pt)"/>
   <arg name="confidence" default="0.3" doc="detection score threshold"/>
   <arg name="iou_thresh" default="0.5" doc="NMS IoU"/>
   <arg name="max_detections" default="300" doc="boxes per image"/>

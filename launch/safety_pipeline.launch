@@ -31,8 +31,8 @@
 
   <!-- point_cloud_generator -->
   <arg name="point_cloud_generator" default="true" doc="false: the clouds come from elsewhere (a bag)"/>
-  <arg name="detector_backend" default="builtin" doc="builtin (trained on synthetic renders) | onnx (YOLOv8 ONNX export: real cameras) | ultralytics (.pt)"/>
-  <arg name="detector_weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
+  <arg name="detector_backend" default="" doc="empty: chosen from the weights file | builtin (trained on synthetic renders) | onnx (YOLOv8/YOLOv5 ONNX export: real cameras) | ultralytics (.pt)"/>
+  <arg name="detector_weights" default="" doc="weights file (empty: the builtin models/person_detector.pt)"/>
   <arg name="detector_confidence" default="0.3" doc="detection score threshold"/>
   <arg name="detector_device" default="cpu" doc="cpu | cuda"/>
   <arg name="detector_threads" default="2" doc="torch CPU threads"/>

@@ -15,8 +15,8 @@
   <arg name="right_image" default="$(arg stereo)/right/image_raw" doc="right rectified image"/>
   <arg name="left_info" default="$(arg stereo)/left/camera_info" doc="left camera_info"/>
   <arg name="right_info" default="$(arg stereo)/right/camera_info" doc="right camera_info"/>
-  <arg name="detector_backend" default="builtin" doc="builtin | onnx | ultralytics"/>
-  <arg name="detector_weights" default="$(find safety_pipeline)/models/person_detector.pt" doc="weights file of the backend"/>
+  <arg name="detector_backend" default="" doc="empty: chosen from the weights file | builtin | onnx | ultralytics"/>
+  <arg name="detector_weights" default="" doc="weights file (empty: the builtin models/person_detector.pt)"/>
   <arg name="method" default="predict" doc="predict (recommended) | paper (reproduction mode)"/>
   <arg name="safety_dist" default="2.0" doc="m, safety radius"/>
   <arg name="approach_altitude" default="10.0" doc="m, local z of the approach"/>

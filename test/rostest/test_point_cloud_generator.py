@@ -8,8 +8,8 @@ matcher fail and skewed stamps are dropped with their reason (read from /rosout)
 pair gives the same cloud as before; bgra8/rgba8 images and a positive right P[0,3] give the cloud
 of bgr8 and the usual sign; a third instance in the camera body convention gives, through tf, the
 same points as the optical one (triangulated and on the ground plane); the authors' parameters load
-with one warning each; bad start-up parameters (missing weights, missing ultralytics, out-of-range
-values) stop the node naming them."""
+with one warning each; bad start-up parameters (missing weights, a file that fits no backend, a
+~backend that does not fit ~weights, out-of-range values) stop the node naming them."""
 import itertools
 import queue
 import signal
@@ -371,15 +371,16 @@ class TestPointCloudGenerator(unittest.TestCase):
         self.assertEqual(result.returncode, 2, output)
         return output
 
-    def test_missing_weights_missing_ultralytics_and_bad_values_stop_the_node(self):
+    def test_missing_or_unfit_weights_and_bad_values_stop_the_node(self):
         output = self._refused("_weights:=/nonexistent/folder/person.pt")
         self.assertIn("weights file /nonexistent/folder/person.pt does not exist", output)
         package = rospkg.RosPack().get_path('safety_pipeline')
         output = self._refused(f"_weights:={package}/config/point_cloud_generator.yaml")  # not a checkpoint
-        self.assertIn("is not a builtin detector checkpoint", output)
-        self.assertIn("YOLOv8 weights (such as the authors' yolov8m.pt) need ~backend ultralytics", output)
+        self.assertIn("point_cloud_generator.yaml: suffix .yaml fits no backend", output)
         weights = f"{package}/models/person_detector.pt"
-        self.assertIn("pip install ultralytics", self._refused("_backend:=ultralytics", f"_weights:={weights}"))
+        self.assertIn(f"parameter ~weights / ~backend: backend ultralytics does not fit weights {weights}",
+                      self._refused("_backend:=ultralytics", f"_weights:={weights}"))
+        self.assertIn("parameter ~weights / ~backend: backend onnx needs weights", self._refused("_backend:=onnx"))
         self.assertIn("parameter ~max_range = 0.5 is out of range: must be > ~min_range",
                       self._refused("_max_range:=0.5"))
 

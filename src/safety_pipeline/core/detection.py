@@ -12,8 +12,10 @@ returns one :class:`Boxes` per image. Backends:
   input pixels), run by onnxruntime with letterbox, class filter and NMS; no ultralytics needed;
 - ``ultralytics``: a YOLOv8 ``.pt`` through the ultralytics package, when it is installed.
 
-Bad weights, a missing package or an unusable device raise :class:`DetectorError` naming the cause.
-Each detector's ``warning`` is a caveat to show once at start-up ("" when there is none).
+:func:`choose_backend` picks the backend from the weights file (:func:`backend_of_weights`) and
+checks it against a backend the user named. Bad weights, a missing package or an unusable device
+raise :class:`DetectorError` naming the cause. Each detector's ``warning`` is a caveat to show once
+at start-up ("" when there is none).
 """
 import ast
 from dataclasses import dataclass
@@ -23,6 +25,9 @@ import cv2
 import numpy as np
 
 BACKENDS = ("builtin", "onnx", "ultralytics")
+BACKEND_FILES = {"builtin": "a builtin checkpoint (.pt holding tensors only, written by train_detector)",
+                 "onnx": "an ONNX export (.onnx)",
+                 "ultralytics": "an ultralytics checkpoint (.pt pickling ultralytics classes)"}
 YOLO_LAYOUTS = {"yolov8": "[batch, 4 + classes, anchors] (YOLOv8: cx, cy, w, h, class scores)",
                 "yolov5": "[batch, anchors, 5 + classes] (YOLOv5: cx, cy, w, h, objectness, class scores)"}
 LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
@@ -346,6 +351,47 @@ class UltralyticsDetector:
 
 def _as_bgr(image):
     return np.repeat(image[..., None], 3, axis=2) if image.ndim == 2 else image
+
+
+def backend_of_weights(weights):
+    """The backend that runs the weights file ``weights``, from the file itself: ``.onnx`` -> onnx
+    (its output layout is checked when the detector is built); ``.pt`` -> ultralytics when its
+    pickle names ultralytics classes, builtin when it holds tensors only. Any other file raises
+    DetectorError naming what was found."""
+    path = _check_weights(weights)
+    suffix = path.suffix.lower()
+    if suffix == ".onnx":
+        return "onnx"
+    if suffix != ".pt":
+        raise DetectorError(f"weights file {path}: suffix {path.suffix or '(none)'} fits no backend; expected "
+                            + "; ".join(f"{b}: {what}" for b, what in BACKEND_FILES.items()))
+    import torch
+    try:
+        pickled = torch.serialization.get_unsafe_globals_in_checkpoint(path)  # read, not unpickled
+    except Exception as error:
+        raise DetectorError(f"weights file {path} is not a torch checkpoint: {error}") from None
+    if not pickled:
+        return "builtin"
+    if any(name.startswith("ultralytics.") for name in pickled):
+        return "ultralytics"
+    raise DetectorError(f"weights file {path} pickles {', '.join(sorted(pickled))}: neither {BACKEND_FILES['builtin']} "
+                        f"nor {BACKEND_FILES['ultralytics']} (a YOLOv5 .pt runs once exported to ONNX: "
+                        f"yolov5's export.py --include onnx)")
+
+
+def choose_backend(backend, weights, builtin_weights):
+    """``(backend, weights file)`` from the user's ``backend`` and ``weights``: an empty ``backend``
+    is the weights file's (:func:`backend_of_weights`), empty ``weights`` are ``builtin_weights``
+    (for backend builtin only); a backend named beside weights must be the file's."""
+    if not weights:
+        if backend not in ("", "builtin"):
+            raise DetectorError(f"backend {backend} needs weights: {BACKEND_FILES.get(backend, 'a weights file')}")
+        return "builtin", builtin_weights
+    found = backend_of_weights(weights)
+    if backend and backend != found:
+        raise DetectorError(f"backend {backend} does not fit weights {weights}, which is {BACKEND_FILES[found]}, "
+                            f"for backend {found}; leave backend empty to take it from the file")
+    return found, weights
 
 
 def make_detector(backend, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,

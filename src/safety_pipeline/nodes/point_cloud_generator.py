@@ -22,7 +22,7 @@ import tf2_ros
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from safety_pipeline import conversions
-from safety_pipeline.core.detection import BACKENDS, DetectorError, make_detector
+from safety_pipeline.core.detection import BACKENDS, DetectorError, choose_backend, make_detector
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
@@ -57,11 +57,9 @@ def _gpu_index(value):
 class PointCloudGenerator:
     def __init__(self):
         positive = (lambda v: v > 0, "> 0")
-        backend = get_param("backend", "builtin", str, lambda v: v in BACKENDS, "one of " + ", ".join(BACKENDS))
-        default_weights = ""
-        if backend == "builtin":
-            default_weights = f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt"
-        weights = get_param("weights", default_weights, str, lambda v: v != "", "the path of a weights file")
+        backend = get_param("backend", "", str, lambda v: v in ("",) + BACKENDS,
+                            "one of " + ", ".join(BACKENDS) + ", or empty (the backend of ~weights)")
+        weights = get_param("weights", "", str)
         confidence = get_param("confidence", 0.3, float, lambda v: 0.0 < v < 1.0, "in (0, 1)")
         iou_thresh = get_param("iou_thresh", 0.5, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
         max_detections = get_param("max_detections", 300, int, lambda v: v >= 1, ">= 1")
@@ -112,12 +110,12 @@ class PointCloudGenerator:
             import torch
             torch.set_num_threads(threads)
         try:
+            backend, weights = choose_backend(
+                backend, weights, f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt")
             self.detector = make_detector(backend, weights, confidence, iou_thresh, max_detections, img_size,
                                           device, half, classes or None)
         except DetectorError as error:
-            hint = ("; YOLOv8 weights (such as the authors' yolov8m.pt) need ~backend ultralytics, or their ONNX "
-                    "export ~backend onnx") if backend == "builtin" else ""
-            raise ParameterError(f"parameter ~weights / ~backend: {error}{hint}") from None
+            raise ParameterError(f"parameter ~weights / ~backend: {error}") from None
         if self.detector.warning:
             rospy.logwarn(f"point_cloud_generator: {self.detector.warning}")
         self.names = self.detector.names or ["person"]

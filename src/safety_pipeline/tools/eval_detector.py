@@ -25,7 +25,7 @@ import rospkg
 import torch
 from scipy.optimize import linear_sum_assignment
 
-from safety_pipeline.core.detection import iou_matrix, make_detector
+from safety_pipeline.core.detection import choose_backend, iou_matrix, make_detector
 from safety_pipeline.core.stereo import StereoGeometry, StereoMatcher
 from safety_pipeline.tools.detector_data import SceneMaker
 
@@ -122,16 +122,16 @@ def stereo_errors(detector, matcher, scenes):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--weights", default=None, help="default: the package's models/person_detector.pt")
-    parser.add_argument("--backend", default="builtin")
+    parser.add_argument("--weights", default="", help="default: the package's models/person_detector.pt")
+    parser.add_argument("--backend", default="", help="default: the backend of --weights (the node's ~backend)")
     parser.add_argument("--confidence", type=float, default=0.3, help="the node's ~confidence")
     parser.add_argument("--scenes", type=int, default=150, help="held-out scenes for the detection metrics")
     parser.add_argument("--stereo-scenes", type=int, default=60, help="held-out scenes at 10 m for the stereo error")
     parser.add_argument("--threads", type=int, default=2, help="torch threads (the node's ~threads)")
     parser.add_argument("--json", action="store_true", help="end with one JSON line of every figure")
     args = parser.parse_args(argv)
-    if args.weights is None:
-        args.weights = f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt"
+    args.backend, args.weights = choose_backend(
+        args.backend, args.weights, f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt")
     torch.set_num_threads(args.threads)
     # mAP needs the low-confidence detections too; precision/recall are read at --confidence.
     detector = make_detector(args.backend, args.weights, confidence=0.05)
