@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """run_scenarios --ray: the same rows on a Ray cluster as with --jobs, a mission per node on two
-nodes, nothing lost when a worker dies, Ctrl-C leaves no roslaunch behind, an unreachable address
-fails before any mission. Every Ray process binds to the loopback (ray_runner.LOOPBACK_ONLY)."""
+nodes, nothing lost when a worker dies, Ctrl-C leaves no roslaunch behind (on Ray and in a local
+run, which then starts no more missions), an unreachable address fails before any mission. Every Ray process binds to the loopback (ray_runner.LOOPBACK_ONLY)."""
 import json
 import os
 import signal
@@ -27,16 +27,17 @@ RAY_FIELDS = {"executor", "node", "attempts", "lost"}
 SCRATCH = "ray_mission_"  # the prefix of a Ray task's mission folder, in its roslaunch's command line
 
 
-def mission_processes(launch_only=False):
-    """PIDs of the processes of Ray tasks' missions still running (roslaunch, the master and every
-    node name their mission's folder in their command line), or of their roslaunch only."""
+def mission_processes(launch_only=False, marker=SCRATCH):
+    """PIDs of the processes of the missions still running whose folder holds ``marker`` (Ray
+    tasks' by default; roslaunch, the master and every node name their mission's folder in their
+    command line), or of their roslaunch only."""
     found = []
     for entry in Path("/proc").iterdir():
         try:
             command = (entry / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if any(SCRATCH.encode() in part for part in command) and \
+        if any(marker.encode() in part for part in command) and \
                 (not launch_only or any(b"roslaunch" in part for part in command[:2])):
             found.append(int(entry.name))
     return found
@@ -119,6 +120,17 @@ class RayCampaign(unittest.TestCase):
         driver.send_signal(signal.SIGINT)
         driver.wait(60)
         self.assertTrue(wait_until(lambda: not mission_processes(), 40), f"mission processes left: {mission_processes()}")
+
+    def test_ctrl_c_of_a_local_run_stops_its_missions_and_starts_no_more(self):
+        out = self.folder / "local_runs"
+        driver = subprocess.Popen([sys.executable, SCRIPT, "--scenario", "no_people", "--seeds", "3", "--jobs", "1",
+                                   "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.assertTrue(wait_until(lambda: mission_processes(marker=str(out)), 120), "no mission started")
+        driver.send_signal(signal.SIGINT)
+        driver.wait(60)
+        self.assertTrue(wait_until(lambda: not mission_processes(marker=str(out)), 10),
+                        f"mission processes left: {mission_processes(marker=str(out))}")
+        self.assertEqual(sorted(p.name for p in out.iterdir()), ["000_no_people_0"])   # no second mission
 
     def test_unreachable_address_fails_before_any_mission(self):
         start = time.monotonic()

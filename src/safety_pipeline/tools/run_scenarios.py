@@ -19,6 +19,7 @@ success nor a failure (its ``success`` is null), counted apart; a failed mission
 """
 import argparse
 import concurrent.futures
+import functools
 import json
 import math
 import os
@@ -167,6 +168,15 @@ def _read_json(path):
         return None
 
 
+class Interrupted(Exception):
+    """Ctrl-C: the campaign stops; no mission starts any more."""
+
+
+# The launches of the local missions under way, so that Ctrl-C (seen by the main thread alone)
+# shuts them down; after it no mission starts.
+_running, _running_lock, _interrupted = set(), threading.Lock(), threading.Event()
+
+
 def run_mission(run, folder, real_time_factor, extra_args, preexec_fn=None):
     """Fly one mission; returns its row (a failed row with ``reason`` when it did not finish).
     ``preexec_fn`` runs in roslaunch's process before it starts (ray_runner: die with the worker)."""
@@ -192,14 +202,20 @@ def run_mission(run, folder, real_time_factor, extra_args, preexec_fn=None):
     with open(folder / "launch.log", "w") as log:
         log.write(" ".join(command) + "\n")
         log.flush()
-        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True,
-                                   preexec_fn=preexec_fn)
+        with _running_lock:
+            if _interrupted.is_set():
+                raise Interrupted()
+            process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                       start_new_session=True, preexec_fn=preexec_fn)
+            _running.add(process)
         try:
             process.wait(limit)
         except subprocess.TimeoutExpired:
             reason = f"wall-clock limit of {limit:.0f} s exceeded"
         finally:   # also when interrupted (Ctrl-C, a cancelled Ray task): roslaunch shuts its nodes down
             _stop(process)
+            with _running_lock:
+                _running.discard(process)
     return make_row(run, _read_json(folder / "evaluation.json"), _read_json(folder / "monitor.json"),
                     reason, process.returncode, time.monotonic() - start, folder)
 
@@ -393,8 +409,23 @@ def run_all(runs, jobs, root, real_time_factor, extra_args, progress):
         rows[i].update(executor="local", node=node, attempts=1, lost=[])
         progress.update(row=rows[i])
 
-    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+    pool = concurrent.futures.ThreadPoolExecutor(max_workers=jobs)
+    try:
         list(pool.map(one, range(len(runs))))
+    except KeyboardInterrupt:
+        # Ctrl-C reaches this thread only (each launch has its own session): start no more
+        # missions and shut the running launches down, all at once.
+        with _running_lock:
+            _interrupted.set()
+            running = list(_running)
+        pool.shutdown(wait=False, cancel_futures=True)
+        stoppers = [threading.Thread(target=_stop, args=(process,)) for process in running]
+        for stopper in stoppers:
+            stopper.start()
+        for stopper in stoppers:
+            stopper.join()
+        raise
+    pool.shutdown()
     return rows
 
 
@@ -445,13 +476,19 @@ def main(argv=None):
             return 2
         print(f"run_scenarios: {len(runs)} missions on Ray ({args.ray}: {cluster}), {args.cpus_per_mission:g} CPUs "
               f"each, real time factor {args.real_time_factor}, folders in {root}", flush=True)
-        rows = ray_runner.run_all(runs, [folder_name(i, run) for i, run in enumerate(runs)], root,
-                                  args.real_time_factor, extra, args.cpus_per_mission, args.out is not None, progress,
-                                  lambda run, reason: make_row(run, None, None, reason, None, 0.0, root))
+        fly = functools.partial(ray_runner.run_all, runs, [folder_name(i, run) for i, run in enumerate(runs)], root,
+                                args.real_time_factor, extra, args.cpus_per_mission, args.out is not None, progress,
+                                lambda run, reason: make_row(run, None, None, reason, None, 0.0, root))
     else:
         print(f"run_scenarios: {len(runs)} missions, {args.jobs} at a time, real time factor "
               f"{args.real_time_factor}, folders in {root}", flush=True)
-        rows = run_all(runs, args.jobs, root, args.real_time_factor, extra, progress)
+        fly = functools.partial(run_all, runs, args.jobs, root, args.real_time_factor, extra, progress)
+    try:
+        rows = fly()
+    except KeyboardInterrupt:
+        print(f"\nrun_scenarios: interrupted: the running missions were stopped and no more started "
+              f"(folders in {root})", file=sys.stderr)
+        return 130
     summary = summarise(rows)
     print(table(rows, summary))
     result = {"runs": rows, "summary": summary, "targets": check_targets(summary)}
