@@ -1,4 +1,4 @@
-# evaluator defaults (see README, section evaluator, for every parameter).
+# evaluator defaults (docs/nodes/evaluator.md has every parameter).
 safety_radius: 2.0                      # m, ground-truth inflation around each person and the success rule
 safety_mode: kernel                     # ground-truth inflation element, as the landing commander's: kernel (square) | clearance (disc)
 publish_rate: 10.0                      # Hz of ~stats (ROS time: follows /clock under use_sim_time)

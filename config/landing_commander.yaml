@@ -1,4 +1,4 @@
-# landing_commander defaults (see README, section landing_commander, for every parameter).
+# landing_commander defaults (docs/nodes/landing_commander.md has every parameter).
 # Search
 safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell (0..50)
 safety_mode: kernel           # kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)
@@ -42,7 +42,7 @@ setpoint_rate: 30.0           # Hz (20..200)
 frame_id: map                 # setpoint and target frame (MAVROS local frame)
 pose_source: topic            # topic (mavros/local_position/pose) | tf (frame_id -> base_frame)
 base_frame: base_link
-# Predicted occupancy of tracked people (beyond the paper; README: people_tracker)
+# Predicted occupancy of tracked people (beyond the paper; docs/nodes/people_tracker.md)
 predict: false                # true: the cells the tracked people may reach are obstacles too
 prediction_horizon: 3.0       # s of each track's path marked
 prediction_sigma: 2.0         # standard deviations of position uncertainty widening the path

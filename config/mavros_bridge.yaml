@@ -1,4 +1,4 @@
-# mavros_bridge defaults (see README): the MAVROS subset over pymavlink; run the node as "mavros".
+# mavros_bridge defaults (docs/nodes/mavros_bridge.md): the MAVROS subset over pymavlink; run the node as "mavros".
 fcu_url: udp://:14540@127.0.0.1:14557   # as MAVROS writes it (PX4 SITL's onboard link); with a remote
                            # only that address is read and written, without one the peer is learnt
 system_id: 1               # our MAVLink ids (MAVROS's defaults); ?ids= in fcu_url overrides them

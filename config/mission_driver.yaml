@@ -1,4 +1,4 @@
-# mission_driver defaults (see README). The mission itself comes from ~scenario's mission:
+# mission_driver defaults (docs/nodes/mission_driver.md). The mission itself comes from ~scenario's mission:
 # section; without a scenario, from ~mission below (same keys).
 rate: 20.0                 # Hz setpoint stream
 offboard_warmup: 1.5       # s of stream before OFFBOARD is requested

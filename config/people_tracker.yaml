@@ -1,4 +1,4 @@
-# people_tracker defaults (see README, section people_tracker, for every parameter).
+# people_tracker defaults (docs/nodes/people_tracker.md has every parameter).
 min_hits: 4                   # consecutive detections that confirm a track
 max_age: 3.0                  # s without a detection before a track is deleted
 gate: 3.5                     # Mahalanobis distance (sigmas) beyond which a detection cannot join a track

@@ -1,4 +1,4 @@
-# point_cloud_generator defaults (see README, section point_cloud_generator).
+# point_cloud_generator defaults (docs/nodes/point_cloud_generator.md).
 backend: ""               # "": from ~weights (.onnx: onnx, .pt: builtin or ultralytics) | builtin | onnx | ultralytics
 weights: ""               # "": the builtin models/person_detector.pt
 confidence: 0.3           # detection score threshold, (0, 1)

@@ -1,4 +1,4 @@
-# sim_world defaults (see README, section sim_world). The camera (width, height, hfov, baseline,
+# sim_world defaults (docs/nodes/sim_world.md). The camera (width, height, hfov, baseline,
 # camera_rate, mount_xyz) defaults to the authors' Gazebo camera: 640x480, hfov 1.65 rad,
 # baseline 0.08 m, 20 Hz; a scenario's camera section or the launch args override it.
 physics_rate: 20.0          # Hz of sim time: social-force steps and /clock ticks

@@ -1,4 +1,4 @@
-# vehicle_emulator defaults (see README): a PX4-like multirotor; limits named after PX4 parameters.
+# vehicle_emulator defaults (docs/nodes/vehicle_emulator.md): a PX4-like multirotor; limits named after PX4 parameters.
 link_url: udp://:14557@127.0.0.1:14540   # fcu_url syntax: bind :14557 (PX4 SITL's), talk to :14540
 system_id: 1
 component_id: 1
@@ -17,4 +17,4 @@ stream_min_duration: 1.0   # s of stream before OFFBOARD is accepted
 land_detect_time: 1.0      # s on the ground and still -> landed
 disarm_delay: 2.0          # s landed -> auto-disarm (COM_DISARM_LAND)
 tilt: true                 # roll/pitch follow the horizontal acceleration
-signing_key: ""            # MAVLink 2 signing, as mavros_bridge's (README); "": off
+signing_key: ""            # MAVLink 2 signing, as mavros_bridge's (docs/nodes/mavros_bridge.md); "": off

@@ -1,6 +1,6 @@
 <launch>
   <!-- The evaluator: the mission against ground truth (IoU, valid landing points, distance to the
-       nearest person, touchdown, success) and the summary JSON; see README. Every tunable is an arg
+       nearest person, touchdown, success) and the summary JSON; see docs/nodes/evaluator.md. Every tunable is an arg
        (defaults = config/evaluator.yaml); topics are remappable. -->
   <arg name="safety_radius" default="2.0" doc="m, ground-truth inflation around each person and the success rule"/>
   <arg name="safety_mode" default="kernel" doc="ground-truth inflation element, the landing commander's: kernel (square) | clearance (disc)"/>

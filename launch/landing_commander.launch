@@ -1,5 +1,5 @@
 <launch>
-  <!-- The landing commander: landing-zone search + landing state machine over MAVROS; see README.
+  <!-- The landing commander: landing-zone search + landing state machine over MAVROS; see docs/nodes/landing_commander.md.
        Every tunable is an arg (defaults = config/landing_commander.yaml); topics are remappable. -->
   <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied (and unknown) cell"/>
   <arg name="safety_mode" default="kernel" doc="kernel (the paper's mean kernel, a square of side 2k+1) | clearance (Euclidean disc)"/>

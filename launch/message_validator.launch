@@ -1,5 +1,5 @@
 <launch>
-  <!-- Validate a grid, cloud or image topic with the package's conversions; see README. -->
+  <!-- Validate a grid, cloud or image topic with the package's conversions; see docs/nodes/message_validator.md. -->
   <arg name="kind" default="grid" doc="grid | cloud | image"/>
   <arg name="input" default="/projected_map" doc="topic to check"/>
   <arg name="name" default="message_validator"/>

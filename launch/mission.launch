@@ -1,5 +1,5 @@
 <launch>
-  <!-- One simulated landing mission with the whole pipeline and its measurement (README: make demo,
+  <!-- One simulated landing mission with the whole pipeline and its measurement (docs/simulator.md: make demo,
        run_scenarios): sim.launch (sim_world, vehicle_emulator, mavros_bridge, mission_driver and
        safety_pipeline.launch's flight pipeline), the evaluator and the mission monitor, which ends
        the mission (touchdown + linger, or max_duration of sim time) and takes the launch down with it. -->

@@ -1,6 +1,6 @@
 <launch>
   <!-- The people tracker: constant-velocity Kalman tracks of the point cloud generator's people,
-       in the map frame; see README. Every tunable is an arg (defaults = config/people_tracker.yaml). -->
+       in the map frame; see docs/nodes/people_tracker.md. Every tunable is an arg (defaults = config/people_tracker.yaml). -->
   <arg name="min_hits" default="4" doc="consecutive detections that confirm a track"/>
   <arg name="max_age" default="3.0" doc="s without a detection before a track is deleted"/>
   <arg name="gate" default="3.5" doc="Mahalanobis distance (sigmas) beyond which a detection cannot join a track"/>

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The point cloud generator: person detector on both stereo images, matching, triangulation (README).
+  <!-- The point cloud generator: person detector on both stereo images, matching, triangulation (docs/nodes/point_cloud_generator.md).
        Every tunable is an arg (defaults = config/point_cloud_generator.yaml); topics are remappable. -->
   <arg name="backend" default="" doc="empty: chosen from the weights file (.onnx: onnx, .pt: builtin or ultralytics) | builtin (trained here) | onnx (YOLOv8/YOLOv5 ONNX export) | ultralytics (YOLOv8 .pt); a backend named must fit the file"/>
   <arg name="weights" default="" doc="weights file (empty: the builtin models/person_detector.pt)"/>

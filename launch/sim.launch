@@ -1,5 +1,5 @@
 <launch>
-  <!-- The embedded simulator end to end (README: vehicle_emulator, mavros_bridge, mission_driver):
+  <!-- The embedded simulator end to end (docs/simulator.md):
        sim_world (crowd, stereo camera, /clock), the vehicle emulator, the MAVROS bridge, the
        mission driver and, with pipeline:=true, the flight pipeline of safety_pipeline.launch
        (each pipeline node also by its own arg). -->

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The simulated world: a scenario's crowd, the downward stereo camera and /clock (README: sim_world). -->
+  <!-- The simulated world: a scenario's crowd, the downward stereo camera and /clock (docs/nodes/sim_world.md). -->
   <arg name="world" default="$(find safety_pipeline)/config/scenarios/small_crowd.yaml"
        doc="scenario YAML (config/scenarios/) or Gazebo SDF world"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second"/>

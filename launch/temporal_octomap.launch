@@ -1,5 +1,5 @@
 <launch>
-  <!-- The temporal octomap: people clouds -> lifetime-stamped octree -> /projected_map; see README.
+  <!-- The temporal octomap: people clouds -> lifetime-stamped octree -> /projected_map; see docs/nodes/temporal_octomap.md.
        Every tunable is an arg (the defaults are the node's); topics are remappable. -->
   <arg name="resolution" default="0.5" doc="m, voxel edge and grid cell"/>
   <arg name="sensor_model_hit" default="0.7" doc="hit probability, in (0.5, 1)"/>

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The simulated flight controller and the MAVROS-compatible bridge (README: vehicle_emulator,
+  <!-- The simulated flight controller and the MAVROS-compatible bridge (docs/nodes: vehicle_emulator,
        mavros_bridge). emulator:=false and fcu_url:=... points the bridge at a real PX4 (SITL or
        hardware); bridge:=false leaves /mavros to a real MAVROS. -->
   <arg name="emulator" default="true" doc="run the PX4-like vehicle emulator"/>

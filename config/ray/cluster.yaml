@@ -1,4 +1,4 @@
-# A Ray cluster for run_scenarios --ray (README: run_scenarios on a cluster), for the Ray cluster
+# A Ray cluster for run_scenarios --ray (docs/simulator.md, run_scenarios on a cluster), for the Ray cluster
 # launcher: `ray up config/ray/cluster.yaml`, then on the head node
 # `cd ~/safety_pipeline && source scripts/env.sh && python scripts/run_scenarios --ray auto ...`.
 # On-premises machines reached over SSH (Debian 12, root or passwordless sudo); for a cloud
