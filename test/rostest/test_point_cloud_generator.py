@@ -30,8 +30,9 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_msgs.msg import Header
 
 from safety_pipeline import conversions
+from safety_pipeline.core.geometry import transform
 from safety_pipeline.msg import Detections, People, PointCloudGeneratorDebug
-from safety_pipeline.sim.camera import StereoCamera, transform
+from safety_pipeline.sim.camera import StereoCamera
 from safety_pipeline.tools.detector_data import SceneMaker
 
 from rostest_helpers import wait_for

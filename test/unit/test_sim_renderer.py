@@ -3,7 +3,8 @@ import cv2
 import numpy as np
 import pytest
 
-from safety_pipeline.sim.camera import StereoCamera, optical_pose, transform, vehicle_pose
+from safety_pipeline.core.geometry import transform
+from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.renderer import HAIR_CENTRE, MIN_HEIGHT, SKY, appearance
 from safety_pipeline.sim.spec import PersonSpec, Scenario
 from safety_pipeline.sim.world import World

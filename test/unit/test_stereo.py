@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from safety_pipeline.core.detection import Boxes
+from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.stereo import (GeometryError, StereoGeometry, StereoMatcher, centres, frame_from_optical,
                                          intersect_plane, match_boxes, refine_disparity, triangulate)
-from safety_pipeline.sim.camera import BASE_TO_CAMERA, StereoCamera, optical_pose, transform, vehicle_pose
+from safety_pipeline.sim.camera import BASE_TO_CAMERA, StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.renderer import StereoRenderer
 
 CAMERA = StereoCamera(baseline=0.12)

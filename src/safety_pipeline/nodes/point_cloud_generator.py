@@ -24,12 +24,12 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from safety_pipeline import conversions
 from safety_pipeline.core.detection import BACKENDS, DetectorError, choose_backend, make_detector
+from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param, ignore_params
-from safety_pipeline.sim.camera import transform
 
 FIELDS = ("x", "y", "z", "confidence")
 LOG_PERIOD = 10.0  # s between repeats of one identical error line

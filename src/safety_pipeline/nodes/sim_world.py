@@ -28,9 +28,10 @@ from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
+from safety_pipeline.core.geometry import transform
 from safety_pipeline.msg import People, Person
 from safety_pipeline.nodes.params import ParameterError, get_param
-from safety_pipeline.sim.camera import BASE_TO_CAMERA, CAMERA_TO_OPTICAL, StereoCamera, transform, vehicle_pose
+from safety_pipeline.sim.camera import BASE_TO_CAMERA, CAMERA_TO_OPTICAL, StereoCamera, vehicle_pose
 from safety_pipeline.sim.scenario import ScenarioError, load_scenario
 from safety_pipeline.sim.world import World
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from safety_pipeline.core.geometry import transform
+
 # Rotations as (x, y, z, w) quaternions, the order of geometry_msgs and scipy.
 BASE_TO_CAMERA = tuple(Rotation.from_euler("y", math.pi / 2).as_quat())
 CAMERA_TO_OPTICAL = tuple(Rotation.from_euler("xyz", [-math.pi / 2, 0.0, -math.pi / 2]).as_quat())
@@ -41,14 +43,6 @@ class StereoCamera:
         if right:
             P[0, 3] = -self.fx * self.baseline
         return P
-
-
-def transform(translation, quaternion):
-    """4x4 homogeneous transform from a translation and an (x, y, z, w) quaternion."""
-    T = np.eye(4)
-    T[:3, :3] = Rotation.from_quat(quaternion).as_matrix()
-    T[:3, 3] = translation
-    return T
 
 
 def optical_pose(T_map_base, mount_xyz):

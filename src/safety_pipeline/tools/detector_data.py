@@ -16,7 +16,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from safety_pipeline.core.detection import box_area
-from safety_pipeline.sim.camera import StereoCamera, optical_pose, transform
+from safety_pipeline.core.geometry import transform
+from safety_pipeline.sim.camera import StereoCamera, optical_pose
 from safety_pipeline.sim.renderer import HEAD_RADIUS, OUTLINE, StereoRenderer
 from safety_pipeline.sim.spec import PersonSpec
 from safety_pipeline.sim.social_force import Crowd
