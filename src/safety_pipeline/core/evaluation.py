@@ -24,11 +24,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from safety_pipeline.core.landing_fsm import LANDED_STATE_IN_AIR as IN_AIR
-from safety_pipeline.core.landing_fsm import LANDED_STATE_LANDING as LANDING
-from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
-from safety_pipeline.core.landing_fsm import LANDED_STATE_TAKEOFF as TAKEOFF
 from safety_pipeline.core.landing import OUTPUT_ACTIVE, OUTPUT_CANDIDATE, OUTPUT_INFLATED, kernel_radius, safety_element
+from safety_pipeline.core.mavros import AUTO_LAND
+from safety_pipeline.core.mavros import LANDED_STATE_IN_AIR as IN_AIR
+from safety_pipeline.core.mavros import LANDED_STATE_LANDING as LANDING
+from safety_pipeline.core.mavros import LANDED_STATE_ON_GROUND as ON_GROUND
+from safety_pipeline.core.mavros import LANDED_STATE_TAKEOFF as TAKEOFF
 
 # The authors' /occupancy_output convention, as the landing commander writes it.
 OCCUPIED = OUTPUT_INFLATED
@@ -273,7 +274,7 @@ class MissionEvaluator:
 
     def descending(self):
         airborne = self.landed_state in (IN_AIR, LANDING)
-        return self.touchdown is None and airborne and (self.landed_state == LANDING or self.mode == "AUTO.LAND")
+        return self.touchdown is None and airborne and (self.landed_state == LANDING or self.mode == AUTO_LAND)
 
     def nearest_distance(self):
         """m from the vehicle to the nearest person now; NaN without a pose or ground truth."""

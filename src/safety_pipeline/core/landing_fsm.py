@@ -38,12 +38,11 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from safety_pipeline.core.mavros import (AUTO_LAND, FAILSAFE_LOITER, LANDED_STATE_ON_GROUND, LANDED_STATE_UNDEFINED,
+                                         OFFBOARD)
+
 IDLE, HOLD, APPROACH, DESCEND, ABORT, LANDED = "IDLE", "HOLD", "APPROACH", "DESCEND", "ABORT", "LANDED"
-OFFBOARD, AUTO_LAND = "OFFBOARD", "AUTO.LAND"
-FAILSAFE_LOITER = "AUTO.LOITER"  # PX4 (and the emulator) on a lost OFFBOARD stream, no RC
 FAILSAFE_WINDOW = 3.0  # s after the FCU link is back in which AUTO.LOITER counts as that failsafe
-# mavros_msgs/ExtendedState.LANDED_STATE_* (the one copy of these values in core/)
-LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND, LANDED_STATE_IN_AIR, LANDED_STATE_TAKEOFF, LANDED_STATE_LANDING = range(5)
 DESCENTS = ("auto_land", "offboard")
 PREDICTED_INTRUSION = "person predicted at the target before touchdown"
 

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from safety_pipeline.core.landing_fsm import LANDED_STATE_ON_GROUND as ON_GROUND
+from safety_pipeline.core.mavros import LANDED_STATE_ON_GROUND as ON_GROUND
 
 # Commander states in which it has given up its target (docs/nodes/landing_commander.md: State machine).
 GIVE_UP_STATES = ("HOLD", "ABORT")
