@@ -7,10 +7,10 @@ import pytest
 import yaml
 
 from safety_pipeline.conversions import GridMeta
-from safety_pipeline.core.monitor import (ON_GROUND, Intrusion, MissionEnd, ModuleTimings, PeopleInView, in_view,
-                                          near_cells)
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.tools import run_scenarios as rs
+from safety_pipeline.tools.monitor import (ON_GROUND, Intrusion, MissionEnd, ModuleTimings, PeopleInView, in_view,
+                                           near_cells)
 
 
 def test_timings_median_p95_count():
@@ -328,7 +328,7 @@ def test_crowd_redirect_walks_a_waiting_walker_to_the_goal_and_stops():
 
 
 def test_touchdown_speed_brings_the_walker_there_at_touchdown_within_walking_speeds():
-    from safety_pipeline.core.monitor import time_to_touchdown, touchdown_speed
+    from safety_pipeline.tools.monitor import time_to_touchdown, touchdown_speed
     assert time_to_touchdown((0.0, 0.0, 10.0), (6.0, 8.0), True, 2.5, 0.5) == pytest.approx(4.0 + 20.0)
     assert time_to_touchdown((0.0, 0.0, 7.0), (6.0, 8.0), False, 2.5, 0.7) == pytest.approx(10.0)
     assert time_to_touchdown((0.0, 0.0, -0.1), (0.0, 0.0), False, 2.5, 0.7) == 0.0

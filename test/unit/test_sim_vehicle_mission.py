@@ -135,8 +135,8 @@ def test_engage_by_offboard_switch_loiters_first_and_hands_over_in_offboard():
 @pytest.mark.parametrize("yaw", [0.0, np.pi / 2], ids=["heading east", "heading north"])
 def test_the_automatic_survey_of_a_world_sees_all_its_people_then_engages(yaw):
     from conftest import SHARED_DATA
-    from safety_pipeline.core.monitor import in_view
     from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
+    from safety_pipeline.tools.monitor import in_view
 
     scenario = load_scenario(SHARED_DATA / "worlds" / "baylands_bench_SP2.world")   # no mission of its own
     flight = Flight(scenario.mission)

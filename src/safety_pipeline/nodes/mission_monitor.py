@@ -35,12 +35,12 @@ from std_msgs.msg import String
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.landing_fsm import PREDICTED_INTRUSION
-from safety_pipeline.core.monitor import (Intrusion, MissionEnd, ModuleTimings, PeopleInView, near_cells,
-                                          time_to_touchdown, touchdown_speed)
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
 from safety_pipeline.nodes.params import ParameterError, get_param
 from safety_pipeline.sim.camera import optical_pose
+from safety_pipeline.tools.monitor import (Intrusion, MissionEnd, ModuleTimings, PeopleInView, near_cells,
+                                           time_to_touchdown, touchdown_speed)
 
 # Injected faults and the commander states whose first appearance triggers each.
 FAULTS = {"": (), "stop_map": ("DESCEND",), "freeze_bridge": ("APPROACH",),
