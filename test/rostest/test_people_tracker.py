@@ -22,7 +22,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.msg import Tracks
-from safety_pipeline.core.tracking import in_image
+from safety_pipeline.core.geometry import in_image
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from rostest_helpers import wait_for
 

@@ -4,7 +4,7 @@ import pytest
 from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, DESCEND, HOLD, IDLE, LANDED, PREDICTED_INTRUSION, Command,
                                               FcuStatus, FsmConfig, LandingStateMachine, descent_map_age)
 from safety_pipeline.core.mavros import AUTO_LAND, OFFBOARD
-from safety_pipeline.core.tracking import paths_reach
+from safety_pipeline.core.prediction import paths_reach
 
 AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
 

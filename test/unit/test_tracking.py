@@ -1,4 +1,5 @@
-"""core/tracking.py: the Kalman tracker (association, birth, death, bad input) and predicted cells."""
+"""core/tracking.py: the Kalman tracker (association, birth, death, bad input); core/prediction.py:
+predicted cells; core/geometry.py: in_image."""
 import math
 import time
 from pathlib import Path
@@ -10,8 +11,9 @@ import yaml
 from std_msgs.msg import Header
 
 from safety_pipeline import conversions
-from safety_pipeline.core.tracking import (Tracker, TrackerConfig, clean_points, in_image, path_cells,
-                                            paths_reach, paths_reaching, predicted_cells)
+from safety_pipeline.core.geometry import in_image
+from safety_pipeline.core.prediction import path_cells, paths_reach, paths_reaching, predicted_cells
+from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.world import World

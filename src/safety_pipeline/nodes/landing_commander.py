@@ -25,7 +25,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core import landing, tracking
+from safety_pipeline.core import landing, prediction
 from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, LandingStateMachine, descent_map_age
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
@@ -229,7 +229,7 @@ class LandingCommander:
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
-            reach = tracking.paths_reaching(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+            reach = prediction.paths_reaching(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
             reached = bool(reach.any())
             if reached:   # the descent aborts: say who
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
@@ -258,12 +258,12 @@ class LandingCommander:
         if lead > self.map_timeout:
             rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
             return np.zeros(shape, bool)
-        discs = tracking.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
+        discs = prediction.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
                                          *origin, lead=lead, person_radius=self.person_radius,
                                          sigma=self.prediction_sigma, max_std=self.prediction_max_std)
         # and each moving track's mean path until a descent from the approach altitude would touch down
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
-        return discs | tracking.path_cells(state, lead, lead + touchdown, shape, meta.resolution, *origin,
+        return discs | prediction.path_cells(state, lead, lead + touchdown, shape, meta.resolution, *origin,
                                            radius=self.person_radius, min_speed=self.path_min_speed)
 
     def on_engage(self, _request):

@@ -18,9 +18,9 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from safety_pipeline import conversions
-from safety_pipeline.core.geometry import transform
+from safety_pipeline.core.geometry import in_image, transform
 from safety_pipeline.core.stamps import stamp_problem
-from safety_pipeline.core.tracking import Tracker, TrackerConfig, in_image
+from safety_pipeline.core.tracking import Tracker, TrackerConfig
 from safety_pipeline.msg import Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
 from safety_pipeline.nodes.params import ParameterError, finite, get_param

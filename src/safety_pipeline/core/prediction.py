@@ -1,0 +1,117 @@
+"""Predicted occupancy of tracked people, ROS-free: tracks (core/tracking.py) in, grid cells and
+path checks out, for the landing commander.
+
+:func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon: its
+constant-velocity path widened by its body radius plus ``sigma`` standard deviations of the
+predicted position (the covariance propagated along the path). :func:`path_cells` marks the cells
+near each moving track's mean path over a time window and :func:`paths_reach` asks whether one
+comes near a point (the landing commander's search and descent check until the expected
+touchdown, seconds beyond what the discs cover).
+"""
+import numpy as np
+
+
+def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, origin_y, lead=0.0,
+                    person_radius=0.4, sigma=2.0, max_std=np.inf):
+    """bool (h, w) grid of the cells the tracks may occupy from now until ``horizon`` s ahead.
+
+    ``state`` (n, 4) x, y, vx, vy and ``covariance`` (n, 4, 4) of the tracks at their time;
+    ``lead`` (s, >= 0) is how much older the tracks are than the grid, so the path runs over
+    [0, lead + horizon] s of track time. Along each track's constant-velocity path every cell
+    whose centre lies within ``person_radius + sigma * std`` of the predicted position is marked,
+    std the square root of the largest eigenvalue of the propagated position covariance
+    (P_pp + tau (P_pv + P_vp) + tau^2 P_vv; process noise not added), capped at ``max_std``: a
+    track seen for the first times, or not seen for a second or two, has a velocity so uncertain
+    that 3 s ahead its disc would cover every landing spot in sight. The path is sampled at
+    steps of at most half a cell and half the body radius, so the union of the discs covers it;
+    only the cells of each path's bounding box are examined.
+    Grid convention of :mod:`safety_pipeline.conversions` (row = y, column = x).
+    """
+    height, width = shape
+    mask = np.zeros((height, width), bool)
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    covariance = np.asarray(covariance, dtype=float).reshape(-1, 4, 4)
+    span = max(0.0, lead) + horizon
+    step = min(0.5 * resolution, 0.5 * person_radius)
+    for (x, y, vx, vy), P in zip(state, covariance):
+        count = max(2, int(np.ceil(np.hypot(vx, vy) * span / step)) + 1)
+        tau = np.linspace(0.0, span, count)
+        cov = (P[None, :2, :2] + tau[:, None, None] * (P[None, :2, 2:] + P[None, 2:, :2])
+               + (tau ** 2)[:, None, None] * P[None, 2:, 2:])
+        radius = person_radius + sigma * np.minimum(np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0)), max_std)
+        px, py = x + vx * tau, y + vy * tau
+        # Only the cells of the path's bounding box (widened by the largest radius) are examined.
+        reach = radius.max()
+        row0, col0 = _cell(py.min() - reach, origin_y, resolution), _cell(px.min() - reach, origin_x, resolution)
+        row1, col1 = _cell(py.max() + reach, origin_y, resolution), _cell(px.max() + reach, origin_x, resolution)
+        row0, col0, row1, col1 = max(row0, 0), max(col0, 0), min(row1 + 1, height), min(col1 + 1, width)
+        if row0 >= row1 or col0 >= col1:
+            continue
+        cy = origin_y + (np.arange(row0, row1) + 0.5) * resolution
+        cx = origin_x + (np.arange(col0, col1) + 0.5) * resolution
+        inside = np.zeros((row1 - row0, col1 - col0), bool)
+        for sx, sy, r in zip(px, py, radius):
+            inside |= (cy[:, None] - sy) ** 2 + (cx[None, :] - sx) ** 2 <= r * r
+        mask[row0:row1, col0:col1] |= inside
+    return mask
+
+
+def paths_reaching(state, point, radius, start, end, min_speed=0.0):
+    """bool (n,): whether each track's constant-velocity mean path passes within ``radius`` of
+    ``point`` (x, y) between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y,
+    vx, vy). A track slower than ``min_speed`` counts as standing where it is."""
+    first, last = _segments(state, start, end, min_speed)
+    return _distance2(np.asarray(point, dtype=float)[None], first, last)[0] <= radius * radius
+
+
+def paths_reach(state, point, radius, start, end, min_speed=0.0):
+    """Whether any track's mean path comes within ``radius`` of ``point`` (see :func:`paths_reaching`)."""
+    return bool(paths_reaching(state, point, radius, start, end, min_speed).any())
+
+
+def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius, min_speed=0.0):
+    """bool (h, w) grid of the cells whose centre lies within ``radius`` of a track's mean path
+    between ``start`` and ``end`` s after the tracks' time, tracks slower than ``min_speed`` left
+    out (the search's map holds them where they stand). Grid convention of
+    :mod:`safety_pipeline.conversions` (row = y, column = x)."""
+    height, width = shape
+    mask = np.zeros((height, width), bool)
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    moving = np.hypot(state[:, 2], state[:, 3]) >= max(min_speed, 1e-9)
+    for first, last in zip(*_segments(state[moving], start, end, 0.0)):
+        low, high = np.minimum(first, last) - radius, np.maximum(first, last) + radius
+        row0, col0 = max(_cell(low[1], origin_y, resolution), 0), max(_cell(low[0], origin_x, resolution), 0)
+        row1 = min(_cell(high[1], origin_y, resolution) + 1, height)
+        col1 = min(_cell(high[0], origin_x, resolution) + 1, width)
+        if row0 >= row1 or col0 >= col1:
+            continue
+        cy, cx = np.meshgrid(origin_y + (np.arange(row0, row1) + 0.5) * resolution,
+                             origin_x + (np.arange(col0, col1) + 0.5) * resolution, indexing="ij")
+        centres = np.column_stack([cx.ravel(), cy.ravel()])
+        near = _distance2(centres, first[None], last[None])[:, 0] <= radius * radius
+        mask[row0:row1, col0:col1] |= near.reshape(cy.shape)
+    return mask
+
+
+def _segments(state, start, end, min_speed):
+    """(n, 2) first and last points of each track's mean path over [start, end] s; a track slower
+    than ``min_speed`` stays where it is."""
+    state = np.asarray(state, dtype=float).reshape(-1, 4)
+    velocity = state[:, 2:].copy()
+    velocity[np.einsum("ij,ij->i", velocity, velocity) < min_speed ** 2] = 0.0
+    return state[:, :2] + velocity * start, state[:, :2] + velocity * end
+
+
+def _distance2(points, first, last):
+    """(m, n) squared distances from points (m, 2) to the segments first (n, 2) -> last (n, 2)."""
+    direction = last - first                                            # (n, 2)
+    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)
+    offset = points[:, None, :] - first[None]                           # (m, n, 2)
+    along = np.clip(np.einsum("mni,ni->mn", offset, direction) / length2, 0.0, 1.0)
+    gap = offset - along[..., None] * direction[None]
+    return np.einsum("mni,mni->mn", gap, gap)
+
+
+def _cell(value, origin, resolution):
+    """Index of the cell containing ``value`` along one axis, clipped to a sane integer range."""
+    return int(np.clip(np.floor((value - origin) / resolution), -2 ** 31, 2 ** 31))
