@@ -41,7 +41,8 @@
   <!-- temporal_octomap -->
   <arg name="temporal_octomap" default="true"/>
   <arg name="octomap_resolution" default="0.5" doc="m, voxel edge and grid cell"/>
-  <arg name="octomap_lifetime" default="5.0" doc="s a map node lives without a new observation"/>
+  <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
+  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="octomap_max_range" default="30.0" doc="m from the camera; farther points are ignored"/>
 
   <!-- landing_commander (+ people_tracker) -->
@@ -113,6 +114,7 @@
   <include if="$(arg temporal_octomap)" file="$(find safety_pipeline)/launch/temporal_octomap.launch">
     <arg name="resolution" value="$(arg octomap_resolution)"/>
     <arg name="lifetime" value="$(arg octomap_lifetime)"/>
+    <arg name="memory" value="$(arg octomap_memory)"/>
     <arg name="max_range" value="$(arg octomap_max_range)"/>
     <arg name="ground_z" value="$(arg ground_z)"/>
     <arg name="min_z" value="$(eval ground_z - 1.0)"/>

@@ -8,7 +8,8 @@
   <arg name="sensor_model_max" default="0.97" doc="upper clamping probability, in (0.5, 1)"/>
   <arg name="occupancy_threshold" default="0.5" doc="probability from which a voxel is occupied"/>
   <arg name="max_range" default="30.0" doc="m from the sensor; farther points and ground are ignored"/>
-  <arg name="lifetime" default="5.0" doc="s, a node not re-observed within it is removed"/>
+  <arg name="lifetime" default="5.0" doc="s, a node in the camera's view not re-observed within it is removed"/>
+  <arg name="memory" default="" doc="s a node out of the camera's view is kept after its last observation (&gt;= lifetime; 0: the whole flight; empty: = lifetime, expiry ignores the view)"/>
   <arg name="ground_z" default="0.0" doc="m, height of the ground plane the footprint lies on"/>
   <arg name="min_z" default="-1.0" doc="m, occupied voxels from this height ..."/>
   <arg name="max_z" default="3.0" doc="m, ... to this one project as 100"/>
@@ -35,6 +36,7 @@
     <param name="occupancy_threshold" value="$(arg occupancy_threshold)"/>
     <param name="max_range" value="$(arg max_range)"/>
     <param name="lifetime" value="$(arg lifetime)"/>
+    <param name="memory" value="$(arg memory)" if="$(eval arg('memory') != '')"/>
     <param name="ground_z" value="$(arg ground_z)"/>
     <param name="min_z" value="$(arg min_z)"/>
     <param name="max_z" value="$(arg max_z)"/>

@@ -9,13 +9,17 @@
 #include <octomap/math/Pose6D.h>
 
 #include <cstdint>
+#include <functional>
+#include <queue>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace safety_pipeline {
 
-// An occupancy node stamped with the message time (seconds) of its last observation. On an inner
-// node the stamp is a lower bound of the stamps below it, so expiry only walks stale subtrees.
+// An occupancy node stamped with the message time (seconds) of its last observation and the time
+// it expires. On an inner node the deadline is a lower bound of the deadlines below it, so expiry
+// only walks the subtrees where something expires.
 class StampedNode : public octomap::OcTreeNode {
  public:
   StampedNode() = default;
@@ -26,12 +30,16 @@ class StampedNode : public octomap::OcTreeNode {
     delete[] children;
     children = nullptr;
   }
-  bool operator==(const StampedNode& rhs) const { return value == rhs.value && stamp == rhs.stamp; }
+  bool operator==(const StampedNode& rhs) const {
+    return value == rhs.value && stamp == rhs.stamp && deadline == rhs.deadline;
+  }
   void copyData(const StampedNode& from) {
     octomap::OcTreeNode::copyData(from);
     stamp = from.stamp;
+    deadline = from.deadline;
   }
-  double stamp = 0.0;
+  double stamp = 0.0;     // last observation (leaves)
+  double deadline = 0.0;  // expiry time (leaves); a lower bound of the leaves' below (inner nodes)
 };
 
 class StampedOcTree : public octomap::OccupancyOcTreeBase<StampedNode> {
@@ -50,7 +58,9 @@ struct TemporalOctomapConfig {
   double clamp_max = 0.97;           // sensor_model/max
   double occupancy_threshold = 0.5;  // occupancy_threshold
   double max_range = 30.0;           // max_range: points and ground farther from the sensor are ignored (m)
-  double lifetime = 5.0;             // lifetime: a node not re-observed within it is removed (s)
+  double lifetime = 5.0;             // lifetime: a node in the camera's view not re-observed within it is removed (s)
+  double memory = 5.0;               // memory: a node out of view is kept this long after its last observation
+                                     //   (s, >= lifetime; 0: the whole flight; = lifetime: expiry ignores the view)
   double ground_z = 0.0;             // ground_z: height of the ground plane (m)
   double min_z = -1.0;               // min_z, max_z: occupied voxels in this height band project
   double max_z = 3.0;                //   to the grid as 100 (m)
@@ -84,19 +94,23 @@ struct ScanStats {
 };
 
 // The projection: row-major (row = y, column = x) like nav_msgs/OccupancyGrid.data; cell (0, 0)
-// has its corner at (origin_x, origin_y). 100 occupied, 0 observed free, -1 unknown.
+// has its corner at (origin_x, origin_y). 100 occupied, 0 observed free within the lifetime,
+// 1 remembered free (observed free, but not within the lifetime: only with ~memory > ~lifetime),
+// -1 unknown.
 struct ProjectedMap {
-  static constexpr int8_t kOccupied = 100, kFree = 0, kUnknown = -1;
+  static constexpr int8_t kOccupied = 100, kFree = 0, kRemembered = 1, kUnknown = -1;
   double resolution = 0, origin_x = 0, origin_y = 0;
   unsigned width = 0, height = 0;
   std::vector<int8_t> cells;
   int8_t at(double x, double y) const;  // kUnknown outside the grid
 };
 
-// One occupied voxel for the lifetime view: centre, edge and remaining lifetime in [0, 1]
-// (1 just observed, 0 about to expire).
+// One occupied voxel for the lifetime view: centre, edge, remaining lifetime in [0, 1] (1 just
+// observed, 0 about to expire) and whether it is remembered (out of view, not observed within
+// the lifetime, kept by ~memory).
 struct OccupiedVoxel {
   double x, y, z, size, remaining;
+  bool remembered;
 };
 
 class TemporalOctomap {
@@ -110,12 +124,16 @@ class TemporalOctomap {
   // Inserts a scan: points in the sensor frame (sensor_in_map puts them in the map), ray cast
   // from the sensor origin to each end voxel (free), end voxels occupied; `observed_ground`
   // (from footprint()) is marked free too, except voxels occupied in this scan. Every touched
-  // node is stamped with `stamp`.
+  // node is stamped with `stamp` and kept until `stamp + memory`; a node of the height band in
+  // the columns of `observed_ground` that this scan did not touch was in view and not seen
+  // again, so it expires `lifetime` after its last observation. Above and below the band (the
+  // rays' air) nodes expire after `lifetime` whatever the view.
   ScanStats insert(const std::vector<octomap::point3d>& points, const octomath::Pose6D& sensor_in_map,
                    double stamp, const octomap::KeySet& observed_ground = octomap::KeySet());
 
-  // Removes every node last observed before now - lifetime (collect, then delete); returns the
-  // number removed. A clock that jumped back by more than a lifetime (a restarted bag) clears all.
+  // Removes every node whose deadline is before now (collect, then delete); returns the number
+  // removed. Free columns observed last before now - lifetime turn remembered in the next
+  // projection. A clock that jumped back by more than a lifetime (a restarted bag) clears all.
   unsigned expire(double now);
 
   // Brings the projection up to date, recomputing only the columns changed since the last call.
@@ -135,10 +153,12 @@ class TemporalOctomap {
 
  private:
   void observe(const octomap::OcTreeKey& key, bool occupied, double stamp);
-  double collectExpired(StampedNode* node, const octomap::OcTreeKey& key, unsigned depth, double cutoff,
+  // Lowers the deadline of the band's nodes in the view's columns that `stamp` did not touch.
+  void forgetUnconfirmed(const octomap::KeySet& observed_ground, double stamp);
+  double collectExpired(StampedNode* node, const octomap::OcTreeKey& key, unsigned depth, double now,
                         std::vector<octomap::OcTreeKey>& expired);
   void markDirty(const octomap::OcTreeKey& key);
-  int8_t columnValue(octomap::key_type kx, octomap::key_type ky) const;
+  int8_t columnValue(octomap::key_type kx, octomap::key_type ky, double* newest) const;
   void growGrid(octomap::key_type min_kx, octomap::key_type min_ky, octomap::key_type max_kx,
                 octomap::key_type max_ky);
 
@@ -148,6 +168,10 @@ class TemporalOctomap {
   double newest_stamp_ = 0.0;
   octomap::key_type ground_kz_, band_min_kz_, band_max_kz_, scan_min_kz_;
   std::vector<uint32_t> dirty_;  // columns (kx << 16 | ky) changed since the last projection
+  double now_ = 0.0;             // the clock of the latest expire()
+  // Free columns by the time they stop being fresh (newest stamp + lifetime), earliest on top;
+  // only when ~memory > ~lifetime. An entry of a column observed again since is popped harmlessly.
+  std::priority_queue<std::pair<double, uint32_t>, std::vector<std::pair<double, uint32_t>>, std::greater<>> fresh_until_;
   ProjectedMap map_;
   octomap::key_type map_kx0_ = 0, map_ky0_ = 0;  // key of cell (0, 0)
 };

@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   // 1. survey
   TemporalOctomapConfig config;
   config.resolution = 0.5;
-  config.lifetime = 600.0;
+  config.lifetime = config.memory = 600.0;
   TemporalOctomap survey(config);
   const double half_x = kHeight * camera.width / 2 / camera.fx, half_y = kHeight * camera.height / 2 / camera.fy;
   const double lane_spacing = 1.8 * half_y;  // 10 % overlap between lanes

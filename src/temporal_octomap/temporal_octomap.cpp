@@ -43,6 +43,8 @@ void validate(const TemporalOctomapConfig& c) {
                  c.occupancy_threshold, "between ~sensor_model/min and ~sensor_model/max");
   checkParameter(c.max_range > 0 && std::isfinite(c.max_range), "max_range", c.max_range, "> 0 m");
   checkParameter(c.lifetime > 0 && std::isfinite(c.lifetime), "lifetime", c.lifetime, "> 0 s");
+  checkParameter(c.memory == 0 || (c.memory >= c.lifetime && std::isfinite(c.memory)), "memory", c.memory,
+                 "0 (the whole flight) or >= ~lifetime s");
   checkParameter(std::isfinite(c.ground_z), "ground_z", c.ground_z, "finite");
   checkParameter(std::isfinite(c.min_z), "min_z", c.min_z, "finite");
   checkParameter(std::isfinite(c.max_z) && c.max_z > c.min_z, "max_z", c.max_z, "finite and > ~min_z");
@@ -166,8 +168,31 @@ ScanStats TemporalOctomap::insert(const std::vector<point3d>& points, const octo
     if (!occupied.count(key)) observe(key, false, stamp);
   }
   for (const OcTreeKey& key : occupied) observe(key, true, stamp);
+  if (config_.memory != config_.lifetime) forgetUnconfirmed(observed_ground, stamp);
   newest_stamp_ = std::max(newest_stamp_, stamp);
   return stats;
+}
+
+void TemporalOctomap::forgetUnconfirmed(const octomap::KeySet& observed_ground, double stamp) {
+  const unsigned depth = tree_.getTreeDepth();
+  std::vector<StampedNode*> path(depth + 1);
+  for (const OcTreeKey& ground : observed_ground) {
+    for (unsigned kz = band_min_kz_; kz <= band_max_kz_; ++kz) {
+      const OcTreeKey key(ground[0], ground[1], kz);
+      path[0] = tree_.getRoot();
+      unsigned level = 0;
+      while (path[level] != nullptr && level < depth) {
+        const unsigned child = octomap::computeChildIdx(key, static_cast<int>(depth - 1 - level));
+        path[level + 1] = tree_.nodeChildExists(path[level], child) ? tree_.getNodeChild(path[level], child) : nullptr;
+        ++level;
+      }
+      StampedNode* leaf = path[depth];
+      if (level < depth || leaf == nullptr || leaf->stamp >= stamp) continue;
+      const double deadline = leaf->stamp + config_.lifetime;
+      if (deadline >= leaf->deadline) continue;
+      for (StampedNode* node : path) node->deadline = std::min(node->deadline, deadline);
+    }
+  }
 }
 
 std::string TemporalOctomap::bandProblem(const std::vector<point3d>& points,
@@ -197,13 +222,16 @@ void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp)
   tree_.updateNode(key, occupied ? tree_.getProbHitLog() : tree_.getProbMissLog(), true);
   if (tree_.size() != nodes_before) ++leaves_;
   // Stamp here rather than in updateNodeLogOdds, which updateNode skips for a saturated node.
-  // Inner nodes keep a lower bound of the stamps below them (an older, late cloud lowers it).
+  // Inner nodes keep a lower bound of the deadlines below them (an older, late cloud lowers it).
+  const bool in_band = key[2] >= band_min_kz_ && key[2] <= band_max_kz_;
+  const double keep = in_band ? (config_.memory == 0 ? kNever : config_.memory) : config_.lifetime;
   StampedNode* node = tree_.getRoot();
   for (int level = static_cast<int>(tree_.getTreeDepth()) - 1; level >= 0; --level) {
-    node->stamp = std::min(node->stamp, stamp);
+    node->deadline = std::min(node->deadline, stamp + keep);
     node = tree_.getNodeChild(node, octomap::computeChildIdx(key, level));
   }
   node->stamp = std::max(node->stamp, stamp);
+  node->deadline = std::max(node->deadline, node->stamp + keep);
   markDirty(key);
 }
 
@@ -212,15 +240,21 @@ unsigned TemporalOctomap::expire(double now) {
     const unsigned removed = leaves_;
     tree_.clear();
     leaves_ = 0;
-    newest_stamp_ = now;
+    newest_stamp_ = now_ = now;
     dirty_.clear();
+    fresh_until_ = {};
     std::fill(map_.cells.begin(), map_.cells.end(), ProjectedMap::kUnknown);
     return removed;
+  }
+  now_ = std::max(now_, now);
+  while (!fresh_until_.empty() && fresh_until_.top().first < now_) {
+    dirty_.push_back(fresh_until_.top().second);
+    fresh_until_.pop();
   }
   StampedNode* root = tree_.getRoot();
   if (root == nullptr) return 0;
   std::vector<OcTreeKey> expired;
-  collectExpired(root, OcTreeKey(kCentreKey, kCentreKey, kCentreKey), 0, now - config_.lifetime, expired);
+  collectExpired(root, OcTreeKey(kCentreKey, kCentreKey, kCentreKey), 0, now, expired);
   for (const OcTreeKey& key : expired) {
     tree_.deleteNode(key);
     markDirty(key);
@@ -230,14 +264,14 @@ unsigned TemporalOctomap::expire(double now) {
   return static_cast<unsigned>(expired.size());
 }
 
-double TemporalOctomap::collectExpired(StampedNode* node, const OcTreeKey& key, unsigned depth, double cutoff,
+double TemporalOctomap::collectExpired(StampedNode* node, const OcTreeKey& key, unsigned depth, double now,
                                        std::vector<OcTreeKey>& expired) {
   if (depth == tree_.getTreeDepth()) {
-    if (node->stamp >= cutoff) return node->stamp;
+    if (node->deadline >= now) return node->deadline;
     expired.push_back(key);
     return kNever;
   }
-  if (node->stamp >= cutoff) return node->stamp;  // nothing below is older than its bound
+  if (node->deadline >= now) return node->deadline;  // nothing below expires before its bound
   double oldest_kept = kNever;
   const key_type offset = kCentreKey >> (depth + 1);
   for (unsigned child = 0; child < 8; ++child) {
@@ -245,9 +279,9 @@ double TemporalOctomap::collectExpired(StampedNode* node, const OcTreeKey& key, 
     OcTreeKey child_key;
     octomap::computeChildKey(child, offset, key, child_key);
     oldest_kept = std::min(oldest_kept,
-                           collectExpired(tree_.getNodeChild(node, child), child_key, depth + 1, cutoff, expired));
+                           collectExpired(tree_.getNodeChild(node, child), child_key, depth + 1, now, expired));
   }
-  node->stamp = oldest_kept;  // tighten the bound on the way up
+  node->deadline = oldest_kept;  // tighten the bound on the way up
   return oldest_kept;
 }
 
@@ -255,15 +289,17 @@ void TemporalOctomap::markDirty(const OcTreeKey& key) {
   if (key[2] >= scan_min_kz_ && key[2] <= band_max_kz_) dirty_.push_back(columnId(key));
 }
 
-int8_t TemporalOctomap::columnValue(key_type kx, key_type ky) const {
+int8_t TemporalOctomap::columnValue(key_type kx, key_type ky, double* newest) const {
   bool observed = false;
   for (unsigned kz = scan_min_kz_; kz <= band_max_kz_; ++kz) {
     const StampedNode* node = tree_.search(OcTreeKey(kx, ky, kz));
     if (node == nullptr) continue;
     if (kz >= band_min_kz_ && tree_.isNodeOccupied(node)) return ProjectedMap::kOccupied;
+    *newest = observed ? std::max(*newest, node->stamp) : node->stamp;
     observed = true;
   }
-  return observed ? ProjectedMap::kFree : ProjectedMap::kUnknown;
+  if (!observed) return ProjectedMap::kUnknown;
+  return *newest + config_.lifetime < now_ ? ProjectedMap::kRemembered : ProjectedMap::kFree;
 }
 
 const ProjectedMap& TemporalOctomap::project() {
@@ -276,9 +312,13 @@ const ProjectedMap& TemporalOctomap::project() {
     max_ky = std::max<key_type>(max_ky, column & 0xffff);
   }
   growGrid(min_kx, min_ky, max_kx, max_ky);
+  const bool remembering = config_.memory != config_.lifetime;
   for (const uint32_t column : dirty_) {
     const key_type kx = column >> 16, ky = column & 0xffff;
-    map_.cells[static_cast<size_t>(ky - map_ky0_) * map_.width + (kx - map_kx0_)] = columnValue(kx, ky);
+    double newest = 0.0;
+    const int8_t value = columnValue(kx, ky, &newest);
+    map_.cells[static_cast<size_t>(ky - map_ky0_) * map_.width + (kx - map_kx0_)] = value;
+    if (remembering && value == ProjectedMap::kFree) fresh_until_.emplace(newest + config_.lifetime, column);
   }
   dirty_.clear();
   return map_;
@@ -322,7 +362,7 @@ std::vector<OccupiedVoxel> TemporalOctomap::occupiedVoxels(double now) const {
   for (auto it = tree_.begin_leafs(), end = tree_.end_leafs(); it != end; ++it) {
     if (!tree_.isNodeOccupied(*it)) continue;
     const double remaining = std::clamp((it->stamp + config_.lifetime - now) / config_.lifetime, 0.0, 1.0);
-    voxels.push_back({it.getX(), it.getY(), it.getZ(), it.getSize(), remaining});
+    voxels.push_back({it.getX(), it.getY(), it.getZ(), it.getSize(), remaining, now - it->stamp > config_.lifetime});
   }
   return voxels;
 }

@@ -156,6 +156,7 @@ class TemporalOctomapNode {
     c.occupancy_threshold = params_.get("occupancy_threshold", "Occupancy_Thres", c.occupancy_threshold);
     c.max_range = params_.get("max_range", c.max_range);
     c.lifetime = readLifetime(c.lifetime);
+    c.memory = params_.get("memory", c.lifetime);
     c.ground_z = params_.get("ground_z", c.ground_z);
     c.min_z = params_.get("min_z", c.min_z);
     c.max_z = params_.get("max_z", c.max_z);
@@ -431,7 +432,8 @@ class TemporalOctomapNode {
     if (marker_pub_.getNumSubscribers() > 0) publishMarkers(stamp);
   }
 
-  // Occupied voxels coloured by remaining lifetime: red just observed, blue about to expire.
+  // Occupied voxels coloured by remaining lifetime: red just observed, blue about to expire; grey
+  // and half transparent when remembered (out of view, older than the lifetime, kept by ~memory).
   void publishMarkers(const ros::Time& stamp) {
     visualization_msgs::Marker cubes;
     cubes.header.stamp = stamp;
@@ -447,9 +449,14 @@ class TemporalOctomapNode {
       point.y = voxel.y;
       point.z = voxel.z;
       std_msgs::ColorRGBA color;
-      color.r = voxel.remaining;
-      color.b = 1.0 - voxel.remaining;
-      color.a = 1.0;
+      if (voxel.remembered) {
+        color.r = color.g = color.b = 0.6;
+        color.a = 0.5;
+      } else {
+        color.r = voxel.remaining;
+        color.b = 1.0 - voxel.remaining;
+        color.a = 1.0;
+      }
       cubes.points.push_back(point);
       cubes.colors.push_back(color);
     }

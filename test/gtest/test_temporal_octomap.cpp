@@ -1,5 +1,6 @@
-// The temporal octomap core: insertion, lifetime expiry on a controlled clock, projection
-// values and their incremental upkeep, footprint geometry, bad input and parameter checks.
+// The temporal octomap core: insertion, lifetime expiry on a controlled clock (and the view-aware
+// expiry of ~memory), projection values and their incremental upkeep, footprint geometry, bad
+// input and parameter checks.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -196,7 +197,7 @@ std::vector<int8_t> fullProjection(const TemporalOctomap& octomap, const Project
 
 TEST(TemporalOctomap, IncrementalProjectionEqualsAFullProjection) {
   TemporalOctomapConfig config = testConfig();
-  config.lifetime = 2.0;
+  config.lifetime = config.memory = 2.0;
   TemporalOctomap octomap(config);
   std::mt19937 random(7);
   std::uniform_real_distribution<double> spread(-8.0, 8.0), height(0.0, 2.0);
@@ -302,6 +303,106 @@ TEST(TemporalOctomap, OccupiedVoxelsCarryTheirRemainingLifetime) {
   }
 }
 
+// memory (view-aware expiry): a camera at (0, 0, 10) looking down sees x in [-10, 10] m and y in
+// [-7.5, 7.5] m of the ground; one at (60, 0, 10) sees none of that.
+TemporalOctomapConfig rememberingConfig(double memory) {
+  TemporalOctomapConfig config = testConfig();
+  config.memory = memory;
+  return config;
+}
+
+void look(TemporalOctomap& octomap, double camera_x, double stamp, const std::vector<point3d>& people = {}) {
+  std::vector<point3d> points;
+  for (const point3d& person : people) points.push_back(inCamera(person, camera_x, 0, 10));
+  octomap.insert(points, nadirCamera(camera_x, 0, 10), stamp, octomap.footprint(vga(), nadirCamera(camera_x, 0, 10)));
+}
+
+TEST(ViewAwareExpiry, ANodeInViewNotReobservedExpiresAtItsLifetime) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  look(octomap, 0, 100.0, {point3d(1, 1, 1)});
+  look(octomap, 0, 102.0);  // the camera looked again: nobody there
+  EXPECT_EQ(octomap.expire(104.9), 0u);
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(voxel(octomap, 1, 1, 1)));
+  octomap.expire(105.1);
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
+  EXPECT_EQ(octomap.project().at(1, 1), ProjectedMap::kFree);  // the ground seen at 102 stays free
+}
+
+TEST(ViewAwareExpiry, ANodeOutOfViewPersistsUntilMemoryOccupiedAndFreeAlike) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  look(octomap, 0, 100.0, {point3d(1, 1, 1)});
+  ASSERT_NE(voxel(octomap, 0.75, 0.75, 5.75), nullptr);  // on the ray to the person
+  for (double t = 101; t < 220; t += 1) look(octomap, 60, t);  // the camera elsewhere
+  octomap.expire(219.9);
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(voxel(octomap, 1, 1, 1)));
+  EXPECT_EQ(octomap.project().at(1, 1), ProjectedMap::kOccupied);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kRemembered);  // free ground seen at 100
+  EXPECT_EQ(voxel(octomap, 0.75, 0.75, 5.75), nullptr);  // the rays' air, above the band: gone at 105
+  octomap.expire(220.1);
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kUnknown);
+}
+
+TEST(ViewAwareExpiry, ReenteringTheViewWithTheSpotFreeClearsIt) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  look(octomap, 0, 100.0, {point3d(1, 1, 1)});
+  look(octomap, 60, 110.0);
+  octomap.expire(130.0);
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(voxel(octomap, 1, 1, 1)));
+  look(octomap, 0, 130.0);  // back over the spot: nobody there any more
+  octomap.expire(130.1);
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
+  EXPECT_EQ(octomap.project().at(1, 1), ProjectedMap::kFree);
+}
+
+TEST(ViewAwareExpiry, ThePersonSeenAgainStaysAndTheFootprintDecidesAtTheImageEdge) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  // Ground cell centres at x = 9.75 project to u = 632 (inside the 640 px image), at 10.25 to 648.
+  look(octomap, 0, 100.0, {point3d(9.75, 0.25, 1), point3d(10.25, 0.25, 1), point3d(-2, -2, 1)});
+  look(octomap, 0, 103.0, {point3d(-2, -2, 1)});
+  octomap.expire(106.0);
+  EXPECT_EQ(voxel(octomap, 9.75, 0.25, 1), nullptr);  // in view, not seen again
+  EXPECT_NE(voxel(octomap, 10.25, 0.25, 1), nullptr);  // out of view: remembered
+  EXPECT_NE(voxel(octomap, -2, -2, 1), nullptr);  // seen again
+  const std::vector<OccupiedVoxel> voxels = octomap.occupiedVoxels(106.0);
+  for (const OccupiedVoxel& v : voxels) EXPECT_EQ(v.remembered, v.x > 10) << v.x;
+}
+
+TEST(ViewAwareExpiry, FreeGroundNotObservedWithinTheLifetimeProjectsAsRememberedUntilSeenAgain) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  look(octomap, 0, 100.0);
+  octomap.expire(104.9);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kFree);
+  look(octomap, 60, 105.0);
+  octomap.expire(105.1);  // no change in the column: it turns remembered all the same
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kRemembered);
+  EXPECT_EQ(octomap.project().at(60, 0), ProjectedMap::kFree);  // seen at 105
+  look(octomap, 0, 130.0);
+  octomap.expire(130.0);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kFree);
+  EXPECT_EQ(octomap.project().at(60, 0), ProjectedMap::kRemembered);
+}
+
+TEST(ViewAwareExpiry, MemoryZeroKeepsOutOfViewNodesForTheWholeFlight) {
+  TemporalOctomap octomap(rememberingConfig(0.0));
+  look(octomap, 0, 100.0, {point3d(1, 1, 1)});
+  look(octomap, 60, 101.0);
+  octomap.expire(1e6);
+  EXPECT_TRUE(octomap.tree().isNodeOccupied(voxel(octomap, 1, 1, 1)));
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kRemembered);
+}
+
+TEST(ViewAwareExpiry, MemoryEqualToTheLifetimeIgnoresTheView) {
+  TemporalOctomap octomap(rememberingConfig(5.0));
+  look(octomap, 0, 100.0, {point3d(1, 1, 1)});
+  look(octomap, 60, 101.0);
+  octomap.expire(104.9);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kFree);  // never remembered
+  octomap.expire(105.1);
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kUnknown);
+}
+
 TEST(StampProblem, StampsFarAheadOfNowOrFarBehindAreRefusedNamingTheLimit) {
   const double now = 1.7e9;
   EXPECT_EQ(stampProblem(now, now, 1.0, 10.0), "");
@@ -357,6 +458,8 @@ TEST(TemporalOctomapConfig, OutOfRangeValuesNameTheParameter) {
       {[](TemporalOctomapConfig& c) { c.occupancy_threshold = 0.99; }, "~occupancy_threshold"},
       {[](TemporalOctomapConfig& c) { c.max_range = -1; }, "~max_range"},
       {[](TemporalOctomapConfig& c) { c.lifetime = std::nan(""); }, "~lifetime"},
+      {[](TemporalOctomapConfig& c) { c.memory = 3.0; }, "~memory"},
+      {[](TemporalOctomapConfig& c) { c.memory = INFINITY; }, "~memory"},
       {[](TemporalOctomapConfig& c) { c.ground_z = INFINITY; }, "~ground_z"},
       {[](TemporalOctomapConfig& c) { c.max_z = c.min_z; }, "~max_z"},
   };
