@@ -2,8 +2,8 @@
 import pytest
 
 from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, AUTO_LAND, DESCEND, HOLD, IDLE, LANDED, OFFBOARD,
-                                              PREDICTED_INTRUSION, Command, FcuStatus, FsmConfig,
-                                              LandingStateMachine, descent_map_age)
+                                              PREDICTED_INTRUSION, WAITING_FOR_A_FRESH_VIEW, Command, FcuStatus,
+                                              FsmConfig, LandingStateMachine, descent_map_age)
 from safety_pipeline.core.tracking import paths_reach
 
 AIR = FcuStatus(connected=True, armed=True, mode="POSCTL", landed_state=2)
@@ -207,6 +207,21 @@ def test_arrival_switches_to_auto_land_and_landed_on_ground():
     assert h.tick(landed_state=1) == Command()
     assert h.fsm.state == LANDED
     assert h.tick() == Command()
+
+
+def test_arrival_over_a_target_only_remembered_free_waits_to_see_it_afresh():
+    h = Harness()
+    h.engaged_in_offboard()
+    remembered = {(5, 0)}
+    h.fsm.on_map([(5.0, 0.0)], h.is_free, h.unobstructed,
+                 seen_afresh=lambda x, y: (round(x), round(y)) not in remembered)
+    h.pose = (5.0, 0.0, 10.0)
+    commands = h.run(1.0)
+    assert h.fsm.state == APPROACH and h.fsm.reason == WAITING_FOR_A_FRESH_VIEW
+    assert all(c.setpoint == (5.0, 0.0, 10.0) and c.mode is None for c in commands)   # hovers over it
+    remembered.clear()                                  # the camera over the target sees it free
+    h.fsm.on_map([(5.0, 0.0)], h.is_free, h.unobstructed, seen_afresh=lambda x, y: True)
+    assert h.tick().mode == AUTO_LAND and h.fsm.state == DESCEND
 
 
 def test_no_arrival_outside_tolerance_or_before_offboard():

@@ -349,3 +349,16 @@ def test_budget_stride_on_an_all_free_map_is_the_smallest_that_fits():
     free = np.ones((2000, 2000), bool)
     stride = landing.budget_stride(free, 1, 0, 10_000)
     assert len(landing.sample_candidates(free, stride)) <= 10_000 < len(landing.sample_candidates(free, stride - 1))
+
+
+def test_remembered_free_cells_are_candidates_but_not_seen_afresh():
+    grid = np.zeros((40, 40), np.int8)
+    grid[5:10, 5:10] = landing.REMEMBERED               # seen free before the octomap's lifetime
+    search = landing.LandingSearch(landing.SearchConfig(safety_dist=2.0, selection_margin=0.0))
+    result = search.update(grid, 0.5, 0.0, 0.0, 3.75, 3.75)
+    assert result.is_free(3.75, 3.75)                   # the search lands there like on free ground
+    assert tuple(result.targets[0]) == pytest.approx((3.75, 3.75))
+    assert not result.seen_afresh(3.75, 3.75)           # inside the remembered patch
+    assert not result.seen_afresh(6.25, 6.25)           # 1.25 m from it: within the 2 m radius
+    assert result.seen_afresh(8.0, 8.0)                 # 3 m from it
+    assert result.unobstructed(3.75, 3.75)              # remembered free is no obstacle

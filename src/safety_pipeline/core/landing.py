@@ -48,6 +48,10 @@ SELECTIONS = ("nearest", "score")
 _EPS = 1e-9
 
 
+# The temporal octomap's remembered free cells (~memory > ~lifetime: seen free, but not within the
+# lifetime): free for the search, not for beginning a descent.
+REMEMBERED = 1
+
 # The authors' /occupancy_output convention: safety inflation 100, candidates -120, active target
 # -150, which does not fit int8: their grids carry it wrapped (two's complement, 106), so do ours.
 OUTPUT_INFLATED, OUTPUT_CANDIDATE, OUTPUT_ACTIVE = 100, -120, -150 + 256
@@ -322,6 +326,7 @@ class SearchResult:
     free: np.ndarray             # bool (h, w): free within safety_dist (a chosen target stays valid)
     passable: np.ndarray
     obstacles: np.ndarray        # bool (h, w): observed occupied cells (unknown is not an obstacle)
+    remembered: np.ndarray       # bool (h, w): free cells not observed within the map's lifetime (REMEMBERED)
     element: np.ndarray          # the safety element of the search
     index: CandidateIndex
     stride: int
@@ -347,16 +352,23 @@ class SearchResult:
         Unknown cells and the map border do not count: the descent's re-check uses this, because a
         sinking camera's footprint shrinks and the cells at the edge of the safety radius expire to
         unknown without anything having been seen there."""
+        return not self._any_within(self.obstacles, x, y)
+
+    def seen_afresh(self, x, y):
+        """Whether no cell within the safety element around (x, y) is only remembered free (seen free
+        before the map's lifetime): the descent begins on fresh evidence only."""
+        return not self._any_within(self.remembered, x, y)
+
+    def _any_within(self, mask, x, y):
         col = int(math.floor((x - self.origin_x) / self.resolution))
         row = int(math.floor((y - self.origin_y) / self.resolution))
         k = self.element.shape[0] // 2
-        height, width = self.obstacles.shape
+        height, width = mask.shape
         r0, r1, c0, c1 = max(row - k, 0), min(row + k + 1, height), max(col - k, 0), min(col + k + 1, width)
         if r0 >= r1 or c0 >= c1:
-            return True
-        window = self.obstacles[r0:r1, c0:c1]
+            return False
         element = self.element[r0 - row + k:r1 - row + k, c0 - col + k:c1 - col + k].astype(bool)
-        return not bool((window & element).any())
+        return bool((mask[r0:r1, c0:c1] & element).any())
 
     @property
     def candidates(self):
@@ -410,7 +422,8 @@ class LandingSearch:
         if self.stride_controller:
             self.stride_controller.record(timings["total_ms"], stride)
         obstacles = ~passable_mask(grid, cfg.occupied_threshold, unknown_is_free=True)
-        return SearchResult(free=free, passable=passable, obstacles=obstacles, element=element, index=index,
+        return SearchResult(free=free, passable=passable, obstacles=obstacles, remembered=grid == REMEMBERED,
+                            element=element, index=index,
                             stride=stride,
                             targets=index.points[idx], distances=dist, clearances=clear, timings=timings,
                             resolution=resolution, origin_x=origin_x, origin_y=origin_y)

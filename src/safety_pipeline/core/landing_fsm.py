@@ -8,7 +8,9 @@ States
     APPROACH  flying to the target at ``approach_altitude``; OFFBOARD requested once the stream
               has run ``offboard_warmup`` s; an invalidated target is replaced by the best one of
               the latest map at once; a stale map -> HOLD.
-    DESCEND   arrived within ``arrival_tolerance``: AUTO.LAND (``descent: auto_land``) or a
+    DESCEND   arrived within ``arrival_tolerance`` over a target seen afresh (no cell of its safety
+              radius only remembered free: ``seen_afresh``; else the approach hovers there until the
+              camera has seen it again): AUTO.LAND (``descent: auto_land``) or a
               controlled OFFBOARD descent at ``descent_rate``; the target is re-validated on every
               map; a target turned unsafe, a person predicted there before touchdown (below) or a
               stale map -> ABORT.
@@ -46,6 +48,7 @@ FAILSAFE_WINDOW = 3.0  # s after the FCU link is back in which AUTO.LOITER count
 LANDED_STATE_UNDEFINED, LANDED_STATE_ON_GROUND, LANDED_STATE_IN_AIR, LANDED_STATE_TAKEOFF, LANDED_STATE_LANDING = range(5)
 DESCENTS = ("auto_land", "offboard")
 PREDICTED_INTRUSION = "person predicted at the target before touchdown"
+WAITING_FOR_A_FRESH_VIEW = "over the target, only remembered free: waiting to see it afresh"
 
 
 @dataclass(frozen=True)
@@ -100,6 +103,7 @@ class LandingStateMachine:
         self.targets = []            # (x, y) of the latest map, best first
         self.is_free = None          # is_free(x, y) on the latest map
         self.unobstructed = None     # unobstructed(x, y): no observed obstacle within the radius
+        self.seen_afresh = None      # seen_afresh(x, y): no cell within the radius only remembered free
         self.paths_reach = None      # paths_reach((x, y), start, end): a person predicted within the radius
         self.last_map_time = None
         self.last_observation_time = None
@@ -119,15 +123,16 @@ class LandingStateMachine:
         self.pause_z = None           # altitude held while the descent is paused on an old map
 
     # ------------------------------------------------------------------ inputs
-    def on_map(self, targets, is_free, unobstructed, observed_at=None):
+    def on_map(self, targets, is_free, unobstructed, observed_at=None, seen_afresh=None):
         """A processed map: its ranked targets (x, y), its safety test ``is_free(x, y)`` (observed
-        free within the safety radius), ``unobstructed(x, y)`` (no observed obstacle within it) and
+        free within the safety radius), ``unobstructed(x, y)`` (no observed obstacle within it),
         ``observed_at``, the clock time of its newest observation (None: the map is as new as its
-        arrival). A map that keeps arriving without new observations goes stale all the same."""
+        arrival), and ``seen_afresh(x, y)`` (None: every cell is fresh). A map that keeps arriving
+        without new observations goes stale all the same."""
         self.last_map_time = self.clock()
         self.last_observation_time = self.last_map_time if observed_at is None else min(observed_at, self.last_map_time)
         self.targets = [tuple(map(float, t)) for t in targets]
-        self.is_free, self.unobstructed = is_free, unobstructed
+        self.is_free, self.unobstructed, self.seen_afresh = is_free, unobstructed, seen_afresh
 
     def on_tracks(self, paths_reach):
         """The tracked people's predicted paths: ``paths_reach((x, y), start, end)`` tells whether one
@@ -207,8 +212,10 @@ class LandingStateMachine:
             self.reason = "retarget"
         setpoint = (self.target[0], self.target[1], self.config.approach_altitude)
         if fcu.mode == OFFBOARD and _distance(pose, setpoint) <= self.config.arrival_tolerance:
-            self._enter(DESCEND, "arrived")
-            return self._descend(fcu, pose)
+            if self.seen_afresh is None or self.seen_afresh(*self.target):
+                self._enter(DESCEND, "arrived")
+                return self._descend(fcu, pose)
+            self.reason = WAITING_FOR_A_FRESH_VIEW
         return self._offboard(setpoint)
 
     def _descend(self, fcu, pose):

@@ -347,7 +347,7 @@ class LandingCommander:
                                        % (far, len(result.targets), self.fsm.config.max_target_distance))
         with self.lock:
             # observed_at: the older of header.stamp and map_load_time (the temporal octomap's newest observation)
-            self.fsm.on_map(result.targets, result.is_free, result.unobstructed, observed_at)
+            self.fsm.on_map(result.targets, result.is_free, result.unobstructed, observed_at, result.seen_afresh)
         self.on_tick(None)  # re-validate (retarget, abort) on this map at once, not at the next tick
         with self.lock:
             active, state, reason = self.fsm.target, self.fsm.state, self.fsm.reason
