@@ -1,8 +1,9 @@
 """Every transition of the landing state machine, with a fake clock."""
 import pytest
 
-from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, DESCEND, HOLD, IDLE, LANDED, PREDICTED_INTRUSION, Command,
-                                              FcuStatus, FsmConfig, LandingStateMachine, descent_map_age)
+from safety_pipeline.core.landing_fsm import (ABORT, APPROACH, DESCEND, HOLD, IDLE, LANDED, PREDICTED_INTRUSION,
+                                              WAITING_FOR_A_FRESH_VIEW, Command, FcuStatus, FsmConfig,
+                                              LandingStateMachine, descent_map_age)
 from safety_pipeline.core.mavros import AUTO_LAND, OFFBOARD
 from safety_pipeline.core.prediction import paths_reach
 
@@ -207,6 +208,21 @@ def test_arrival_switches_to_auto_land_and_landed_on_ground():
     assert h.tick(landed_state=1) == Command()
     assert h.fsm.state == LANDED
     assert h.tick() == Command()
+
+
+def test_arrival_over_a_target_only_remembered_free_waits_to_see_it_afresh():
+    h = Harness()
+    h.engaged_in_offboard()
+    remembered = {(5, 0)}
+    h.fsm.on_map([(5.0, 0.0)], h.is_free, h.unobstructed,
+                 seen_afresh=lambda x, y: (round(x), round(y)) not in remembered)
+    h.pose = (5.0, 0.0, 10.0)
+    commands = h.run(1.0)
+    assert h.fsm.state == APPROACH and h.fsm.reason == WAITING_FOR_A_FRESH_VIEW
+    assert all(c.setpoint == (5.0, 0.0, 10.0) and c.mode is None for c in commands)   # hovers over it
+    remembered.clear()                                  # the camera over the target sees it free
+    h.fsm.on_map([(5.0, 0.0)], h.is_free, h.unobstructed, seen_afresh=lambda x, y: True)
+    assert h.tick().mode == AUTO_LAND and h.fsm.state == DESCEND
 
 
 def test_no_arrival_outside_tolerance_or_before_offboard():
