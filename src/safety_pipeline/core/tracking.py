@@ -31,7 +31,6 @@ Stamps
     The people_tracker node checks a cloud's stamp against now with ``core.stamps.stamp_problem``
     before any tf lookup (the temporal octomap's C++ core has the same rule).
 """
-import math
 from dataclasses import dataclass
 
 import numpy as np
