@@ -29,7 +29,7 @@ max_stamp_age: 60.0           # s, an older stamp is from another clock (replay 
 approach_altitude: 10.0       # m (local frame z)
 arrival_tolerance: 0.3        # m, 3-D distance to the approach setpoint that counts as arrived
 map_timeout: 3.0              # s without a valid map, or since its oldest stamp -> hold, never descend
-walking_speed: 1.5            # m/s of an unseen person: a map older than safety_dist / walking_speed pauses the descent
+walking_speed: 1.5            # m/s of an unseen person: a map older than safety_dist / walking_speed pauses the last part of the descent
 max_target_distance: 100.0    # m, horizontal: a target farther from the vehicle is never selected
 descent: auto_land            # auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)
 descent_rate: 1.0             # m/s, descent: offboard

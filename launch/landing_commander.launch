@@ -27,7 +27,7 @@
   <arg name="approach_altitude" default="10.0" doc="m (local frame z)"/>
   <arg name="arrival_tolerance" default="0.3" doc="m, 3-D distance to the approach setpoint that counts as arrived"/>
   <arg name="map_timeout" default="3.0" doc="s without a valid map, or since its oldest stamp -> hold, never descend"/>
-  <arg name="walking_speed" default="1.5" doc="m/s of an unseen person: a map older than safety_dist / walking_speed pauses the descent"/>
+  <arg name="walking_speed" default="1.5" doc="m/s of an unseen person: a map older than safety_dist / walking_speed pauses the last part of the descent"/>
   <arg name="max_target_distance" default="100.0" doc="m, horizontal: a target farther from the vehicle is never selected"/>
   <arg name="descent" default="auto_land" doc="auto_land (PX4 AUTO.LAND, the paper) | offboard (controlled descent)"/>
   <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>

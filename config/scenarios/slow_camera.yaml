@@ -1,6 +1,6 @@
 # The short survey of the SP2 world (sp2_short.yaml) with the camera at 0.6 Hz: the map's newest
-# observation gets up to 1.7 s old (plus the detector's time), beyond the 1.33 s on which a descent
-# may go on, so the commander pauses the descent until the next cloud.
+# observation gets up to 1.7 s old (plus the detector's time), beyond the 1.33 s on which the
+# touchdown may be made, so the commander pauses the last part of the descent until the next cloud.
 # Format: docs/simulator.md, scenario files.
 sdf: ../../../shared/data/worlds/baylands_bench_SP2.world
 ground:

@@ -14,8 +14,8 @@ run_mission (mission.launch, its own ROS master and UDP ports, sim time), one af
   commander never descends on the map that only expires meanwhile, and the mission lands safely;
 - the MAVLink bridge stopped for 3 s during the approach: the commander sees the link lost, the
   vehicle's failsafe loiters, the commander resumes when the link is back and lands safely;
-- the camera at 0.6 Hz: the map's newest observation gets older than the descent may go on with,
-  the commander pauses the descent on such maps and still lands safely.
+- the camera at 0.6 Hz: the map's newest observation gets older than the touchdown may be made on,
+  the commander pauses the last part of the descent on such maps and still lands safely.
 """
 import dataclasses
 import tempfile
@@ -66,9 +66,11 @@ class Missions(unittest.TestCase):
         self.assertIsNotNone(intrusion["trigger_time"])
         self.assertIsNotNone(intrusion["intrusion_time"], intrusion)
         self.assertIn(intrusion["reaction"], ("retarget", "no target", "HOLD", "ABORT"))
-        # before the intrusion only when it pre-empted (it saw the walker coming), then the walker
-        # walked on to the abandoned target rather than chasing the next one
-        self.assertGreaterEqual(row["reaction_s"], -REACTION_LIMIT if intrusion["preempted"] else 0.0, intrusion)
+        # before the intrusion only when it pre-empted (it saw the walker coming, as far ahead as its
+        # predicted path shows), then the walker walked on to the abandoned target rather than
+        # chasing the next one
+        if not intrusion["preempted"]:
+            self.assertGreaterEqual(row["reaction_s"], 0.0, intrusion)
         self.assertLessEqual(row["reaction_s"], REACTION_LIMIT, intrusion)
 
     def test_3_map_stops_during_descent(self):
@@ -119,9 +121,10 @@ class Missions(unittest.TestCase):
     def test_6_slow_camera_pauses_the_descent(self):
         row = self.fly("fault_slow_camera")
         self.assert_safe_landing(row)
-        states = rs._read_json(Path(row["folder"]) / "monitor.json")["commander_states"]
-        paused = [s for s in states if s["state"] == "DESCEND" and s["reason"].startswith("descent paused")]
-        self.assertTrue(paused, states)
+        # The commander logs every change of its state or reason (the monitor sees them per map only).
+        logged = "".join(path.read_text(errors="replace") for path in (Path(row["folder"]) / "log").rglob("*.log"))
+        self.assertIn("state DESCEND (descent paused: map", logged)
+        self.assertIn("state DESCEND (descent resumed)", logged)
 
 if __name__ == "__main__":
     rostest.rosrun("safety_pipeline", "missions", Missions)

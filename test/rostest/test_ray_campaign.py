@@ -125,11 +125,13 @@ class RayCampaign(unittest.TestCase):
         out = self.folder / "local_runs"
         driver = subprocess.Popen([sys.executable, SCRIPT, "--scenario", "no_people", "--seeds", "3", "--jobs", "1",
                                    "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.assertTrue(wait_until(lambda: mission_processes(marker=str(out)), 120), "no mission started")
+        missions = f"{out}/"   # in a mission's command line, not in the driver's --out
+        self.assertTrue(wait_until(lambda: mission_processes(launch_only=True, marker=missions), 120),
+                        "no mission started")
         driver.send_signal(signal.SIGINT)
         driver.wait(60)
-        self.assertTrue(wait_until(lambda: not mission_processes(marker=str(out)), 10),
-                        f"mission processes left: {mission_processes(marker=str(out))}")
+        self.assertTrue(wait_until(lambda: not mission_processes(marker=missions), 10),
+                        f"mission processes left: {mission_processes(marker=missions)}")
         self.assertEqual(sorted(p.name for p in out.iterdir()), ["000_no_people_0"])   # no second mission
 
     def test_unreachable_address_fails_before_any_mission(self):

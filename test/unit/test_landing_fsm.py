@@ -446,19 +446,22 @@ def test_descent_map_age_is_the_time_an_unseen_walker_takes_from_the_safety_radi
     assert FsmConfig().max_descent_map_age == pytest.approx(descent_map_age(2.0, 1.5))
 
 
-def test_a_map_older_than_max_descent_map_age_pauses_the_auto_land_descent_until_a_fresh_one():
-    h = descending(max_descent_map_age=0.5, map_timeout=3.0)
+def test_a_map_older_than_max_descent_map_age_pauses_the_last_part_of_the_descent_until_a_fresh_one():
+    h = descending(max_descent_map_age=1.0, map_timeout=3.0)   # the last 0.7 m at 0.7 m/s
     h.pose = (5.0, 0.0, 6.0)
     h.map()
-    commands = h.run(0.45)
+    commands = h.run(1.5)                            # higher up an older map does not pause it
+    assert all(c.mode is None for c in commands) and h.fsm.state == DESCEND and h.fsm.reason == "arrived"
+    h.map()
+    h.pose = (5.0, 0.0, 0.6)
+    commands = h.run(0.95)
     assert all(c.mode is None for c in commands) and h.fsm.state == DESCEND
-    h.pose = (5.0, 0.0, 5.8)
-    command = h.run(0.1)[-1]                         # 0.55 s old: hold 5.8 m in OFFBOARD
-    assert h.fsm.state == DESCEND and h.fsm.reason.startswith("descent paused: map 0.5")
-    assert command.setpoint == (5.0, 0.0, 5.8) and command.mode == OFFBOARD
-    h.pose = (5.0, 0.0, 5.7)                         # the vehicle still sinking as the switch takes effect
+    command = h.run(0.1)[-1]                         # 1.05 s old, 0.86 s from the ground: hold 0.6 m
+    assert h.fsm.state == DESCEND and h.fsm.reason.startswith("descent paused: map 1.0")
+    assert command.setpoint == (5.0, 0.0, 0.6) and command.mode == OFFBOARD
+    h.pose = (5.0, 0.0, 0.5)                         # the vehicle still sinking as the switch takes effect
     commands = h.run(1.0, mode=OFFBOARD)
-    assert all(c.setpoint == (5.0, 0.0, 5.8) and c.mode is None for c in commands)
+    assert all(c.setpoint == (5.0, 0.0, 0.6) and c.mode is None for c in commands)
     h.map()                                          # a fresh map: AUTO.LAND again at once
     command = h.tick()
     assert h.fsm.state == DESCEND and h.fsm.reason == "descent resumed" and command.mode == AUTO_LAND
@@ -467,16 +470,17 @@ def test_a_map_older_than_max_descent_map_age_pauses_the_auto_land_descent_until
 
 
 def test_a_paused_offboard_descent_resumes_from_the_altitude_it_held():
-    h = descending(descent="offboard", descent_rate=2.0, max_descent_map_age=0.5)
-    h.map()
-    command = h.run(0.5)[-1]
-    assert command.setpoint[2] == pytest.approx(9.0, abs=0.11)
+    h = descending(descent="offboard", descent_rate=2.0, max_descent_map_age=0.5)   # the last 1 m
+    for _ in range(9):                               # 9 m down on fresh maps
+        h.map()
+        command = h.run(0.5)[-1]
+    assert command.setpoint[2] == pytest.approx(1.0, abs=0.11)
+    h.pose = (5.0, 0.0, 0.9)
     paused = h.run(1.0)
-    assert {c.setpoint[2] for c in paused[1:]} == {h.pose[2]}   # holds where the vehicle was
-    h.pose = (5.0, 0.0, 9.0)
+    assert {c.setpoint[2] for c in paused[1:]} == {0.9}   # holds where the vehicle was
     h.map()
-    command = h.run(0.5)[-1]                         # down from 9 m, not from where the clock says
-    assert command.setpoint[2] == pytest.approx(8.0, abs=0.11) and h.fsm.state == DESCEND
+    command = h.run(0.2)[-1]                         # down from 0.9 m, not from where the clock says
+    assert command.setpoint[2] == pytest.approx(0.5, abs=0.11) and h.fsm.state == DESCEND
 
 
 def test_offboard_descent_ramps_the_setpoint_down():

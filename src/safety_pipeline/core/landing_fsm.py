@@ -13,7 +13,10 @@ States
               camera has seen it again): AUTO.LAND (``descent: auto_land``) or a
               controlled OFFBOARD descent at ``descent_rate``; the target is re-validated on every
               map; a target turned unsafe, a person predicted there before touchdown (below) or a
-              stale map -> ABORT.
+              stale map -> ABORT. In the last part of the descent, the one it covers within
+              ``max_descent_map_age``, a map older than that pauses it (OFFBOARD, holding the
+              altitude) until a fresher one comes: the touchdown is made on a map at most that
+              old (see :func:`descent_map_age`).
     ABORT     OFFBOARD, climb back to ``approach_altitude`` over the current position, then
               APPROACH (which retargets).
     LANDED    ``landed_state == ON_GROUND`` during DESCEND; commands nothing until the pilot arms
@@ -232,8 +235,10 @@ class LandingStateMachine:
         if self.paths_reach is not None and self.paths_reach(self.target, now, now + self.touchdown_in(pose[2])):
             return self._to_abort(pose, PREDICTED_INTRUSION)
         elapsed, self.descent_tick = now - self.descent_tick, now
-        age = now - self.last_observation_time
-        if age > self.config.max_descent_map_age:
+        age, limit = now - self.last_observation_time, self.config.max_descent_map_age
+        # Higher up every new map re-checks the target before the ground is near (a map older
+        # than map_timeout aborts); the touchdown itself must not be made on an older map.
+        if age > limit and self.time_to_ground(pose[2]) <= limit:
             if self.pause_z is None:
                 self.pause_z = pose[2]
                 self.reason = f"descent paused: map {age:.2f} s old (max_descent_map_age " \
@@ -349,11 +354,15 @@ class LandingStateMachine:
     def _valid_target(self):
         return next((target for target in self.targets if self._usable(target)), None)
 
-    def touchdown_in(self, altitude):
+    def time_to_ground(self, altitude):
         """s until a descent from ``altitude`` touches down (AUTO.LAND at ``land_speed``, an offboard
-        descent at ``descent_rate``), plus ``touchdown_margin``."""
+        descent at ``descent_rate``)."""
         speed = self.config.descent_rate if self.config.descent == "offboard" else self.config.land_speed
-        return max(altitude, 0.0) / speed + self.config.touchdown_margin
+        return max(altitude, 0.0) / speed
+
+    def touchdown_in(self, altitude):
+        """:meth:`time_to_ground` plus ``touchdown_margin``."""
+        return self.time_to_ground(altitude) + self.config.touchdown_margin
 
 
 def _distance(a, b):
