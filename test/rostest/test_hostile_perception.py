@@ -110,8 +110,10 @@ class TestHostilePerception(unittest.TestCase):
 
     def test_hostile_clouds_are_refused_and_both_nodes_keep_serving(self):
         self.stream(1.5)
-        grid = self.maps.wait_for(lambda g: all(cell(g, x, y) == 100 for x, y, _ in PEOPLE), what="map of the people")
-        self.assertEqual(cell(grid, *GROUND), 0)
+        # The first clouds may come before the octomap has a camera_info (no footprint yet): wait for
+        # a map of the people and of the observed ground.
+        self.maps.wait_for(lambda g: all(cell(g, x, y) == 100 for x, y, _ in PEOPLE) and cell(g, *GROUND) == 0,
+                           what="map of the people and the observed ground")
 
         # 2^31 + 10 s: tf2 at that stamp killed the tracker (exit -11).
         crash = self.cloud(PEOPLE, rospy.Time(2 ** 31 + 10))
