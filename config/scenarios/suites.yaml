@@ -27,7 +27,8 @@ scenarios:
   # arrive at touchdown.
   stand_then_walk: {file: stand_then_walk.yaml, max_duration: 100,
                     args: {intruder: waiter, intrude_on: APPROACH, intrude_timing: touchdown}}
-  no_people: {file: no_people.yaml, max_duration: 90}
+  # 120 s: under two missions on two cores a landing took 68 s of sim time (40 s unloaded).
+  no_people: {file: no_people.yaml, max_duration: 120}
   no_safe_spot: {file: no_safe_spot.yaml, expect: hold, max_duration: 60}
   # Faults: the map stops arriving during the descent -> abort, never land on a stale map.
   fault_map_stops: {file: no_people.yaml, expect: hold, max_duration: 60, args: {fault: stop_map}}
