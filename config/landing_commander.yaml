@@ -47,7 +47,7 @@ predict: false                # true: the cells the tracked people may reach are
 prediction_horizon: 3.0       # s of each track's path marked
 prediction_sigma: 2.0         # standard deviations of position uncertainty widening the path
 prediction_max_std: 0.5       # m, cap of the position std that widens the path
-person_radius: 0.4            # m, body radius around the predicted path (also in the descent's check)
+person_radius: 0.4            # m, body radius around the predicted path
 land_speed: 0.7               # m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown
 touchdown_margin: 2.0         # s after the expected touchdown a predicted path must keep clear of the target
 path_min_speed: 0.5           # m/s below which a track counts as standing in the touchdown check

@@ -46,7 +46,7 @@
   <arg name="prediction_horizon" default="3.0" doc="s of each track's path marked (predict)"/>
   <arg name="prediction_sigma" default="2.0" doc="standard deviations of position uncertainty widening the path (predict)"/>
   <arg name="prediction_max_std" default="0.5" doc="m, cap of the position std that widens the path (predict)"/>
-  <arg name="person_radius" default="0.4" doc="m, body radius around the predicted path, also in the descent's check (predict)"/>
+  <arg name="person_radius" default="0.4" doc="m, body radius around the predicted path (predict)"/>
   <arg name="tracks" default="/people_tracker/tracks" doc="input safety_pipeline/Tracks (predict)"/>
   <arg name="map" default="/projected_map" doc="input OccupancyGrid"/>
   <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>

@@ -223,8 +223,7 @@ class LandingCommander:
             return
         self.tracks_msg = (msg.header.stamp, arrays)
         stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
-        # The body around the mean path, as the predicted cells mark it, plus the safety radius.
-        radius = self.search_config.safety_dist + self.person_radius
+        radius = self.search_config.safety_dist
 
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
