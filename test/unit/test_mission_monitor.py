@@ -1,6 +1,9 @@
 """The mission monitor's core (intrusion and reaction, mission end, timings) and run_scenarios' pure parts."""
 import json
 import math
+import subprocess
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -376,3 +379,18 @@ def test_figures(tmp_path):
         assert (tmp_path / name).stat().st_size > 5000
     crashed = rs.make_row(run, None, None, None, 1, 1.0, tmp_path / "missing")
     assert not scenario_plots.mission_figure(crashed, tmp_path / "none.png")
+
+
+def test_stop_also_ends_what_the_launch_left_of_its_process_group():
+    # A launch that exits at once and leaves a child behind: a roslaunch interrupted while it starts up.
+    launch = subprocess.Popen(["sh", "-c", "sleep 60 & echo $!; exit 0"], stdout=subprocess.PIPE, text=True,
+                              start_new_session=True)
+    orphan = int(launch.stdout.readline())
+    launch.wait(5)
+    rs._stop(launch)
+    deadline = time.monotonic() + 5
+    while Path(f"/proc/{orphan}").exists() and Path(f"/proc/{orphan}/stat").read_text().split()[2] != "Z" \
+            and time.monotonic() < deadline:
+        time.sleep(0.1)
+    state = Path(f"/proc/{orphan}/stat").read_text().split()[2] if Path(f"/proc/{orphan}").exists() else "gone"
+    assert state in ("Z", "gone"), f"the launch's child {orphan} is still running ({state})"

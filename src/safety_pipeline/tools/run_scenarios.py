@@ -147,10 +147,12 @@ def free_port(kind=socket.SOCK_STREAM):
 
 
 def _stop(process, grace=20.0):
-    """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGKILL."""
+    """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGTERM, SIGKILL;
+    then the same to what is left of the group: a roslaunch interrupted while it starts up exits
+    before the master and nodes it has just started."""
     for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
         if process.poll() is not None:
-            return
+            break
         try:
             os.killpg(process.pid, sig)
         except ProcessLookupError:
@@ -159,6 +161,26 @@ def _stop(process, grace=20.0):
             process.wait(wait)
         except subprocess.TimeoutExpired:
             pass
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return
+        if not _group_alive(process.pid, 5.0):
+            return
+
+
+def _group_alive(group, wait):
+    """Whether a process of ``group`` is still there after up to ``wait`` s."""
+    deadline = time.monotonic() + wait
+    while True:
+        try:
+            os.killpg(group, 0)
+        except ProcessLookupError:
+            return False
+        if time.monotonic() >= deadline:
+            return True
+        time.sleep(0.1)
 
 
 def _read_json(path):
