@@ -50,4 +50,4 @@ prediction_max_std: 0.5       # m, cap of the position std that widens the path
 person_radius: 0.4            # m, body radius around the predicted path
 land_speed: 0.7               # m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown
 touchdown_margin: 2.0         # s after the expected touchdown a predicted path must keep clear of the target
-path_min_speed: 0.5           # m/s below which a track counts as standing in the touchdown check
+path_min_speed: 0.5           # m/s below which (or below prediction_sigma velocity stds) a track counts as standing

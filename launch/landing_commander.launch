@@ -33,7 +33,7 @@
   <arg name="descent_rate" default="1.0" doc="m/s, descent: offboard"/>
   <arg name="land_speed" default="0.7" doc="m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown (predict)"/>
   <arg name="touchdown_margin" default="2.0" doc="s after the expected touchdown a predicted path must keep clear of the target (predict)"/>
-  <arg name="path_min_speed" default="0.5" doc="m/s below which a track counts as standing in the touchdown check (predict)"/>
+  <arg name="path_min_speed" default="0.5" doc="m/s below which (or below prediction_sigma velocity stds) a track counts as standing (predict)"/>
   <arg name="offboard_warmup" default="1.0" doc="s of setpoint stream before OFFBOARD is requested (>= 1)"/>
   <arg name="request_interval" default="1.0" doc="s between repeated set_mode requests"/>
   <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour)"/>

@@ -12,7 +12,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import in_image
-from safety_pipeline.core.prediction import path_cells, paths_reach, paths_reaching, predicted_cells
+from safety_pipeline.core.prediction import moving, path_cells, paths_reach, paths_reaching, predicted_cells
 from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
@@ -81,6 +81,38 @@ def test_out_of_view_tracks_coast_until_max_coast():
     tracker.step(np.array([[50.0, 50.0]]), 8.1)
     assert len(tracker.step(np.zeros((0, 3)), 8.2, lambda xy: np.zeros(len(xy), bool)).ids) == 0
     assert len(tracker.tracks(confirmed_only=False)) == 0
+
+
+def test_a_track_that_did_not_walk_is_held_where_it_was_last_seen_while_it_coasts():
+    # The last detections at the border of a sinking view drag a standing person by 0.3 m/s.
+    rng = np.random.default_rng(4)
+    tracker = Tracker(TrackerConfig())
+    for k in range(30):
+        tracker.step(np.array([[10.0 - 0.03 * k, 10.0]]) + rng.normal(0.0, 0.02, (1, 2)), k / RATE)
+    last = tracker.tracks().state[0]
+    assert 0.15 < -last[2] < 0.5                       # a slow drift, below coast_min_speed
+    out_of_view = lambda xy: np.zeros(len(xy), bool)
+    for k in range(30, 110):                           # 8 s unseen
+        tracks = tracker.step(np.zeros((0, 2)), k / RATE, out_of_view)
+    assert len(tracks) == 1 and np.allclose(tracks.state[0, :2], last[:2], atol=0.05)
+
+
+def test_a_track_matched_again_after_coasting_out_of_view_restarts_its_velocity():
+    # A person standing at (16, 13) out of view for 4.6 s; then a detection 4.5 m away, in a group
+    # (the camera sees a second box of a group member), lies within its widened gate.
+    rng = np.random.default_rng(3)
+    tracker = Tracker(TrackerConfig())
+    standing = np.array([[16.0, 13.0], [11.0, 10.6]])
+    for k in range(30):
+        tracker.step(standing + rng.normal(0.0, 0.05, standing.shape), k / RATE)
+    only_group = lambda xy: xy[:, 0] < 14.0
+    for k in range(30, 76):
+        tracker.step(standing[1:] + rng.normal(0.0, 0.05, (1, 2)), k / RATE, only_group)
+    regained = [[11.9, 11.1], [11.0, 10.6]]
+    for k in range(76, 82):
+        tracks = tracker.step(np.array(regained) + rng.normal(0.0, 0.05, (2, 2)), k / RATE, only_group)
+    speeds = np.hypot(tracks.state[:, 2], tracks.state[:, 3])
+    assert len(tracks) >= 1 and speeds.max() < 0.5, tracks.state
 
 
 def test_in_image_of_a_downward_camera():
@@ -366,7 +398,8 @@ def test_paths_reach_within_the_window_only():
 def test_path_cells_cover_the_moving_paths_within_the_window():
     # 0.5 m cells over x, y in [0, 20); one walker eastward along y = 5.1 from x = 2 at 1 m/s, one standing
     tracks = [[2.0, 5.1, 1.0, 0.0], [15.0, 15.0, 0.1, 0.0]]
-    mask = path_cells(tracks, 2.0, 10.0, (40, 40), 0.5, 0.0, 0.0, radius=1.0, min_speed=0.5)
+    tracks = moving(tracks, np.zeros((2, 4, 4)), min_speed=0.5, sigma=2.0)   # the slow one stands
+    mask = path_cells(tracks, 2.0, 10.0, (40, 40), 0.5, 0.0, 0.0, radius=1.0)
     rows, cols = np.nonzero(mask)
     x, y = (cols + 0.5) * 0.5, (rows + 0.5) * 0.5
     distance = np.hypot(np.maximum(np.maximum(4.0 - x, x - 12.0), 0.0), y - 5.1)   # to the segment x 4..12
@@ -374,10 +407,21 @@ def test_path_cells_cover_the_moving_paths_within_the_window():
     cx, cy = np.meshgrid((np.arange(40) + 0.5) * 0.5, (np.arange(40) + 0.5) * 0.5)
     every = np.hypot(np.maximum(np.maximum(4.0 - cx, cx - 12.0), 0.0), cy - 5.1) <= 1.0
     assert np.array_equal(mask, every)                 # exactly the cells near the path, none near the standing one
-    assert not path_cells(tracks, 0.0, 5.0, (40, 40), 0.5, 30.0, 30.0, 1.0, 0.5).any()   # off the grid
-    assert paths_reach(tracks, (12.0, 6.0), 1.0, 2.0, 10.0, 0.5) and not paths_reach(tracks, (13.5, 5.1), 1.0, 2.0, 10.0, 0.5)
-    assert paths_reaching(tracks, (12.0, 6.0), 1.0, 2.0, 10.0, 0.5).tolist() == [True, False]   # which track
-    assert paths_reaching(tracks, (15.0, 15.5), 1.0, 2.0, 10.0, 0.5).tolist() == [False, True]  # standing there
+    assert not path_cells(tracks, 0.0, 5.0, (40, 40), 0.5, 30.0, 30.0, 1.0).any()   # off the grid
+    assert paths_reach(tracks, (12.0, 6.0), 1.0, 2.0, 10.0) and not paths_reach(tracks, (13.5, 5.1), 1.0, 2.0, 10.0)
+    assert paths_reaching(tracks, (12.0, 6.0), 1.0, 2.0, 10.0).tolist() == [True, False]   # which track
+    assert paths_reaching(tracks, (15.0, 15.5), 1.0, 2.0, 10.0).tolist() == [False, True]  # standing there
+
+
+def test_a_track_moves_only_at_a_walking_pace_and_beyond_sigma_of_its_velocity():
+    state = np.array([[0.0, 0.0, 1.6, 0.0], [5.0, 5.0, 0.7, 0.0], [9.0, 9.0, 0.3, 0.3], [1.0, 1.0, 0.0, 1.6]])
+    sure, vague = np.diag([0.04, 0.04, 0.2 ** 2, 0.2 ** 2]), np.diag([0.04, 0.04, 1.2 ** 2, 1.2 ** 2])
+    kept = moving(state, np.stack([sure, sure, sure, vague]), min_speed=0.5, sigma=2.0)
+    assert kept[:, 2:].tolist() == [[1.6, 0.0], [0.7, 0.0], [0.0, 0.0], [0.0, 0.0]]
+    assert np.array_equal(kept[:, :2], state[:, :2])
+    # Only the std along the heading counts: uncertain across it, sure along it
+    across = np.diag([0.04, 0.04, 0.1 ** 2, 2.0 ** 2])
+    assert moving(state[:1], across[None], 0.5, 2.0)[0, 2] == 1.6
 
 
 def test_tracks_message_round_trip_and_bad_tracks():

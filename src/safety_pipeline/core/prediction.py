@@ -1,6 +1,10 @@
 """Predicted occupancy of tracked people, ROS-free: tracks (core/tracking.py) in, grid cells and
 path checks out, for the landing commander.
 
+:func:`moving` keeps the velocity of a track only where it is at least a walking pace and
+significant: a young track, or one that has just been matched again after coasting out of view,
+has a velocity so uncertain that noise reads as a walk.
+
 :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon: its
 constant-velocity path widened by its body radius plus ``sigma`` standard deviations of the
 predicted position (the covariance propagated along the path). :func:`path_cells` marks the cells
@@ -56,29 +60,42 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
     return mask
 
 
-def paths_reaching(state, point, radius, start, end, min_speed=0.0):
+def moving(state, covariance, min_speed, sigma):
+    """``state`` (n, 4) x, y, vx, vy with the velocity of every track that does not move set to 0.
+    A track moves when its speed is at least ``min_speed`` and at least ``sigma`` standard
+    deviations of its velocity along its heading (``covariance`` (n, 4, 4))."""
+    state = np.array(state, dtype=float).reshape(-1, 4)
+    covariance = np.asarray(covariance, dtype=float).reshape(-1, 4, 4)
+    speed = np.hypot(state[:, 2], state[:, 3])
+    heading = state[:, 2:] / np.maximum(speed, 1e-12)[:, None]
+    std = np.sqrt(np.maximum(np.einsum("ni,nij,nj->n", heading, covariance[:, 2:, 2:], heading), 0.0))
+    state[(speed < max(min_speed, 1e-9)) | (speed < sigma * std), 2:] = 0.0
+    return state
+
+
+def paths_reaching(state, point, radius, start, end):
     """bool (n,): whether each track's constant-velocity mean path passes within ``radius`` of
     ``point`` (x, y) between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y,
-    vx, vy). A track slower than ``min_speed`` counts as standing where it is."""
-    first, last = _segments(state, start, end, min_speed)
+    vx, vy; a standing track is where it is)."""
+    first, last = _segments(state, start, end)
     return _distance2(np.asarray(point, dtype=float)[None], first, last)[0] <= radius * radius
 
 
-def paths_reach(state, point, radius, start, end, min_speed=0.0):
+def paths_reach(state, point, radius, start, end):
     """Whether any track's mean path comes within ``radius`` of ``point`` (see :func:`paths_reaching`)."""
-    return bool(paths_reaching(state, point, radius, start, end, min_speed).any())
+    return bool(paths_reaching(state, point, radius, start, end).any())
 
 
-def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius, min_speed=0.0):
-    """bool (h, w) grid of the cells whose centre lies within ``radius`` of a track's mean path
-    between ``start`` and ``end`` s after the tracks' time, tracks slower than ``min_speed`` left
-    out (the search's map holds them where they stand). Grid convention of
+def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius):
+    """bool (h, w) grid of the cells whose centre lies within ``radius`` of a moving track's mean
+    path between ``start`` and ``end`` s after the tracks' time, standing tracks left out (the
+    search's map holds them where they stand). Grid convention of
     :mod:`safety_pipeline.conversions` (row = y, column = x)."""
     height, width = shape
     mask = np.zeros((height, width), bool)
     state = np.asarray(state, dtype=float).reshape(-1, 4)
-    moving = np.hypot(state[:, 2], state[:, 3]) >= max(min_speed, 1e-9)
-    for first, last in zip(*_segments(state[moving], start, end, 0.0)):
+    walking = np.hypot(state[:, 2], state[:, 3]) > 0.0
+    for first, last in zip(*_segments(state[walking], start, end)):
         low, high = np.minimum(first, last) - radius, np.maximum(first, last) + radius
         row0, col0 = max(_cell(low[1], origin_y, resolution), 0), max(_cell(low[0], origin_x, resolution), 0)
         row1 = min(_cell(high[1], origin_y, resolution) + 1, height)
@@ -93,13 +110,10 @@ def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius,
     return mask
 
 
-def _segments(state, start, end, min_speed):
-    """(n, 2) first and last points of each track's mean path over [start, end] s; a track slower
-    than ``min_speed`` stays where it is."""
+def _segments(state, start, end):
+    """(n, 2) first and last points of each track's mean path over [start, end] s."""
     state = np.asarray(state, dtype=float).reshape(-1, 4)
-    velocity = state[:, 2:].copy()
-    velocity[np.einsum("ij,ij->i", velocity, velocity) < min_speed ** 2] = 0.0
-    return state[:, :2] + velocity * start, state[:, :2] + velocity * end
+    return state[:, :2] + state[:, 2:] * start, state[:, :2] + state[:, 2:] * end
 
 
 def _distance2(points, first, last):

@@ -13,7 +13,12 @@ Tracker
        person the camera cannot see says nothing, so it coasts on, up to ``max_coast`` s unseen
        (the sinking camera's view shrinks inside the safety radius near the ground, and a walker
        seen from higher up is still heading for the spot);
-    3. predicts every track to t (white-acceleration process noise ``process_noise``); the
+    3. predicts every track to t (white-acceleration process noise ``process_noise``); a track
+       that missed the previous cloud moves on with its velocity only if it walked at its last
+       match (:func:`core.prediction.moving` with ``coast_min_speed`` and ``coast_sigma``), and
+       is otherwise held where it was last seen: a standing person's velocity of 0.3 m/s, left by
+       the last detections at the border of a sinking camera's view, coasted its track 2 m onto
+       the landing target; the
        standard deviations of position and velocity are then capped at ``max_position_std`` and
        ``max_velocity_std`` (P <- D P D with a diagonal D <= 1, which keeps P positive
        semi-definite), so that gaps of seconds neither blow up the covariance nor widen the gate
@@ -21,7 +26,11 @@ Tracker
     4. associates tracks and detections by the Hungarian method
        (``scipy.optimize.linear_sum_assignment``) on the squared Mahalanobis distance, pairs
        beyond ``gate`` (Mahalanobis, in sigmas) refused;
-    5. updates the matched tracks; a tentative track that misses a cloud is deleted, one matched
+    5. updates the matched tracks; a track matched again after more than ``max_age`` s unseen (it
+       coasted out of view) restarts its velocity as a new track's (0, ``initial_velocity_std``):
+       the jump from where it was last seen says nothing about how the person walked unseen, and
+       carried into the velocity it made a standing person's track "walk" at 2 m/s when it took
+       over a detection in a group; a tentative track that misses a cloud is deleted, one matched
        ``min_hits`` times in a row is confirmed; every unmatched detection starts a tentative
        track (so a burst of false positives only makes tentative tracks that die at once);
     6. deletes a track that has come within ``merge_radius`` of an older confirmed one (one
@@ -38,6 +47,8 @@ from scipy.optimize import linear_sum_assignment
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import Delaunay, cKDTree
+
+from safety_pipeline.core.prediction import moving
 
 # Cost of a refused pair in the assignment (larger than any gated squared distance).
 _REFUSED = 1e12
@@ -58,6 +69,8 @@ class TrackerConfig:
     max_velocity_std: float = 2.0     # m/s, cap of the velocity std
     max_coast: float = 15.0           # s an unseen confirmed track out of the camera's view is kept
     border_noise: float = 1.0         # m, std of a detection in the image's border band (may be cut by the border)
+    coast_min_speed: float = 0.5      # m/s, a track coasts on unseen only if it walked at least this fast ...
+    coast_sigma: float = 2.0          # ... and beyond this many stds of its velocity, at its last match
 
     def check(self):
         """Raise ValueError naming the first out-of-range field."""
@@ -66,6 +79,8 @@ class TrackerConfig:
         for name in ("max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
                      "initial_velocity_std", "max_position_std", "max_velocity_std", "border_noise"):
             rules.append((name, getattr(self, name) > 0, "> 0"))
+        for name in ("coast_min_speed", "coast_sigma"):
+            rules.append((name, getattr(self, name) >= 0, ">= 0"))
         for name, ok, expectation in rules:
             if not ok:
                 raise ValueError(f"{name} = {getattr(self, name)!r} is out of range: must be {expectation}")
@@ -174,6 +189,7 @@ class Tracker:
         self.hits = np.zeros(0, np.int64)
         self.confirmed = np.zeros(0, bool)
         self.last_seen = np.zeros(0)
+        self.walking = np.zeros(0, bool)   # at the last match (see _advancing)
         self._cap = np.array([config.max_position_std] * 2 + [config.max_velocity_std] * 2)
         self._P0 = np.diag([0.0, 0.0] + [config.initial_velocity_std ** 2] * 2)   # + the detection's variance
 
@@ -208,6 +224,7 @@ class Tracker:
         stale = unseen > cfg.max_age
         if in_view is not None and (stale & self.confirmed).any():
             ahead = t - (self.time if self.time is not None else t)
+            ahead = ahead * self._advancing()[:, None]
             stale &= ~self.confirmed | np.asarray(in_view(self.x[:, :2] + ahead * self.x[:, 2:]), bool)
         self._delete(stale | (unseen > cfg.max_coast))
         if self.time is not None:
@@ -225,13 +242,19 @@ class Tracker:
         return self.tracks()
 
     # ------------------------------------------------------------------ filter steps
+    def _advancing(self):
+        """bool (n,): the tracks whose position the next prediction moves on with their velocity:
+        those matched in the previous cloud, and the coasting ones that walked at their last match."""
+        return (self.last_seen >= self.time) | self.walking
+
     def _predict(self, dt):
         if dt <= 0.0 or len(self.ids) == 0:
             return
         F = np.eye(4)
         F[0, 2] = F[1, 3] = dt
         q = self.config.process_noise ** 2
-        self.x = self.x @ F.T
+        advancing = self._advancing()
+        self.x[advancing] = self.x[advancing] @ F.T
         P = F @ self.P @ F.T
         # White-acceleration noise of the constant-velocity model, per axis [[dt^3/3, dt^2/2], [dt^2/2, dt]].
         for i in (0, 1):
@@ -261,6 +284,10 @@ class Tracker:
         if len(rows) == 0:
             return
         x, P = self.x[rows], self.P[rows]
+        regained = t - self.last_seen[rows] > self.config.max_age
+        x[regained, 2:] = 0.0
+        P[regained, 2:, :] = P[regained, :, 2:] = 0.0
+        P[regained, 2:, 2:] = self._P0[2:, 2:]
         S = P[:, :2, :2] + variance[:, None, None] * np.eye(2)
         K = P[:, :, :2] @ np.linalg.inv(S)                            # (k, 4, 2)
         self.x[rows] = x + np.einsum("kij,kj->ki", K, z - x[:, :2])
@@ -268,6 +295,8 @@ class Tracker:
         self.P[rows] = 0.5 * (P + P.transpose(0, 2, 1))
         self.hits[rows] += 1
         self.last_seen[rows] = t
+        cfg = self.config
+        self.walking[rows] = moving(self.x[rows], self.P[rows], cfg.coast_min_speed, cfg.coast_sigma)[:, 2:].any(axis=1)
         self.confirmed[rows] |= self.hits[rows] >= self.config.min_hits
 
     def _birth(self, z, variance, t):
@@ -283,6 +312,7 @@ class Tracker:
         self.hits = np.concatenate([self.hits, np.ones(n, np.int64)])
         self.confirmed = np.concatenate([self.confirmed, np.full(n, self.config.min_hits <= 1)])
         self.last_seen = np.concatenate([self.last_seen, np.full(n, t)])
+        self.walking = np.concatenate([self.walking, np.zeros(n, bool)])
 
     def _suppress_duplicates(self):
         """Delete every track within merge_radius of an older confirmed track."""
@@ -303,3 +333,4 @@ class Tracker:
         keep = ~mask
         self.ids, self.x, self.P = self.ids[keep], self.x[keep], self.P[keep]
         self.hits, self.confirmed, self.last_seen = self.hits[keep], self.confirmed[keep], self.last_seen[keep]
+        self.walking = self.walking[keep]

@@ -221,14 +221,16 @@ class LandingCommander:
         except conversions.ConversionError as error:
             self.log(f"dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
-        self.tracks_msg = (msg.header.stamp, arrays)
-        stamp, (ids, state, _covariance) = msg.header.stamp.to_sec(), arrays
+        ids, state, covariance = arrays
+        state = prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
+        self.tracks_msg = (msg.header.stamp, (ids, state, covariance))
+        stamp = msg.header.stamp.to_sec()
         radius = self.search_config.safety_dist
 
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
-            reach = prediction.paths_reaching(state, point, radius, start - stamp, end - stamp, self.path_min_speed)
+            reach = prediction.paths_reaching(state, point, radius, start - stamp, end - stamp)
             reached = bool(reach.any())
             if reached:   # the descent aborts: say who
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
@@ -240,12 +242,12 @@ class LandingCommander:
             self.fsm.on_tracks(paths_reach)
 
     def moving_tracks(self):
-        """'n of m' tracks of the latest tracks message at least path_min_speed fast."""
+        """'n of m' tracks of the latest tracks message that move (prediction.moving)."""
         if self.tracks_msg is None:
             return "no"
         _stamp, (_ids, state, _covariance) = self.tracks_msg
         speeds = np.hypot(state[:, 2], state[:, 3])
-        return f"{int((speeds >= self.path_min_speed).sum())} of {len(speeds)}"
+        return f"{int((speeds > 0.0).sum())} of {len(speeds)}"
 
     def predicted(self, shape, meta, origin, stamp):
         """bool mask of the cells the tracked people may reach: within prediction_horizon (widened by
@@ -263,7 +265,7 @@ class LandingCommander:
         # and each moving track's mean path until a descent from the approach altitude would touch down
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
         return discs | prediction.path_cells(state, lead, lead + touchdown, shape, meta.resolution, *origin,
-                                           radius=self.person_radius, min_speed=self.path_min_speed)
+                                           radius=self.person_radius)
 
     def on_engage(self, _request):
         with self.lock:
