@@ -2,6 +2,7 @@
 import json
 import math
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -381,16 +382,17 @@ def test_figures(tmp_path):
     assert not scenario_plots.mission_figure(crashed, tmp_path / "none.png")
 
 
-def test_stop_also_ends_what_the_launch_left_of_its_process_group():
-    # A launch that exits at once and leaves a child behind: a roslaunch interrupted while it starts up.
-    launch = subprocess.Popen(["sh", "-c", "sleep 60 & echo $!; exit 0"], stdout=subprocess.PIPE, text=True,
-                              start_new_session=True)
-    orphan = int(launch.stdout.readline())
+def test_stop_also_ends_what_the_launch_left_running_in_sessions_of_their_own(tmp_path):
+    # roslaunch starts the master and the nodes with setsid; one interrupted as it starts up exits
+    # before them. Each names its log folder, under the mission's folder, in its command line.
+    node = f"import time; time.sleep(60)  # __log:={tmp_path}/log/master.log"
+    launch = subprocess.Popen(["setsid", "--fork", sys.executable, "-c", node], start_new_session=True)
     launch.wait(5)
-    rs._stop(launch)
+    marker = f"{tmp_path}/".encode()
     deadline = time.monotonic() + 5
-    while Path(f"/proc/{orphan}").exists() and Path(f"/proc/{orphan}/stat").read_text().split()[2] != "Z" \
-            and time.monotonic() < deadline:
+    while not rs._processes_naming(marker) and time.monotonic() < deadline:
         time.sleep(0.1)
-    state = Path(f"/proc/{orphan}/stat").read_text().split()[2] if Path(f"/proc/{orphan}").exists() else "gone"
-    assert state in ("Z", "gone"), f"the launch's child {orphan} is still running ({state})"
+    (orphan,) = rs._processes_naming(marker)
+    assert int(Path(f"/proc/{orphan}/stat").read_text().rsplit(")", 1)[1].split()[3]) != launch.pid  # another session
+    rs._stop(launch, tmp_path)
+    assert rs._processes_naming(marker) == [], "the launch's master is still running"

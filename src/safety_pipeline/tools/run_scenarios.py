@@ -146,41 +146,52 @@ def free_port(kind=socket.SOCK_STREAM):
         return s.getsockname()[1]
 
 
-def _stop(process, grace=20.0):
+def _stop(process, folder, grace=20.0):
     """SIGINT the launch's process group (roslaunch shuts its nodes down), then SIGTERM, SIGKILL;
-    then the same to what is left of the group: a roslaunch interrupted while it starts up exits
-    before the master and nodes it has just started."""
+    then the same to every process left that names the mission's ``folder``: roslaunch starts the
+    master and each node in a session of its own, and one interrupted while it starts them up
+    exits before them (every one has its log folder, under ``folder``, in its command line)."""
     for sig, wait in ((signal.SIGINT, grace), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
         if process.poll() is not None:
             break
         try:
             os.killpg(process.pid, sig)
         except ProcessLookupError:
-            return
+            break
         try:
             process.wait(wait)
         except subprocess.TimeoutExpired:
             pass
+    marker = f"{Path(folder).resolve()}/".encode()
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        try:
-            os.killpg(process.pid, sig)
-        except ProcessLookupError:
-            return
-        if not _group_alive(process.pid, 5.0):
+        left = _processes_naming(marker)
+        for pid in left:
+            try:
+                os.kill(pid, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + 5.0
+        while left and time.monotonic() < deadline:
+            time.sleep(0.1)
+            left = _processes_naming(marker)
+        if not left:
             return
 
 
-def _group_alive(group, wait):
-    """Whether a process of ``group`` is still there after up to ``wait`` s."""
-    deadline = time.monotonic() + wait
-    while True:
+def _processes_naming(marker):
+    """PIDs of the running processes (zombies left out) with ``marker`` (bytes) in their command line."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
         try:
-            os.killpg(group, 0)
-        except ProcessLookupError:
-            return False
-        if time.monotonic() >= deadline:
-            return True
-        time.sleep(0.1)
+            if (entry / "stat").read_text().rsplit(")", 1)[1].split()[0] == "Z":
+                continue
+            if marker in (entry / "cmdline").read_bytes():
+                found.append(int(entry.name))
+        except (OSError, IndexError):
+            continue
+    return found
 
 
 def _read_json(path):
@@ -229,15 +240,15 @@ def run_mission(run, folder, real_time_factor, extra_args, preexec_fn=None):
                 raise Interrupted()
             process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env,
                                        start_new_session=True, preexec_fn=preexec_fn)
-            _running.add(process)
+            _running.add((process, folder))
         try:
             process.wait(limit)
         except subprocess.TimeoutExpired:
             reason = f"wall-clock limit of {limit:.0f} s exceeded"
         finally:   # also when interrupted (Ctrl-C, a cancelled Ray task): roslaunch shuts its nodes down
-            _stop(process)
+            _stop(process, folder)
             with _running_lock:
-                _running.discard(process)
+                _running.discard((process, folder))
     return make_row(run, _read_json(folder / "evaluation.json"), _read_json(folder / "monitor.json"),
                     reason, process.returncode, time.monotonic() - start, folder)
 
@@ -441,7 +452,7 @@ def run_all(runs, jobs, root, real_time_factor, extra_args, progress):
             _interrupted.set()
             running = list(_running)
         pool.shutdown(wait=False, cancel_futures=True)
-        stoppers = [threading.Thread(target=_stop, args=(process,)) for process in running]
+        stoppers = [threading.Thread(target=_stop, args=launch) for launch in running]
         for stopper in stoppers:
             stopper.start()
         for stopper in stoppers:
