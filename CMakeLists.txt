@@ -114,6 +114,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_temporal_octomap ${PROJECT_NAME}_temporal_octomap)
   add_rostest(test/rostest/temporal_octomap.test)
   add_rostest(test/rostest/temporal_octomap_sim_time.test)
+  add_rostest(test/rostest/temporal_octomap_memory.test)
   add_rostest(test/rostest/temporal_octomap_real_stack.test)
   add_rostest(test/rostest/hostile_perception.test)
   # real stack tests

@@ -135,10 +135,12 @@ class OctomapDriver:
     def tearDownClass(cls):
         cls.stop_tf.set()
 
+    vehicle_xy = (0.0, 0.0)   # where the vehicle hovers at HEIGHT; to_optical assumes (0, 0)
+
     @classmethod
     def _publish_vehicle(cls):
         while not cls.stop_tf.is_set() and not rospy.is_shutdown():
-            cls.broadcaster.sendTransform(transform("map", "base_link", (0.0, 0.0, HEIGHT), Rotation.identity(),
+            cls.broadcaster.sendTransform(transform("map", "base_link", (*cls.vehicle_xy, HEIGHT), Rotation.identity(),
                                                     rospy.Time.now()))
             time.sleep(0.05)
 
