@@ -32,14 +32,13 @@ def mission_processes(launch_only=False, marker=SCRATCH):
     tasks' by default; roslaunch, the master and every node name their mission's folder in their
     command line), or of their roslaunch only."""
     found = []
-    for entry in Path("/proc").iterdir():
+    for pid in rs._processes_naming(marker.encode()):
         try:
-            command = (entry / "cmdline").read_bytes().split(b"\0")
+            command = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if any(marker.encode() in part for part in command) and \
-                (not launch_only or any(b"roslaunch" in part for part in command[:2])):
-            found.append(int(entry.name))
+        if not launch_only or any(b"roslaunch" in part for part in command[:2]):
+            found.append(pid)
     return found
 
 
