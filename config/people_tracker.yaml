@@ -11,8 +11,6 @@ max_velocity_std: 2.0         # m/s, cap of a track's velocity std
 max_coast: 15.0               # s an unseen confirmed track out of the camera's view is kept (>= max_age)
 view_margin: 2.0              # m, the image's border band: detections there count with border_noise; a track counts as in view 2 x this inside
 border_noise: 1.0             # m, std of a detection in the border band (a person cut by the border)
-coast_min_speed: 0.5          # m/s; an unseen track moves on only if it walked at least this fast at its last match
-coast_sigma: 2.0              # and beyond this many stds of its velocity; otherwise it is held where last seen
 frame_id: map                 # frame of the tracks (the clouds are transformed into it)
 tf_timeout: 0.1               # s to wait for the cloud's transform
 max_points: 1000              # a cloud with more points (or rows) is refused: the budget of one message

@@ -13,8 +13,6 @@
   <arg name="max_coast" default="15.0" doc="s an unseen confirmed track out of the camera's view is kept (>= max_age)"/>
   <arg name="view_margin" default="2.0" doc="m (on the ground), the image's border band: detections there count with border_noise; a track counts as in view 2 x this inside"/>
   <arg name="border_noise" default="1.0" doc="m, std of a detection in the border band (a person cut by the border)"/>
-  <arg name="coast_min_speed" default="0.5" doc="m/s; an unseen track moves on only if it walked at least this fast at its last match"/>
-  <arg name="coast_sigma" default="2.0" doc="and beyond this many stds of its velocity; otherwise it is held where last seen"/>
   <arg name="frame_id" default="map" doc="frame of the tracks"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the cloud's transform"/>
   <arg name="max_points" default="1000" doc="a cloud with more points (or rows) is refused"/>
@@ -38,8 +36,6 @@
     <param name="max_coast" value="$(arg max_coast)"/>
     <param name="view_margin" value="$(arg view_margin)"/>
     <param name="border_noise" value="$(arg border_noise)"/>
-    <param name="coast_min_speed" value="$(arg coast_min_speed)"/>
-    <param name="coast_sigma" value="$(arg coast_sigma)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="tf_timeout" value="$(arg tf_timeout)"/>
     <param name="max_points" value="$(arg max_points)"/>

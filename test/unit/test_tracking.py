@@ -83,20 +83,6 @@ def test_out_of_view_tracks_coast_until_max_coast():
     assert len(tracker.tracks(confirmed_only=False)) == 0
 
 
-def test_a_track_that_did_not_walk_is_held_where_it_was_last_seen_while_it_coasts():
-    # The last detections at the border of a sinking view drag a standing person by 0.3 m/s.
-    rng = np.random.default_rng(4)
-    tracker = Tracker(TrackerConfig())
-    for k in range(30):
-        tracker.step(np.array([[10.0 - 0.03 * k, 10.0]]) + rng.normal(0.0, 0.02, (1, 2)), k / RATE)
-    last = tracker.tracks().state[0]
-    assert 0.15 < -last[2] < 0.5                       # a slow drift, below coast_min_speed
-    out_of_view = lambda xy: np.zeros(len(xy), bool)
-    for k in range(30, 110):                           # 8 s unseen
-        tracks = tracker.step(np.zeros((0, 2)), k / RATE, out_of_view)
-    assert len(tracks) == 1 and np.allclose(tracks.state[0, :2], last[:2], atol=0.05)
-
-
 def test_a_track_matched_again_after_coasting_out_of_view_restarts_its_velocity():
     # A person standing at (16, 13) out of view for 4.6 s; then a detection 4.5 m away, in a group
     # (the camera sees a second box of a group member), lies within its widened gate.

@@ -13,12 +13,7 @@ Tracker
        person the camera cannot see says nothing, so it coasts on, up to ``max_coast`` s unseen
        (the sinking camera's view shrinks inside the safety radius near the ground, and a walker
        seen from higher up is still heading for the spot);
-    3. predicts every track to t (white-acceleration process noise ``process_noise``); a track
-       that missed the previous cloud moves on with its velocity only if it walked at its last
-       match (:func:`core.prediction.moving` with ``coast_min_speed`` and ``coast_sigma``), and
-       is otherwise held where it was last seen: a standing person's velocity of 0.3 m/s, left by
-       the last detections at the border of a sinking camera's view, coasted its track 2 m onto
-       the landing target; the
+    3. predicts every track to t (white-acceleration process noise ``process_noise``); the
        standard deviations of position and velocity are then capped at ``max_position_std`` and
        ``max_velocity_std`` (P <- D P D with a diagonal D <= 1, which keeps P positive
        semi-definite), so that gaps of seconds neither blow up the covariance nor widen the gate
@@ -48,8 +43,6 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import Delaunay, cKDTree
 
-from safety_pipeline.core.prediction import moving
-
 # Cost of a refused pair in the assignment (larger than any gated squared distance).
 _REFUSED = 1e12
 
@@ -69,8 +62,6 @@ class TrackerConfig:
     max_velocity_std: float = 2.0     # m/s, cap of the velocity std
     max_coast: float = 15.0           # s an unseen confirmed track out of the camera's view is kept
     border_noise: float = 1.0         # m, std of a detection in the image's border band (may be cut by the border)
-    coast_min_speed: float = 0.5      # m/s, a track coasts on unseen only if it walked at least this fast ...
-    coast_sigma: float = 2.0          # ... and beyond this many stds of its velocity, at its last match
 
     def check(self):
         """Raise ValueError naming the first out-of-range field."""
@@ -79,8 +70,6 @@ class TrackerConfig:
         for name in ("max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
                      "initial_velocity_std", "max_position_std", "max_velocity_std", "border_noise"):
             rules.append((name, getattr(self, name) > 0, "> 0"))
-        for name in ("coast_min_speed", "coast_sigma"):
-            rules.append((name, getattr(self, name) >= 0, ">= 0"))
         for name, ok, expectation in rules:
             if not ok:
                 raise ValueError(f"{name} = {getattr(self, name)!r} is out of range: must be {expectation}")
@@ -189,7 +178,6 @@ class Tracker:
         self.hits = np.zeros(0, np.int64)
         self.confirmed = np.zeros(0, bool)
         self.last_seen = np.zeros(0)
-        self.walking = np.zeros(0, bool)   # at the last match (see _advancing)
         self._cap = np.array([config.max_position_std] * 2 + [config.max_velocity_std] * 2)
         self._P0 = np.diag([0.0, 0.0] + [config.initial_velocity_std ** 2] * 2)   # + the detection's variance
 
@@ -224,7 +212,6 @@ class Tracker:
         stale = unseen > cfg.max_age
         if in_view is not None and (stale & self.confirmed).any():
             ahead = t - (self.time if self.time is not None else t)
-            ahead = ahead * self._advancing()[:, None]
             stale &= ~self.confirmed | np.asarray(in_view(self.x[:, :2] + ahead * self.x[:, 2:]), bool)
         self._delete(stale | (unseen > cfg.max_coast))
         if self.time is not None:
@@ -242,19 +229,13 @@ class Tracker:
         return self.tracks()
 
     # ------------------------------------------------------------------ filter steps
-    def _advancing(self):
-        """bool (n,): the tracks whose position the next prediction moves on with their velocity:
-        those matched in the previous cloud, and the coasting ones that walked at their last match."""
-        return (self.last_seen >= self.time) | self.walking
-
     def _predict(self, dt):
         if dt <= 0.0 or len(self.ids) == 0:
             return
         F = np.eye(4)
         F[0, 2] = F[1, 3] = dt
         q = self.config.process_noise ** 2
-        advancing = self._advancing()
-        self.x[advancing] = self.x[advancing] @ F.T
+        self.x = self.x @ F.T
         P = F @ self.P @ F.T
         # White-acceleration noise of the constant-velocity model, per axis [[dt^3/3, dt^2/2], [dt^2/2, dt]].
         for i in (0, 1):
@@ -295,8 +276,6 @@ class Tracker:
         self.P[rows] = 0.5 * (P + P.transpose(0, 2, 1))
         self.hits[rows] += 1
         self.last_seen[rows] = t
-        cfg = self.config
-        self.walking[rows] = moving(self.x[rows], self.P[rows], cfg.coast_min_speed, cfg.coast_sigma)[:, 2:].any(axis=1)
         self.confirmed[rows] |= self.hits[rows] >= self.config.min_hits
 
     def _birth(self, z, variance, t):
@@ -312,7 +291,6 @@ class Tracker:
         self.hits = np.concatenate([self.hits, np.ones(n, np.int64)])
         self.confirmed = np.concatenate([self.confirmed, np.full(n, self.config.min_hits <= 1)])
         self.last_seen = np.concatenate([self.last_seen, np.full(n, t)])
-        self.walking = np.concatenate([self.walking, np.zeros(n, bool)])
 
     def _suppress_duplicates(self):
         """Delete every track within merge_radius of an older confirmed track."""
@@ -333,4 +311,3 @@ class Tracker:
         keep = ~mask
         self.ids, self.x, self.P = self.ids[keep], self.x[keep], self.P[keep]
         self.hits, self.confirmed, self.last_seen = self.hits[keep], self.confirmed[keep], self.last_seen[keep]
-        self.walking = self.walking[keep]

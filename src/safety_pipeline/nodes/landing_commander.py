@@ -221,9 +221,9 @@ class LandingCommander:
         except conversions.ConversionError as error:
             self.log(f"dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
+        self.tracks_msg = (msg.header.stamp, arrays)
         ids, state, covariance = arrays
-        state = prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
-        self.tracks_msg = (msg.header.stamp, (ids, state, covariance))
+        state = self.walking(state, covariance)
         stamp = msg.header.stamp.to_sec()
         radius = self.search_config.safety_dist
 
@@ -241,11 +241,17 @@ class LandingCommander:
         with self.lock:
             self.fsm.on_tracks(paths_reach)
 
+    def walking(self, state, covariance):
+        """The tracks' state with the velocity of those that do not walk (prediction.moving) set to
+        0, for the mean paths until touchdown: extrapolated over seconds, noise reads as a walk."""
+        return prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
+
     def moving_tracks(self):
         """'n of m' tracks of the latest tracks message that move (prediction.moving)."""
         if self.tracks_msg is None:
             return "no"
-        _stamp, (_ids, state, _covariance) = self.tracks_msg
+        _stamp, (_ids, state, covariance) = self.tracks_msg
+        state = self.walking(state, covariance)
         speeds = np.hypot(state[:, 2], state[:, 3])
         return f"{int((speeds > 0.0).sum())} of {len(speeds)}"
 
@@ -264,8 +270,8 @@ class LandingCommander:
                                          sigma=self.prediction_sigma, max_std=self.prediction_max_std)
         # and each moving track's mean path until a descent from the approach altitude would touch down
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
-        return discs | prediction.path_cells(state, lead, lead + touchdown, shape, meta.resolution, *origin,
-                                           radius=self.person_radius)
+        return discs | prediction.path_cells(self.walking(state, covariance), lead, lead + touchdown, shape,
+                                           meta.resolution, *origin, radius=self.person_radius)
 
     def on_engage(self, _request):
         with self.lock:

@@ -42,9 +42,7 @@ class PeopleTracker:
             max_position_std=get_param("max_position_std", 2.0, float, *positive),
             max_velocity_std=get_param("max_velocity_std", 2.0, float, *positive),
             max_coast=get_param("max_coast", 15.0, float, *positive),
-            border_noise=get_param("border_noise", 1.0, float, *positive),
-            coast_min_speed=get_param("coast_min_speed", 0.5, float, lambda v: v >= 0, ">= 0"),
-            coast_sigma=get_param("coast_sigma", 2.0, float, lambda v: v >= 0, ">= 0"))
+            border_noise=get_param("border_noise", 1.0, float, *positive))
         self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
         self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
         self.view_margin = get_param("view_margin", 2.0, float, lambda v: v >= 0, ">= 0 m")
