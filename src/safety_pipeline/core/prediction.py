@@ -2,8 +2,8 @@
 path checks out, for the landing commander.
 
 :func:`moving` keeps the velocity of a track only where it is at least a walking pace and
-significant: a young track, or one that has just been matched again after coasting out of view,
-has a velocity so uncertain that noise reads as a walk.
+significant: a young track has a velocity so uncertain that, extrapolated until a touchdown
+seconds away, noise reads as a walk.
 
 :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon: its
 constant-velocity path widened by its body radius plus ``sigma`` standard deviations of the

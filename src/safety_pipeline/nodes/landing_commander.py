@@ -221,38 +221,34 @@ class LandingCommander:
         except conversions.ConversionError as error:
             self.log(f"dropped tracks on {self.tracks_sub.resolved_name}: {error}")
             return
-        self.tracks_msg = (msg.header.stamp, arrays)
         ids, state, covariance = arrays
-        state = self.walking(state, covariance)
+        # For the mean paths until touchdown only the tracks that walk keep their velocity
+        # (extrapolated over seconds, noise reads as a walk); the discs keep every track's.
+        walking = prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
+        self.tracks_msg = (msg.header.stamp, arrays, walking)
         stamp = msg.header.stamp.to_sec()
         radius = self.search_config.safety_dist
 
         def paths_reach(point, start, end):
             if start - stamp > self.map_timeout:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
-            reach = prediction.paths_reaching(state, point, radius, start - stamp, end - stamp)
+            reach = prediction.paths_reaching(walking, point, radius, start - stamp, end - stamp)
             reached = bool(reach.any())
             if reached:   # the descent aborts: say who
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
-                       for i, (x, y, vx, vy) in zip(ids[reach], state[reach])]
+                       for i, (x, y, vx, vy) in zip(ids[reach], walking[reach])]
                 rospy.loginfo_throttle(1.0, "landing_commander: target (%.2f, %.2f) reached before touchdown (%.1f s) by %s"
                                        % (point[0], point[1], end - start, "; ".join(who)))
             return reached
         with self.lock:
             self.fsm.on_tracks(paths_reach)
 
-    def walking(self, state, covariance):
-        """The tracks' state with the velocity of those that do not walk (prediction.moving) set to
-        0, for the mean paths until touchdown: extrapolated over seconds, noise reads as a walk."""
-        return prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
-
     def moving_tracks(self):
         """'n of m' tracks of the latest tracks message that move (prediction.moving)."""
         if self.tracks_msg is None:
             return "no"
-        _stamp, (_ids, state, covariance) = self.tracks_msg
-        state = self.walking(state, covariance)
-        speeds = np.hypot(state[:, 2], state[:, 3])
+        walking = self.tracks_msg[2]
+        speeds = np.hypot(walking[:, 2], walking[:, 3])
         return f"{int((speeds > 0.0).sum())} of {len(speeds)}"
 
     def predicted(self, shape, meta, origin, stamp):
@@ -260,7 +256,7 @@ class LandingCommander:
         their uncertainty), and along their mean paths until a touchdown (moving tracks)."""
         if self.tracks_msg is None:
             return np.zeros(shape, bool)
-        tracks_stamp, (_ids, state, covariance) = self.tracks_msg
+        tracks_stamp, (_ids, state, covariance), walking = self.tracks_msg
         lead = (stamp - tracks_stamp).to_sec()
         if lead > self.map_timeout:
             rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
@@ -270,8 +266,8 @@ class LandingCommander:
                                          sigma=self.prediction_sigma, max_std=self.prediction_max_std)
         # and each moving track's mean path until a descent from the approach altitude would touch down
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
-        return discs | prediction.path_cells(self.walking(state, covariance), lead, lead + touchdown, shape,
-                                           meta.resolution, *origin, radius=self.person_radius)
+        return discs | prediction.path_cells(walking, lead, lead + touchdown, shape, meta.resolution, *origin,
+                                           radius=self.person_radius)
 
     def on_engage(self, _request):
         with self.lock:
