@@ -11,6 +11,8 @@
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
   <arg name="selection_margin" default="0.5" doc="m beyond safety_dist the commander's new targets must be free (hysteresis)"/>
+  <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
+  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="predict" default="true" doc="true: people_tracker runs and the commander avoids the people's predicted paths (recommended) / false: the paper's commander (reproduction mode)"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
@@ -40,6 +42,8 @@
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
     <arg name="selection_margin" value="$(arg selection_margin)"/>
+    <arg name="octomap_lifetime" value="$(arg octomap_lifetime)"/>
+    <arg name="octomap_memory" value="$(arg octomap_memory)"/>
     <arg name="engage_on_offboard" value="false"/>
     <arg name="gcs_port" value="$(arg gcs_port)"/>
     <arg name="vehicle_port" value="$(arg vehicle_port)"/>

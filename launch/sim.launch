@@ -23,6 +23,8 @@
   <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
   <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
   <arg name="selection_margin" default="0.5" doc="m beyond safety_dist new targets must be free"/>
+  <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
+  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="" doc="an rviz config file (empty: rviz's default view)"/>
   <arg name="gcs_port" default="14540"/>
@@ -66,6 +68,8 @@
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="selection" value="$(arg selection)"/>
     <arg name="selection_margin" value="$(arg selection_margin)"/>
+    <arg name="octomap_lifetime" value="$(arg octomap_lifetime)"/>
+    <arg name="octomap_memory" value="$(arg octomap_memory)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
