@@ -1,14 +1,9 @@
-# mission_driver defaults (docs/nodes/mission_driver.md). The mission itself comes from ~scenario's mission:
-# section; without a scenario, from ~mission below (same keys).
-rate: 20.0                 # Hz setpoint stream
-offboard_warmup: 1.5       # s of stream before OFFBOARD is requested
-tolerance: 0.5             # m, arrival at take-off height and survey start
-request_interval: 1.0      # s between repeated requests
-frame_id: map
-mission:
-  home: [0.0, 0.0]
-  takeoff_altitude: 10.0
-  survey_speed: 2.0
-  survey_duration: 30.0
-  engage_time: 30.0
-  engage: service
+# mission_driver parameters, each with its default (docs/nodes/mission_driver.md). Written by
+# scripts/param_tables from the declaration in the node's source: change it there.
+scenario: ''                  # scenario YAML or SDF world whose mission: section is flown (an SDF has no mission: defaults); empty: mission
+mission: {home: [0.0, 0.0], takeoff_altitude: 10.0, survey_speed: 2.0, survey_duration: 30.0, engage_time: 30.0, engage: service}  # the mission flown when there is no scenario, with the keys of a scenario's mission: section
+rate: 20.0                    # Hz of the setpoint stream (in 5..100 Hz)
+frame_id: map                 # setpoint frame (a non-empty frame name)
+offboard_warmup: 1.5          # s of stream before OFFBOARD is requested (in 1..10 s)
+tolerance: 0.5                # m, arrival at take-off height and at the survey start (in 0.05..5 m)
+request_interval: 1.0         # s between repeated requests (in 0.1..10 s)

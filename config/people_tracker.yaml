@@ -1,18 +1,19 @@
-# people_tracker defaults (docs/nodes/people_tracker.md has every parameter).
-min_hits: 4                   # consecutive detections that confirm a track
-max_age: 3.0                  # s without a detection before a track is deleted
-gate: 3.5                     # Mahalanobis distance (sigmas) beyond which a detection cannot join a track
-merge_radius: 0.5             # m, detections (and tracks) closer than this are one person
-process_noise: 0.4            # m/s^2, std of the white acceleration of the constant-velocity model
-measurement_noise: 0.2        # m, std of a detection's position
-initial_velocity_std: 1.5     # m/s, velocity std of a new track
-max_position_std: 2.0         # m, cap of a track's position std (long gaps)
-max_velocity_std: 2.0         # m/s, cap of a track's velocity std
-max_coast: 15.0               # s an unseen confirmed track out of the camera's view is kept (>= max_age)
-view_margin: 2.0              # m, the image's border band: detections there count with border_noise; a track counts as in view 2 x this inside
-border_noise: 1.0             # m, std of a detection in the border band (a person cut by the border)
-frame_id: map                 # frame of the tracks (the clouds are transformed into it)
-tf_timeout: 0.1               # s to wait for the cloud's transform
-max_points: 1000              # a cloud with more points (or rows) is refused: the budget of one message
-max_stamp_lead: 1.0           # s; a cloud stamped further ahead of now is refused (before any tf lookup)
-max_stamp_age: 10.0           # s; a cloud stamped further behind now is refused
+# people_tracker parameters, each with its default (docs/nodes/people_tracker.md). Written by
+# scripts/param_tables from the declaration in the node's source: change it there.
+min_hits: 4                   # consecutive detections that confirm a track (>= 1)
+max_age: 3.0                  # s without a detection before a track in view is deleted; long enough that a walker triangulated astray for 2 s under a 17° braking tilt keeps its track (> 0)
+gate: 3.5                     # Mahalanobis distance (sigmas) beyond which a detection cannot join a track (> 0)
+merge_radius: 0.5             # m, detections (and tracks) closer than this are one person (> 0)
+process_noise: 0.4            # m/s², std of the white acceleration of the constant-velocity model (> 0)
+measurement_noise: 0.2        # m, std of a detection's position (> 0)
+initial_velocity_std: 1.5     # m/s, velocity std of a new track (> 0)
+max_position_std: 2.0         # m, cap of a track's position std (long gaps) (> 0)
+max_velocity_std: 2.0         # m/s, cap of a track's velocity std (> 0)
+max_coast: 15.0               # s an unseen confirmed track is kept while its predicted position is out of the camera's view (>= max_age); in view, max_age applies (> 0)
+border_noise: 1.0             # m, std of a detection in the border band: a person cut by the border gets no walking speed (> 0)
+frame_id: map                 # frame of the tracks (the clouds are transformed into it) (a non-empty frame name)
+tf_timeout: 0.1               # s to wait for the cloud's transform (>= 0)
+view_margin: 2.0              # m (at the point's depth) inside the image border: the band where detections count with border_noise; a track counts as in view 2 x this inside (see below) (>= 0 m)
+max_points: 1000              # a cloud with more points, or a width or height above it, is refused (the point cloud generator sends a point per detected person) (>= 1)
+max_stamp_lead: 1.0           # s; a cloud stamped further ahead of now is refused (before any tf lookup) (finite, >= 0 s)
+max_stamp_age: 10.0           # s; a cloud stamped further behind now is refused (simulated seconds under use_sim_time) (finite, > 0 s)

@@ -1,17 +1,13 @@
 """core/evaluation.py: IoU, alignment, the people raster, valid landing points, distances and the
 success rule on hand-made grids; the recorded IoU and valid points of the shared bags recomputed;
 the mission bookkeeping (descent, touchdown, summary); hostile grid headers refused; Gazebo
-model states; the published ground-truth grid read back as the authors'; launch defaults =
-config/evaluator.yaml."""
+model states; the published ground-truth grid read back as the authors'."""
 import json
 import math
-import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 import pytest
-import yaml
 
-from conftest import REPO
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import IN_AIR, LANDING, ON_GROUND, MissionEvaluator
@@ -334,13 +330,3 @@ def test_ground_truth_grid_holds_the_authors_values_and_reads_back_as_the_evalua
     # read as evaluate_bag reads the authors' grid: the truth of the evaluated grid's cells
     truth = evaluation.aligned(evaluation.ground_truth_occupied(gt), gt_meta, meta, (10, 10))
     np.testing.assert_array_equal(truth, evaluation.people_raster(people, meta, (10, 10), radius))
-
-
-def test_launch_args_default_to_the_yaml_values():
-    defaults = yaml.safe_load((REPO / "config" / "evaluator.yaml").read_text())
-    launch = ElementTree.parse(REPO / "launch" / "evaluator.launch").getroot()
-    args = {a.get("name"): a.get("default") for a in launch.iter("arg")}
-    params = {p.get("name") for p in launch.iter("param")} | {p.get("param") for p in launch.iter("rosparam")}
-    assert set(defaults) <= set(args) and set(defaults) == params - {None}
-    for name, value in defaults.items():
-        assert yaml.safe_load(args[name]) == value, name

@@ -1,13 +1,9 @@
-"""evaluate_bag's JSON contract on a shared bag and on a bag without ground truth; the launch
-file's arg defaults equal config/landing_commander.yaml."""
+"""evaluate_bag's JSON contract on a shared bag and on a bag without ground truth."""
 import json
-import xml.etree.ElementTree as ElementTree
 
 import pytest
 import rosbag
-import yaml
 
-from conftest import REPO
 from safety_pipeline.tools import evaluate_bag
 
 
@@ -39,13 +35,3 @@ def test_a_bag_without_ground_truth_is_reported_with_nulls(shared_bags, tmp_path
     assert entry["recomputed"]["iou"] is None
     assert entry["ours"]["valid_percentage"] is None and entry["ours"]["land_points"] > 0
     assert "no /Ground_Truth_Occupancy_Grid" in entry["note"]
-
-
-def test_launch_args_default_to_the_yaml_values():
-    defaults = yaml.safe_load((REPO / "config" / "landing_commander.yaml").read_text())
-    launch = ElementTree.parse(REPO / "launch" / "landing_commander.launch").getroot()
-    args = {a.get("name"): a.get("default") for a in launch.iter("arg")}
-    params = {p.get("name") for p in launch.iter("param")}
-    assert set(defaults) <= set(args) and set(defaults) == params
-    for name, value in defaults.items():
-        assert yaml.safe_load(args[name]) == value, name

@@ -33,7 +33,8 @@ PATTERNS = [
     ("this machine", re.compile(r"\bthis (machine|sandbox|session)\b", re.I)),
     ("a commit of the history", re.compile(r"\b(the )?(previous|earlier|last) commit\b", re.I)),
 ]
-MARKDOWN_MARKER = re.compile(r"^\s*<!--\s*[\w .:+()-]*\s*-->\s*$")
+# scripts/param_tables' own markers (a generated parameter table) are not merge markers.
+MARKDOWN_MARKER = re.compile(r"^\s*<!--(?!\s*parameters (begin|end)\b)\s*[\w .:+()-]*\s*-->\s*$")
 CMAKE_MARKER = re.compile(r"^\s*#\s*==.*==\s*$")
 
 

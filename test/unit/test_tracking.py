@@ -2,12 +2,9 @@
 predicted cells; core/geometry.py: in_image."""
 import math
 import time
-from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 import pytest
-import yaml
 from std_msgs.msg import Header
 
 from safety_pipeline import conversions
@@ -21,7 +18,6 @@ from safety_pipeline.tools import bench_tracking
 from safety_pipeline.tools import run_scenarios as rs
 
 RATE = 10.0
-REPO = Path(__file__).resolve().parents[2]
 
 
 def walkers(t, count=3):
@@ -430,18 +426,13 @@ def test_tracks_message_round_trip_and_bad_tracks():
         conversions.msg_to_tracks(msg)
 
 
-def test_launch_args_default_to_the_yaml_values():
-    defaults = yaml.safe_load((REPO / "config" / "people_tracker.yaml").read_text())
-    launch = ElementTree.parse(REPO / "launch" / "people_tracker.launch").getroot()
-    args = {a.get("name"): a.get("default") for a in launch.iter("arg")}
-    assert set(defaults) == {p.get("name") for p in launch.iter("param")}
-    for name, value in defaults.items():
-        assert yaml.safe_load(args[name]) == value, name
-    # The node's defaults are the core's.
+def test_the_node_declares_the_core_defaults():
+    from safety_pipeline.nodes.people_tracker import PARAMS
     config = TrackerConfig()
+    declared = {param.name: param.default for param in PARAMS}
     for name in ("min_hits", "max_age", "gate", "merge_radius", "process_noise", "measurement_noise",
                  "initial_velocity_std", "max_position_std", "max_velocity_std"):
-        assert defaults[name] == getattr(config, name), name
+        assert declared[name] == getattr(config, name), name
 
 
 def test_compare_paper_runs_both_commanders_and_reports_each():

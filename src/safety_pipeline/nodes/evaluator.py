@@ -34,7 +34,7 @@ from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import EvaluationStats, LandingTargets, People
 from safety_pipeline.core.landing import SAFETY_MODES
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
-from safety_pipeline.nodes.params import ParameterError, finite, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, finite, read_params
 
 ERROR_PERIOD = 10.0   # s between two log lines of the same complaint (numbers aside)
 
@@ -57,13 +57,45 @@ def _offset(value):
                                    for v in value)
 
 
+PARAMS = (
+    Param("safety_radius", 2.0, float, "m, ground-truth inflation around each person and the success rule",
+          finite(lambda v: v > 0), "> 0 (finite)"),
+    Param("safety_mode", "kernel", str, "the ground truth's inflation element, the landing commander's: `kernel` "
+          "(square) or `clearance` (disc); set it to the commander's (`mission.launch` does)",
+          lambda v: v in SAFETY_MODES, " or ".join(SAFETY_MODES)),
+    Param("publish_rate", 10.0, float, "Hz of `~stats` (ROS time: follows /clock under use_sim_time)",
+          lambda v: 0 < v <= 100, "in (0, 100] Hz"),
+    Param("summary_path", "evaluation_summary.json", str, "summary JSON written at touchdown and at shutdown, "
+          "relative to ROS_HOME (`~/.ros`); empty: none. Its folder is created at start-up; one that cannot be "
+          "created or written stops the node"),
+    Param("frame_id", "map", str, "frame of people, pose, grids and targets", lambda v: len(v) > 0,
+          "a non-empty frame name"),
+    Param("sync_slop", 0.1, float, "s, largest stamp difference of an occupancy_output and its targets",
+          finite(lambda v: v >= 0), ">= 0 (finite)"),
+    Param("gazebo_prefixes", ["actor", "Nurse"], list, "Gazebo model names that are people",
+          lambda v: len(v) > 0 and all(isinstance(p, str) and p for p in v), "a non-empty list of non-empty names"),
+    Param("world_offset", [0.0, 0.0, 0.0], list, "m, the map origin (the vehicle's spawn point, where MAVROS's "
+          "`map` frame starts) in Gazebo's world frame, subtracted from model-state positions; z is accepted for "
+          "the spawn pose's sake and unused (the evaluation is horizontal); yaw is not applied: MAVROS's local "
+          "frame is ENU whatever the spawn heading", _offset, "[x, y, z]: three finite numbers (m)"),
+    Param("max_cells", 4000000, int, "cell budget of one grid and of the safety element; a ground-truth grid over "
+          "it is not published (with one error line)", lambda v: 0 < v <= 10 ** 9, "in [1, 1e9] cells"),
+    Param("max_stamp_lead", 0.5, float, "s, messages stamped further ahead of now are dropped",
+          finite(lambda v: v >= 0), ">= 0 s (finite)"),
+    Param("max_stamp_age", 300.0, float, "s, messages stamped longer ago are dropped", finite(lambda v: v > 0),
+          "> 0 s (finite)"),
+    Param("ground_truth_size", 300.0, float, "m, side of the published ground-truth square around the map origin",
+          finite(lambda v: v >= 0), ">= 0 m (finite; 0: the evaluated grid's own cells)"),
+)
+
+
 class Evaluator:
     def __init__(self):
-        self.safety_radius = get_param("safety_radius", 2.0, float, finite(lambda v: v > 0), "> 0 (finite)")
-        self.safety_mode = get_param("safety_mode", "kernel", str, lambda v: v in SAFETY_MODES,
-                                     " or ".join(SAFETY_MODES))
-        rate = get_param("publish_rate", 10.0, float, lambda v: 0 < v <= 100, "in (0, 100] Hz")
-        path = get_param("summary_path", "evaluation_summary.json", str)
+        p = read_params(PARAMS)
+        self.safety_radius = p.safety_radius
+        self.safety_mode = p.safety_mode
+        rate = p.publish_rate
+        path = p.summary_path
         self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path)) if path else ""
         if self.summary_path:
             try:
@@ -72,18 +104,14 @@ class Evaluator:
                 raise ParameterError(f"parameter ~summary_path = {path!r}: cannot create its folder: {error}")
             if not os.access(os.path.dirname(self.summary_path), os.W_OK):
                 raise ParameterError(f"parameter ~summary_path = {path!r}: its folder is not writable")
-        self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
-        slop = get_param("sync_slop", 0.1, float, finite(lambda v: v >= 0), ">= 0 (finite)")
-        self.prefixes = tuple(get_param(
-            "gazebo_prefixes", ["actor", "Nurse"], list,
-            lambda v: len(v) > 0 and all(isinstance(p, str) and p for p in v), "a non-empty list of non-empty names"))
-        self.world_offset = tuple(float(v) for v in get_param(
-            "world_offset", [0.0, 0.0, 0.0], list, _offset, "[x, y, z]: three finite numbers (m)"))
-        self.max_cells = get_param("max_cells", 4000000, int, lambda v: 0 < v <= 10 ** 9, "in [1, 1e9] cells")
-        self.max_stamp_lead = get_param("max_stamp_lead", 0.5, float, finite(lambda v: v >= 0), ">= 0 s (finite)")
-        self.max_age = get_param("max_stamp_age", 300.0, float, finite(lambda v: v > 0), "> 0 s (finite)")
-        self.ground_truth_size = get_param("ground_truth_size", 300.0, float, finite(lambda v: v >= 0),
-                                           ">= 0 m (finite; 0: the evaluated grid's own cells)")
+        self.frame_id = p.frame_id
+        slop = p.sync_slop
+        self.prefixes = tuple(p.gazebo_prefixes)
+        self.world_offset = tuple(float(v) for v in p.world_offset)
+        self.max_cells = p.max_cells
+        self.max_stamp_lead = p.max_stamp_lead
+        self.max_age = p.max_stamp_age
+        self.ground_truth_size = p.ground_truth_size
 
         self.lock = threading.Lock()
         self.log = ThrottledLog("evaluator: ", ERROR_PERIOD)

@@ -30,7 +30,7 @@ from safety_pipeline.core.landing_fsm import DESCENTS, FcuStatus, FsmConfig, Lan
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.msg import LandingCommanderDebug, LandingTarget, LandingTargets, Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
-from safety_pipeline.nodes.params import Alias, ParameterError, finite, get_param, ignore_params
+from safety_pipeline.nodes.params import Alias, Param, ParameterError, finite, ignore_params, read_params
 
 NumpyGrid = numpy_msg(OccupancyGrid)
 # Candidate cells drawn in ~markers at most (evenly thinned beyond), so that building and
@@ -47,6 +47,102 @@ AUTHORS_NO_EFFECT = {
 }
 
 
+POSITIVE = dict(valid=finite(lambda v: v > 0), expectation="finite, > 0")
+NONNEG = dict(valid=finite(lambda v: v >= 0), expectation="finite, >= 0")
+FRAME = dict(valid=lambda v: len(v) > 0, expectation="a non-empty frame name")
+SEARCH, BOUNDS, MACHINE, PREDICTION = "Search", "Input bounds", "State machine and frames", "Predicted occupancy"
+PARAMS = (
+    Param("safety_dist", 2.0, float, "m, safety radius around every occupied (and unknown) cell",
+          finite(lambda v: 0 < v <= 50), "in (0, 50] m", group=SEARCH),
+    Param("safety_mode", "kernel", str, "`kernel` (the paper's square mean kernel) or `clearance` (Euclidean disc)",
+          lambda v: v in landing.SAFETY_MODES, "one of " + ", ".join(landing.SAFETY_MODES), group=SEARCH),
+    Param("occupied_threshold", 50, int, "grid value from which a cell is occupied", lambda v: 1 <= v <= 100,
+          "in 1..100", group=SEARCH),
+    Param("unknown_is_free", False, bool, "unknown cells count as free (unsafe); the border band is never a candidate",
+          group=SEARCH),
+    Param("selection", "nearest", str, "`nearest` or `score` (distance weighed against clearance)",
+          lambda v: v in landing.SELECTIONS, "one of " + ", ".join(landing.SELECTIONS), group=SEARCH),
+    Param("max_targets", 20, int, "targets published, best first", lambda v: v >= 1, ">= 1", group=SEARCH),
+    Param("score_clearance_weight", 2.0, float, "m of extra flight per m of clearance below the goal "
+          "(`selection: score`)", group=SEARCH, **NONNEG),
+    Param("score_clearance_goal", 4.0, float, "m of clearance that costs nothing; also the cap of published "
+          "clearances", finite(lambda v: 0 < v <= 50), "in (0, 50] m", group=SEARCH),
+    Param("score_pool", 64, int, "nearest candidates ranked by score", lambda v: v >= 1, ">= 1", group=SEARCH),
+    Param("dynamic_stride", False, bool, "Eq. 3-4 stride for very large maps", group=SEARCH),
+    Param("stride_coef", 0.02, float, "a of Eq. 4, initial value (corrected from the measured times)",
+          group=SEARCH, **POSITIVE),
+    Param("target_proc_time", 20.0, float, "ms, T of Eq. 4", group=SEARCH, **POSITIVE),
+    Param("minimum_stride", 1, float, "cells, a whole number; a float (the authors' 2.0) is read as the int, "
+          "with a warning", finite(lambda v: v >= 1 and v.is_integer()), "a whole number >= 1", group=SEARCH),
+    Param("selection_margin", 0.5, float, "m: a new target must be free within `safety_dist + selection_margin`; "
+          "the active one stays valid, and its descent goes on, while it is free within `safety_dist` (see below)",
+          finite(lambda v: 0 <= v <= 10), "in [0, 10] m", group=SEARCH),
+    Param("max_candidates", 1_000_000, int, "candidates at most per map: beyond, the stride is raised (bounds the "
+          "k-d tree)", lambda v: v >= 1, ">= 1", group=SEARCH),
+    Param("min_resolution", 0.05, float, "m, smallest acceptable grid resolution", group=BOUNDS, **POSITIVE),
+    Param("max_resolution", 10.0, float, "m, largest acceptable grid resolution", group=BOUNDS, **POSITIVE),
+    Param("max_extent", 5000.0, float, "m, the longest grid side and the farthest a grid corner may lie from the "
+          "`frame_id` origin", group=BOUNDS, **POSITIVE),
+    Param("max_cells", 9_000_000, int, "width × height of an acceptable grid; see "
+          "[results](../results.md#landing-search) for the cost of a search at this budget",
+          lambda v: v >= 1, ">= 1", group=BOUNDS),
+    Param("approach_altitude", 10.0, float, "m, z of the approach in `frame_id`", group=MACHINE, **POSITIVE),
+    Param("arrival_tolerance", 0.3, float, "m, 3-D distance to the approach setpoint that counts as arrived; "
+          "AUTO.LAND holds the point where it is switched on, so this is lost from the safety margin at touchdown",
+          group=MACHINE, **POSITIVE),
+    Param("map_timeout", 3.0, float, "s without a valid map, or of map age (see Failsafes), before holding; never "
+          "descend", group=MACHINE, **POSITIVE),
+    Param("descent", "auto_land", str, "`auto_land` (PX4 AUTO.LAND, the paper) or `offboard` (a controlled descent)",
+          lambda v: v in DESCENTS, "one of " + ", ".join(DESCENTS), group=MACHINE),
+    Param("descent_rate", 1.0, float, "m/s of the offboard descent", group=MACHINE, **POSITIVE),
+    Param("land_speed", 0.7, float, "m/s, AUTO.LAND's descent speed (PX4's `MPC_LAND_SPEED`), which gives the "
+          "expected touchdown time; `descent: offboard` uses `descent_rate`", group=PREDICTION, **POSITIVE),
+    Param("touchdown_margin", 2.0, float, "s after the expected touchdown during which a predicted path must keep "
+          "clear of the target too", group=PREDICTION, **NONNEG),
+    Param("offboard_warmup", 1.0, float, "s of setpoint stream before OFFBOARD is requested",
+          finite(lambda v: v >= 1.0), ">= 1.0 (PX4 wants the stream for 1 s before OFFBOARD)", group=MACHINE),
+    Param("request_interval", 1.0, float, "s between repeated set_mode requests", group=MACHINE, **POSITIVE),
+    Param("engage_on_offboard", True, bool, "the pilot's switch to OFFBOARD engages (the authors' behaviour): a "
+          "change into OFFBOARD from another mode seen by the node; a vehicle already flying in OFFBOARD under "
+          "another controller (a mission's take-off) is left alone", group=MACHINE),
+    Param("auto_engage", False, bool, "engage as soon as armed and airborne (landed state known and not ON_GROUND)",
+          group=MACHINE),
+    Param("max_target_distance", 100.0, float, "m, horizontal: a target farther from the vehicle is never selected "
+          "nor flown to", group=MACHINE, **POSITIVE),
+    Param("walking_speed", 1.5, float, "m/s of an unseen person: the touchdown is made on a map at most "
+          "`safety_dist / walking_speed` old (1.33 s with the defaults); an older one pauses the last part of the "
+          "descent", group=MACHINE, **POSITIVE),
+    Param("max_stamp_lead", 0.5, float, "s a `header.stamp` or `map_load_time` (maps, tracks) may lie ahead of now "
+          "(clock skew between machines)", group=BOUNDS, **NONNEG),
+    Param("max_stamp_age", 60.0, float, "s; an older stamp is taken for one of another clock and the message is "
+          "dropped (replay bags with `use_sim_time` and `--clock`)", group=BOUNDS, **POSITIVE),
+    Param("land_to_base", False, bool, "rank by distance to home instead of the vehicle: the position of "
+          "`mavros/home_position/home` (frame `frame_id`) once one has come, the local origin until then",
+          group=SEARCH),
+    Param("fcu_timeout", 1.5, float, "s without any FCU message (`mavros/state`, `extended_state`, "
+          "`local_position/pose`) after which the FCU link counts as lost: command nothing", group=MACHINE,
+          **POSITIVE),
+    Param("setpoint_rate", 30.0, float, "Hz of the setpoint stream", finite(lambda v: 20.0 <= v <= 200.0),
+          "in 20..200 Hz", group=MACHINE),
+    Param("frame_id", "map", str, "frame of the targets and setpoints (the MAVROS local ENU frame)", group=MACHINE,
+          **FRAME),
+    Param("pose_source", "topic", str, "`topic` (`mavros/local_position/pose`) or `tf` (`frame_id` → `base_frame`)",
+          lambda v: v in ("topic", "tf"), "topic or tf", group=MACHINE),
+    Param("base_frame", "base_link", str, "the vehicle frame looked up with `pose_source: tf`", aliases=(Alias("robot_frame", note="the authors' name"),), group=MACHINE, **FRAME),
+    Param("predict", False, bool, "true: subscribe `tracks` and mark the cells the tracked people may reach as "
+          "obstacles (the node alone defaults to the paper; every launch with a tracker, `safety_pipeline.launch`, "
+          "`sim.launch`, `mission.launch`, sets it true)", group=PREDICTION),
+    Param("prediction_horizon", 3.0, float, "s of each track's path marked", group=PREDICTION, **POSITIVE),
+    Param("prediction_sigma", 2.0, float, "standard deviations of position uncertainty widening the path",
+          group=PREDICTION, **NONNEG),
+    Param("prediction_max_std", 0.5, float, "m, cap of the position std that widens the path", group=PREDICTION,
+          **POSITIVE),
+    Param("person_radius", 0.4, float, "m, body radius around the predicted path", group=PREDICTION, **NONNEG),
+    Param("path_min_speed", 0.5, float, "m/s; a track slower than this, or slower than `prediction_sigma` standard "
+          "deviations of its velocity, counts as standing where it is", group=PREDICTION, **NONNEG),
+)
+
+
 class _NumpyData(np.ndarray):
     """Grid data for a numpy_msg publisher: Debian's generated serialize_numpy still calls
     ndarray.tostring(), which numpy 2 removed; this view offers it as tobytes()."""
@@ -56,70 +152,44 @@ class _NumpyData(np.ndarray):
 
 class LandingCommander:
     def __init__(self):
-        positive = (finite(lambda v: v > 0), "finite, > 0")
-        nonneg = (finite(lambda v: v >= 0), "finite, >= 0")
         self.log = ThrottledLog("landing_commander: ", LOG_PERIOD)
         ignore_params(AUTHORS_NO_EFFECT)
+        p = read_params(PARAMS)
         self.search_config = landing.SearchConfig(
-            safety_dist=get_param("safety_dist", 2.0, float, finite(lambda v: 0 < v <= 50), "in (0, 50] m"),
-            safety_mode=get_param("safety_mode", "kernel", str, lambda v: v in landing.SAFETY_MODES,
-                                  "one of " + ", ".join(landing.SAFETY_MODES)),
-            occupied_threshold=get_param("occupied_threshold", 50, int, lambda v: 1 <= v <= 100, "in 1..100"),
-            unknown_is_free=get_param("unknown_is_free", False, bool),
-            selection=get_param("selection", "nearest", str, lambda v: v in landing.SELECTIONS,
-                                "one of " + ", ".join(landing.SELECTIONS)),
-            max_targets=get_param("max_targets", 20, int, lambda v: v >= 1, ">= 1"),
-            score_clearance_weight=get_param("score_clearance_weight", 2.0, float, *nonneg),
-            score_clearance_goal=get_param("score_clearance_goal", 4.0, float, finite(lambda v: 0 < v <= 50),
-                                           "in (0, 50] m"),
-            score_pool=get_param("score_pool", 64, int, lambda v: v >= 1, ">= 1"),
-            dynamic_stride=get_param("dynamic_stride", False, bool),
-            stride_coef=get_param("stride_coef", 0.02, float, *positive),
-            target_proc_time=get_param("target_proc_time", 20.0, float, *positive),
-            minimum_stride=self._minimum_stride(),
-            selection_margin=get_param("selection_margin", 0.5, float, finite(lambda v: 0 <= v <= 10), "in [0, 10] m"),
-            max_candidates=get_param("max_candidates", 1_000_000, int, lambda v: v >= 1, ">= 1"))
-        self.limits = landing.GridLimits(
-            min_resolution=get_param("min_resolution", 0.05, float, *positive),
-            max_resolution=get_param("max_resolution", 10.0, float, *positive),
-            max_extent=get_param("max_extent", 5000.0, float, *positive),
-            max_cells=get_param("max_cells", 9_000_000, int, lambda v: v >= 1, ">= 1"))
+            safety_dist=p.safety_dist, safety_mode=p.safety_mode, occupied_threshold=p.occupied_threshold,
+            unknown_is_free=p.unknown_is_free, selection=p.selection, max_targets=p.max_targets,
+            score_clearance_weight=p.score_clearance_weight, score_clearance_goal=p.score_clearance_goal,
+            score_pool=p.score_pool, dynamic_stride=p.dynamic_stride, stride_coef=p.stride_coef,
+            target_proc_time=p.target_proc_time, minimum_stride=self._minimum_stride(p.minimum_stride),
+            selection_margin=p.selection_margin, max_candidates=p.max_candidates)
+        self.limits = landing.GridLimits(min_resolution=p.min_resolution, max_resolution=p.max_resolution,
+                                         max_extent=p.max_extent, max_cells=p.max_cells)
         if self.limits.min_resolution > self.limits.max_resolution:
             raise ParameterError(f"parameter ~min_resolution = {self.limits.min_resolution} exceeds "
                                  f"~max_resolution = {self.limits.max_resolution}")
         fsm_config = FsmConfig(
-            approach_altitude=get_param("approach_altitude", 10.0, float, *positive),
-            arrival_tolerance=get_param("arrival_tolerance", 0.3, float, *positive),
-            map_timeout=get_param("map_timeout", 3.0, float, *positive),
-            descent=get_param("descent", "auto_land", str, lambda v: v in DESCENTS, "one of " + ", ".join(DESCENTS)),
-            descent_rate=get_param("descent_rate", 1.0, float, *positive),
-            land_speed=get_param("land_speed", 0.7, float, *positive),
-            touchdown_margin=get_param("touchdown_margin", 2.0, float, *nonneg),
-            offboard_warmup=get_param("offboard_warmup", 1.0, float, finite(lambda v: v >= 1.0),
-                                      ">= 1.0 (PX4 wants the stream for 1 s before OFFBOARD)"),
-            request_interval=get_param("request_interval", 1.0, float, *positive),
-            engage_on_offboard=get_param("engage_on_offboard", True, bool),
-            auto_engage=get_param("auto_engage", False, bool),
-            max_target_distance=get_param("max_target_distance", 100.0, float, *positive),
-            max_descent_map_age=descent_map_age(self.search_config.safety_dist,
-                                                get_param("walking_speed", 1.5, float, *positive)))
-        self.max_stamp_lead = get_param("max_stamp_lead", 0.5, float, *nonneg)
-        self.max_stamp_age = get_param("max_stamp_age", 60.0, float, *positive)
-        self.land_to_base = get_param("land_to_base", False, bool)
+            approach_altitude=p.approach_altitude, arrival_tolerance=p.arrival_tolerance, map_timeout=p.map_timeout,
+            descent=p.descent, descent_rate=p.descent_rate, land_speed=p.land_speed,
+            touchdown_margin=p.touchdown_margin, offboard_warmup=p.offboard_warmup,
+            request_interval=p.request_interval, engage_on_offboard=p.engage_on_offboard,
+            auto_engage=p.auto_engage, max_target_distance=p.max_target_distance,
+            max_descent_map_age=descent_map_age(p.safety_dist, p.walking_speed))
+        self.max_stamp_lead = p.max_stamp_lead
+        self.max_stamp_age = p.max_stamp_age
+        self.land_to_base = p.land_to_base
         self.home = (0.0, 0.0)   # frame_id x, y: mavros/home_position/home once it comes, the local origin until then
-        self.fcu_timeout = get_param("fcu_timeout", 1.5, float, *positive)
-        rate = get_param("setpoint_rate", 30.0, float, finite(lambda v: 20.0 <= v <= 200.0), "in 20..200 Hz")
-        self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
-        self.pose_source = get_param("pose_source", "topic", str, lambda v: v in ("topic", "tf"), "topic or tf")
-        self.base_frame = get_param("base_frame", "base_link", str, lambda v: len(v) > 0, "a non-empty frame name",
-                                    aliases=(Alias("robot_frame", note="the authors' name"),))
+        self.fcu_timeout = p.fcu_timeout
+        rate = p.setpoint_rate
+        self.frame_id = p.frame_id
+        self.pose_source = p.pose_source
+        self.base_frame = p.base_frame
         # Predicted occupancy of the people tracks (beyond the paper; docs/nodes/people_tracker.md).
-        self.predict = get_param("predict", False, bool)
-        self.prediction_horizon = get_param("prediction_horizon", 3.0, float, *positive)
-        self.prediction_sigma = get_param("prediction_sigma", 2.0, float, *nonneg)
-        self.prediction_max_std = get_param("prediction_max_std", 0.5, float, *positive)
-        self.person_radius = get_param("person_radius", 0.4, float, *nonneg)
-        self.path_min_speed = get_param("path_min_speed", 0.5, float, *nonneg)
+        self.predict = p.predict
+        self.prediction_horizon = p.prediction_horizon
+        self.prediction_sigma = p.prediction_sigma
+        self.prediction_max_std = p.prediction_max_std
+        self.person_radius = p.person_radius
+        self.path_min_speed = p.path_min_speed
         self.map_timeout = fsm_config.map_timeout
         self.tracks_msg = None
 
@@ -157,15 +227,13 @@ class LandingCommander:
         self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.on_tick)
 
     @staticmethod
-    def _minimum_stride():
+    def _minimum_stride(value):
         """~minimum_stride: the authors' float (2.0) is read as the int it means, with one warning."""
-        value = int(get_param("minimum_stride", 1, float, finite(lambda v: v >= 1 and v.is_integer()),
-                              "a whole number >= 1"))
         if isinstance(rospy.get_param("~minimum_stride", 1), float):
             rospy.logwarn("parameter ~minimum_stride as a float (the authors' type) is deprecated: read as the "
                           "int %d; set an int instead (a stride above 1 skips candidates, it never makes a "
                           "target less safe)", value)
-        return value
+        return int(value)
 
     def fresh_stamp(self, stamp, load_time=0.0):
         """The observation time (s) of a message stamped ``stamp`` (and ``map_load_time``), or raise

@@ -16,14 +16,36 @@ from mavros_msgs.msg import ExtendedState, HomePosition, State
 from mavros_msgs.srv import CommandBool, CommandBoolResponse, SetMode, SetModeResponse
 
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
-from safety_pipeline.nodes.params import ParameterError, finite, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, finite, read_params
 from safety_pipeline.sim.mavlink_bridge import Bridge, SetpointError, attitude_from_quaternion
 from safety_pipeline.sim.mavlink_link import (FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url,
                                               signing_key)
 from safety_pipeline.sim.vehicle import ACCEPTED
 
-_ID = (lambda v: 1 <= v <= 255, "in 1..255")
-_SECONDS = (lambda v: math.isfinite(v) and v > 0.0, "a finite number > 0")
+_ID = dict(valid=lambda v: 1 <= v <= 255, expectation="in 1..255")
+_FRAME = dict(valid=bool, expectation="a non-empty frame name")
+PARAMS = (
+    Param("fcu_url", "udp://:14540@127.0.0.1:14557", str, "the link, MAVROS syntax (see below): with a remote "
+          "only that address is read and written, without one the peer is learnt"),
+    Param("system_id", 1, int, "our MAVLink system id (`?ids=` in `fcu_url` overrides it)", **_ID),
+    Param("component_id", 240, int, "our MAVLink component id", **_ID),
+    Param("target_system_id", 1, int, "the autopilot's system id; MAVLink from other systems is ignored and counted",
+          **_ID),
+    Param("target_component_id", 1, int, "the autopilot's component id", **_ID),
+    Param("conn_timeout", 1.5, float, "s without any message from the autopilot -> connected false",
+          lambda v: 0.0 < v <= 1.9, "in (0, 1.9] s (connected must drop within 2 s of link loss)"),
+    Param("command_timeout", 2.0, float, "s to wait for a COMMAND_ACK", lambda v: math.isfinite(v) and v > 0.0,
+          "a finite number > 0"),
+    Param("heartbeat_rate", 1.0, float, "Hz, our GCS heartbeat", lambda v: 0.1 <= v <= 50.0, "in 0.1..50 Hz"),
+    Param("frame_id", "map", str, "frame of the pose and home", **_FRAME),
+    Param("child_frame_id", "base_link", str, "child frame of the tf", **_FRAME),
+    Param("publish_tf", True, bool, "tf `frame_id -> child_frame_id` from the local position (false: as stock MAVROS, "
+          "`local_position/tf/send: false`)"),
+    Param("max_setpoint_distance", 1000.0, float, "m: the farthest a setpoint may lie from the vehicle's last reported position",
+          finite(lambda v: v > 0.0), "a finite distance > 0 m"),
+    Param("signing_key", "", str, "MAVLink 2 signing: 64 hex digits are the 32-byte key, any other text a passphrase "
+          "whose SHA-256 is the key; empty: no signing"),
+)
 LOG_PERIOD = 5.0  # s between two lines of the same complaint
 
 
@@ -33,21 +55,15 @@ def _address(address):
 
 class MavrosBridge:
     def __init__(self):
-        url = get_param("fcu_url", "udp://:14540@127.0.0.1:14557", str)
-        system_id = get_param("system_id", 1, int, *_ID)
-        component_id = get_param("component_id", 240, int, *_ID)
-        target_system = get_param("target_system_id", 1, int, *_ID)
-        target_component = get_param("target_component_id", 1, int, *_ID)
-        conn_timeout = get_param("conn_timeout", 1.5, float, lambda v: 0.0 < v <= 1.9,
-                                 "in (0, 1.9] s (connected must drop within 2 s of link loss)")
-        command_timeout = get_param("command_timeout", 2.0, float, *_SECONDS)
-        heartbeat_rate = get_param("heartbeat_rate", 1.0, float, lambda v: 0.1 <= v <= 50.0, "in 0.1..50 Hz")
-        self.frame_id = get_param("frame_id", "map", str, bool, "a non-empty frame name")
-        self.child_frame_id = get_param("child_frame_id", "base_link", str, bool, "a non-empty frame name")
-        self.publish_tf = get_param("publish_tf", True, bool)
-        max_setpoint_distance = get_param("max_setpoint_distance", 1000.0, float, finite(lambda v: v > 0.0),
-                                          "a finite distance > 0 m")
-        key = signing_key(get_param("signing_key", "", str))
+        p = read_params(PARAMS)
+        url, system_id, component_id = p.fcu_url, p.system_id, p.component_id
+        target_system, target_component = p.target_system_id, p.target_component_id
+        conn_timeout, command_timeout, heartbeat_rate = p.conn_timeout, p.command_timeout, p.heartbeat_rate
+        self.frame_id = p.frame_id
+        self.child_frame_id = p.child_frame_id
+        self.publish_tf = p.publish_tf
+        max_setpoint_distance = p.max_setpoint_distance
+        key = signing_key(p.signing_key)
         self.url = url
         self.log = ThrottledLog("mavros_bridge: ", LOG_PERIOD)
         try:

@@ -11,7 +11,7 @@ from sensor_msgs.msg import Image, PointCloud2
 from std_msgs.msg import String
 
 from safety_pipeline import conversions
-from safety_pipeline.nodes.params import get_param
+from safety_pipeline.nodes.params import Param, read_params
 
 
 def _grid_roundtrip(msg, _fields):
@@ -36,14 +36,19 @@ _KINDS = {
     "cloud": (PointCloud2, _cloud_roundtrip),
     "image": (Image, _image_roundtrip),
 }
+PARAMS = (
+    Param("kind", "grid", str, "what `~input` carries: `grid` (OccupancyGrid), `cloud` (PointCloud2) or `image`",
+          lambda v: v in _KINDS, "one of " + ", ".join(_KINDS)),
+    Param("fields", ["x", "y", "z"], list, "cloud fields to require (`kind: cloud`)",
+          lambda v: len(v) > 0 and all(isinstance(f, str) for f in v), "a non-empty list of field names"),
+)
 
 
 class MessageValidator:
     def __init__(self):
-        kind = get_param("kind", "grid", str, lambda v: v in _KINDS, "one of " + ", ".join(_KINDS))
-        self.fields = tuple(get_param("fields", ["x", "y", "z"], list, lambda v: len(v) > 0 and all(
-            isinstance(f, str) for f in v), "a non-empty list of field names"))
-        msg_type, self.roundtrip = _KINDS[kind]
+        p = read_params(PARAMS)
+        self.fields = tuple(p.fields)
+        msg_type, self.roundtrip = _KINDS[p.kind]
         self.accepted = 0
         self.rejected = 0
         self.output_pub = rospy.Publisher("~output", msg_type, queue_size=10)

@@ -14,33 +14,44 @@ from mavros_msgs.srv import CommandBool, SetMode
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, read_params
 from safety_pipeline.sim.mission import MissionError, MissionPlan, Vehicle, parse_mission
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.spec import ScenarioError
 
 _ON_GROUND = ExtendedState.LANDED_STATE_ON_GROUND
+PARAMS = (
+    Param("scenario", "", str, "scenario YAML or SDF world whose `mission:` section is flown (an SDF has no "
+          "mission: defaults); empty: `mission`"),
+    Param("mission", {"home": [0.0, 0.0], "takeoff_altitude": 10.0, "survey_speed": 2.0, "survey_duration": 30.0,
+                      "engage_time": 30.0, "engage": "service"}, dict,
+          "the mission flown when there is no `scenario`, with the keys of a scenario's `mission:` section"),
+    Param("rate", 20.0, float, "Hz of the setpoint stream", lambda v: 5.0 <= v <= 100.0, "in 5..100 Hz"),
+    Param("frame_id", "map", str, "setpoint frame", bool,
+          "a non-empty frame name"),
+    Param("offboard_warmup", 1.5, float, "s of stream before OFFBOARD is requested", lambda v: 1.0 <= v <= 10.0,
+          "in 1..10 s"),
+    Param("tolerance", 0.5, float, "m, arrival at take-off height and at the survey start", lambda v: 0.05 <= v <= 5.0,
+          "in 0.05..5 m"),
+    Param("request_interval", 1.0, float, "s between repeated requests", lambda v: 0.1 <= v <= 10.0, "in 0.1..10 s"),
+)
 
 
 class MissionDriver:
     def __init__(self):
-        scenario = get_param("scenario", "", str)
-        mission = get_param("mission", {}, dict)  # flown when there is no ~scenario
+        p = read_params(PARAMS)
+        scenario = p.scenario
         try:
             if scenario:
                 mission = parse_mission(load_scenario(scenario).mission, f"{scenario}: mission")
             else:
-                mission = parse_mission(mission, "parameter ~mission")
+                mission = parse_mission(p.mission, "parameter ~mission")
         except (ScenarioError, MissionError) as error:
             raise ParameterError(str(error)) from error
-        rate = get_param("rate", 20.0, float, lambda v: 5.0 <= v <= 100.0, "in 5..100 Hz")
-        self.frame_id = get_param("frame_id", "map", str, bool, "a non-empty frame name")
-        self.plan = MissionPlan(
-            mission,
-            warmup=get_param("offboard_warmup", 1.5, float, lambda v: 1.0 <= v <= 10.0, "in 1..10 s"),
-            tolerance=get_param("tolerance", 0.5, float, lambda v: 0.05 <= v <= 5.0, "in 0.05..5 m"),
-            retry=get_param("request_interval", 1.0, float, lambda v: 0.1 <= v <= 10.0, "in 0.1..10 s"),
-            log=rospy.loginfo)
+        rate = p.rate
+        self.frame_id = p.frame_id
+        self.plan = MissionPlan(mission, warmup=p.offboard_warmup, tolerance=p.tolerance,
+                                retry=p.request_interval, log=rospy.loginfo)
         self.lock = threading.Lock()
         self.state = State()
         self.landed_state = 0

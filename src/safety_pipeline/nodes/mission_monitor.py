@@ -37,7 +37,7 @@ from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.landing_fsm import PREDICTED_INTRUSION
 from safety_pipeline.msg import (LandingCommanderDebug, LandingTargets, People, Person, PointCloudGeneratorDebug,
                                  TemporalOctomapDebug)
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, read_params
 from safety_pipeline.sim.camera import optical_pose
 from safety_pipeline.tools.monitor import (Intrusion, MissionEnd, ModuleTimings, PeopleInView, near_cells,
                                            time_to_touchdown, touchdown_speed)
@@ -51,37 +51,62 @@ MODULES = (("point_cloud_generator", "point_cloud_generator/debug", PointCloudGe
            ("temporal_octomap", "temporal_octomap/debug", TemporalOctomapDebug),
            ("landing_commander", "landing_commander/debug", LandingCommanderDebug))
 
+_NODE = dict(valid=lambda v: v != "", expectation="a node name")
+PARAMS = (
+    Param("summary_path", "mission_monitor.json", str, "JSON file, relative to ROS_HOME", lambda v: v != "",
+          "a file name"),
+    Param("max_duration", 300.0, float, "s of sim time after which the mission ends (timeout)", lambda v: v > 0,
+          "> 0 s"),
+    Param("linger", 1.0, float, "s of sim time after touchdown before the mission ends", lambda v: v >= 0, ">= 0 s"),
+    Param("intruder", "", str, "walker sent onto the active target; empty: none"),
+    Param("intrude_on", "DESCEND", str, "the commander state that sends the intruder",
+          lambda v: v in ("APPROACH", "DESCEND"), "APPROACH or DESCEND"),
+    Param("intrude_timing", "now", str, "`now`: the intruder walks at its own speed; `touchdown`: at the speed "
+          "(0.3-2.0 m/s) that brings it onto the target as the vehicle touches down, updated as the vehicle goes "
+          "(rest of the approach at `approach_speed`, then altitude / `land_speed`; from "
+          "`mavros/local_position/pose`), so it enters the safety radius in the descent's last seconds",
+          lambda v: v in ("now", "touchdown"), "now or touchdown"),
+    Param("land_speed", 0.7, float, "m/s, the vehicle's AUTO.LAND speed", lambda v: v > 0, "> 0 m/s"),
+    Param("approach_speed", 3.0, float, "m/s, the mean speed of the rest of an approach", lambda v: v > 0,
+          "> 0 m/s"),
+    Param("paced_walker", "", str, "a walker paced to reach `paced_goal` at touchdown (above); empty: none"),
+    Param("paced_goal", [0.0, 0.0], list, "[x, y] m the paced walker walks to (its own waypoint)",
+          lambda v: len(v) == 2 and all(isinstance(c, (int, float)) and math.isfinite(c) for c in v),
+          "[x, y] of finite numbers"),
+    Param("safety_radius", 2.0, float, "m, the radius the intruder is sent into", lambda v: v > 0, "> 0 m"),
+    Param("fault", "", str, "the injected fault: empty (none), `stop_map`, `freeze_bridge` or `kill_detector`",
+          lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector"),
+    Param("map_node", "/temporal_octomap", str, "the node `stop_map` kills", **_NODE),
+    Param("detector_node", "/point_cloud_generator", str, "the node `kill_detector` kills", **_NODE),
+    Param("bridge_node", "/mavros", str, "the node `freeze_bridge` stops", **_NODE),
+    Param("freeze_duration", 3.0, float, "s the bridge stays stopped (`freeze_bridge`)", lambda v: 0 < v <= 60,
+          "in (0, 60] s"),
+)
+
 
 class MissionMonitor:
     def __init__(self):
-        path = get_param("summary_path", "mission_monitor.json", str, lambda v: v != "", "a file name")
-        self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(path))
+        p = read_params(PARAMS)
+        self.summary_path = os.path.join(rospkg.get_ros_home(), os.path.expanduser(p.summary_path))
         try:
             os.makedirs(os.path.dirname(self.summary_path), exist_ok=True)
         except OSError as error:
-            raise ParameterError(f"parameter ~summary_path = {path!r}: cannot create its folder: {error}")
-        max_duration = get_param("max_duration", 300.0, float, lambda v: v > 0, "> 0 s")
-        linger = get_param("linger", 1.0, float, lambda v: v >= 0, ">= 0 s")
-        walker = get_param("intruder", "", str)
-        trigger = get_param("intrude_on", "DESCEND", str, lambda v: v in ("APPROACH", "DESCEND"),
-                            "APPROACH or DESCEND")
-        self.intrude_timing = get_param("intrude_timing", "now", str, lambda v: v in ("now", "touchdown"),
-                                        "now or touchdown")
-        self.land_speed = get_param("land_speed", 0.7, float, lambda v: v > 0, "> 0 m/s")
-        self.approach_speed = get_param("approach_speed", 3.0, float, lambda v: v > 0, "> 0 m/s")
-        self.paced_walker = get_param("paced_walker", "", str)
-        self.paced_goal = tuple(get_param("paced_goal", [0.0, 0.0], list,
-                                          lambda v: len(v) == 2 and all(isinstance(c, (int, float)) and math.isfinite(c)
-                                                                        for c in v), "[x, y] of finite numbers"))
+            raise ParameterError(f"parameter ~summary_path = {p.summary_path!r}: cannot create its folder: {error}")
+        max_duration, linger, walker, trigger, radius = p.max_duration, p.linger, p.intruder, p.intrude_on, \
+            p.safety_radius
+        self.intrude_timing = p.intrude_timing
+        self.land_speed = p.land_speed
+        self.approach_speed = p.approach_speed
+        self.paced_walker = p.paced_walker
+        self.paced_goal = tuple(p.paced_goal)
         self.paced_position = None  # the paced walker's latest position
         self.sent_speed = {}        # walker -> the speed it was last sent at (0: its own)
         self.active = None          # the commander's active target (x, y) of its latest update
-        radius = get_param("safety_radius", 2.0, float, lambda v: v > 0, "> 0 m")
-        self.fault = get_param("fault", "", str, lambda v: v in FAULTS, "'', stop_map, freeze_bridge or kill_detector")
-        self.map_node = get_param("map_node", "/temporal_octomap", str, lambda v: v != "", "a node name")
-        self.detector_node = get_param("detector_node", "/point_cloud_generator", str, lambda v: v != "", "a node name")
-        self.bridge_node = get_param("bridge_node", "/mavros", str, lambda v: v != "", "a node name")
-        self.freeze_duration = get_param("freeze_duration", 3.0, float, lambda v: 0 < v <= 60, "in (0, 60] s")
+        self.fault = p.fault
+        self.map_node = p.map_node
+        self.detector_node = p.detector_node
+        self.bridge_node = p.bridge_node
+        self.freeze_duration = p.freeze_duration
         self.fault_time = None
         self.fault_end = None
         self.frozen_pid = None

@@ -23,32 +23,57 @@ from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.tracking import Tracker, TrackerConfig
 from safety_pipeline.msg import Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
-from safety_pipeline.nodes.params import ParameterError, finite, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, finite, read_params
 
 LOG_PERIOD = 5.0   # s between repeated log lines of one kind
+
+POSITIVE = dict(valid=lambda v: v > 0, expectation="> 0")
+PARAMS = (
+    Param("min_hits", 4, int, "consecutive detections that confirm a track", lambda v: v >= 1, ">= 1"),
+    Param("max_age", 3.0, float, "s without a detection before a track in view is deleted; long enough that a "
+          "walker triangulated astray for 2 s under a 17° braking tilt keeps its track", **POSITIVE),
+    Param("gate", 3.5, float, "Mahalanobis distance (sigmas) beyond which a detection cannot join a track",
+          **POSITIVE),
+    Param("merge_radius", 0.5, float, "m, detections (and tracks) closer than this are one person", **POSITIVE),
+    Param("process_noise", 0.4, float, "m/s², std of the white acceleration of the constant-velocity model",
+          **POSITIVE),
+    Param("measurement_noise", 0.2, float, "m, std of a detection's position", **POSITIVE),
+    Param("initial_velocity_std", 1.5, float, "m/s, velocity std of a new track", **POSITIVE),
+    Param("max_position_std", 2.0, float, "m, cap of a track's position std (long gaps)", **POSITIVE),
+    Param("max_velocity_std", 2.0, float, "m/s, cap of a track's velocity std", **POSITIVE),
+    Param("max_coast", 15.0, float, "s an unseen confirmed track is kept while its predicted position is out of "
+          "the camera's view (>= `max_age`); in view, `max_age` applies", **POSITIVE),
+    Param("border_noise", 1.0, float, "m, std of a detection in the border band: a person cut by the border gets "
+          "no walking speed", **POSITIVE),
+    Param("frame_id", "map", str, "frame of the tracks (the clouds are transformed into it)", lambda v: len(v) > 0,
+          "a non-empty frame name"),
+    Param("tf_timeout", 0.1, float, "s to wait for the cloud's transform", lambda v: v >= 0, ">= 0"),
+    Param("view_margin", 2.0, float, "m (at the point's depth) inside the image border: the band where detections "
+          "count with `border_noise`; a track counts as in view 2 x this inside (see below)", lambda v: v >= 0,
+          ">= 0 m"),
+    Param("max_points", 1000, int, "a cloud with more points, or a width or height above it, is refused (the point "
+          "cloud generator sends a point per detected person)", lambda v: v >= 1, ">= 1"),
+    Param("max_stamp_lead", 1.0, float, "s; a cloud stamped further ahead of now is refused (before any tf lookup)",
+          finite(lambda v: v >= 0), "finite, >= 0 s"),
+    Param("max_stamp_age", 10.0, float, "s; a cloud stamped further behind now is refused (simulated seconds under "
+          "`use_sim_time`)", finite(lambda v: v > 0), "finite, > 0 s"),
+)
 
 
 class PeopleTracker:
     def __init__(self):
-        positive = (lambda v: v > 0, "> 0")
+        p = read_params(PARAMS)
         self.config = TrackerConfig(
-            min_hits=get_param("min_hits", 4, int, lambda v: v >= 1, ">= 1"),
-            max_age=get_param("max_age", 3.0, float, *positive),
-            gate=get_param("gate", 3.5, float, *positive),
-            merge_radius=get_param("merge_radius", 0.5, float, *positive),
-            process_noise=get_param("process_noise", 0.4, float, *positive),
-            measurement_noise=get_param("measurement_noise", 0.2, float, *positive),
-            initial_velocity_std=get_param("initial_velocity_std", 1.5, float, *positive),
-            max_position_std=get_param("max_position_std", 2.0, float, *positive),
-            max_velocity_std=get_param("max_velocity_std", 2.0, float, *positive),
-            max_coast=get_param("max_coast", 15.0, float, *positive),
-            border_noise=get_param("border_noise", 1.0, float, *positive))
-        self.frame_id = get_param("frame_id", "map", str, lambda v: len(v) > 0, "a non-empty frame name")
-        self.tf_timeout = get_param("tf_timeout", 0.1, float, lambda v: v >= 0, ">= 0")
-        self.view_margin = get_param("view_margin", 2.0, float, lambda v: v >= 0, ">= 0 m")
-        self.max_points = get_param("max_points", 1000, int, lambda v: v >= 1, ">= 1")
-        self.max_stamp_lead = get_param("max_stamp_lead", 1.0, float, finite(lambda v: v >= 0), "finite, >= 0 s")
-        self.max_stamp_age = get_param("max_stamp_age", 10.0, float, finite(lambda v: v > 0), "finite, > 0 s")
+            min_hits=p.min_hits, max_age=p.max_age, gate=p.gate, merge_radius=p.merge_radius,
+            process_noise=p.process_noise, measurement_noise=p.measurement_noise,
+            initial_velocity_std=p.initial_velocity_std, max_position_std=p.max_position_std,
+            max_velocity_std=p.max_velocity_std, max_coast=p.max_coast, border_noise=p.border_noise)
+        self.frame_id = p.frame_id
+        self.tf_timeout = p.tf_timeout
+        self.view_margin = p.view_margin
+        self.max_points = p.max_points
+        self.max_stamp_lead = p.max_stamp_lead
+        self.max_stamp_age = p.max_stamp_age
         self.log = ThrottledLog("people_tracker: ", LOG_PERIOD)
         try:
             self.tracker = Tracker(self.config)

@@ -29,7 +29,7 @@ from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
 from safety_pipeline.msg import Detection, Detections, PointCloudGeneratorDebug
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
-from safety_pipeline.nodes.params import ParameterError, finite, get_param, ignore_params
+from safety_pipeline.nodes.params import Depends, Param, ParameterError, finite, ignore_params, read_params
 
 FIELDS = ("x", "y", "z", "confidence")
 LOG_PERIOD = 10.0  # s between repeats of one identical error line
@@ -55,58 +55,97 @@ def _gpu_index(value):
     return isinstance(value, int) and not isinstance(value, bool) and value >= 0
 
 
+POSITIVE = dict(valid=lambda v: v > 0, expectation="> 0")
+PARAMS = (
+    Param("backend", "", str, "empty: the backend of `~weights` (see *Detection backends*); or `builtin`, `onnx`, "
+          "`ultralytics`, which must fit the file (a mismatch stops the node naming both parameters)",
+          lambda v: v in ("",) + BACKENDS, "one of " + ", ".join(BACKENDS) + ", or empty (the backend of ~weights)"),
+    Param("weights", "", str, "the weights file: `.onnx` (onnx), an ultralytics `.pt` (ultralytics) or a builtin "
+          "checkpoint `.pt` (builtin); empty: `<package>/models/person_detector.pt`, for backend builtin or empty "
+          "only (onnx and ultralytics need a file)"),
+    Param("confidence", 0.3, float, "detection score threshold", lambda v: 0.0 < v < 1.0, "in (0, 1)"),
+    Param("iou_thresh", 0.5, float, "NMS overlap", lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
+    Param("max_detections", 300, int, "boxes per image; below 100 a warning says it is unsafe: the people beyond "
+          "that many boxes in a crowd get no point (the authors' 10 does that)", lambda v: v >= 1, ">= 1"),
+    Param("img_size", 640, int, "network input: the longest image side (builtin; 640 keeps a 640x480 image as it "
+          "is), the letterbox square of a dynamic-size ONNX export or of ultralytics (a static ONNX export uses its "
+          "own size)", lambda v: 32 <= v <= 4096 and v % 32 == 0, "a multiple of 32 in [32, 4096]"),
+    Param("device", "cpu", object, "`cpu` or `cuda` (builtin: torch; onnx: needs onnxruntime-gpu; ultralytics); a "
+          "GPU index (an int, the authors' `device: 0`) is deprecated: read as `cuda` when torch sees a CUDA "
+          "device, else as `cpu`, with one warning saying which", lambda v: v in ("cpu", "cuda") or _gpu_index(v),
+          "cpu, cuda or a GPU index (int >= 0, read as cuda)"),
+    Param("half", False, bool, "float16 inference: builtin and ultralytics on cuda, onnx with a float16 export"),
+    Param("classes", [0], list, "class ids kept by the YOLOv8 backends (person is 0 in COCO and in the usual "
+          "Okutama exports); `[]` keeps every class; the builtin model has one class",
+          lambda v: all(isinstance(c, int) and c >= 0 for c in v), "a list of class ids >= 0 (empty: all classes)"),
+    Param("threads", 2, int, "torch CPU threads", lambda v: v >= 0, ">= 0 (0: torch's default)"),
+    Param("max_stereo_skew", 0.02, float, "s: left/right stamps further apart are not matched", lambda v: v >= 0,
+          ">= 0 s"),
+    Param("min_range", 1.0, float, "m, nearest plausible depth along the optical axis", **POSITIVE),
+    Param("max_range", 60.0, float, "m, farthest plausible depth", Depends(lambda v, p: v > p.min_range),
+          "> ~min_range"),
+    Param("ground_fallback", True, bool, "place unmatched and untriangulated detections on the ground plane "
+          "through tf"),
+    Param("fallback_height", 0.85, float, "m: height above the ground plane of a fallback point (a person's "
+          "mid-height)", lambda v: 0.0 <= v <= 3.0, "in [0, 3] m"),
+    Param("ground_frame", "map", str, "the frame whose z = `ground_z` plane is the ground", lambda v: v != "",
+          "a non-empty frame name"),
+    Param("ground_z", 0.0, float, "m, the ground's height in `ground_frame`: fallback points and the "
+          "`point_heights` band are measured from it", finite(lambda v: abs(v) <= 1e4), "finite, |z| <= 10 km"),
+    Param("point_heights", [-1.0, 3.0], list, "m above the ground plane (through tf): a triangulated point outside "
+          "is implausible (people stand on the ground; a wrong disparity puts the point metres along its ray) and "
+          "its detection goes to the ground fallback; no check without the transform",
+          lambda v: len(v) == 2 and all(isinstance(h, (int, float)) for h in v) and v[0] < v[1],
+          "[lowest, highest] m above the ground, lowest < highest"),
+    Param("publish_image", False, bool, "publish the annotated image on `~image`"),
+    Param("camera_convention", "optical", str, "`optical` (z forward, x right, y down) or `body` (x forward, y "
+          "left, z up): the convention of the images' frame", lambda v: v in CONVENTIONS,
+          "one of " + ", ".join(CONVENTIONS)),
+    Param("max_stamp_lead", 1.0, float, "s: images stamped further ahead of now are dropped (before any tf lookup)",
+          finite(lambda v: v >= 0), ">= 0 s"),
+    Param("max_stamp_age", 30.0, float, "s: images stamped further behind now are dropped", finite(lambda v: v > 0),
+          "> 0 s"),
+    Param("row_tolerance", 5.0, float, "px: epipolar row tolerance of box centres (and the margin of the disparity "
+          "range); two detections of one person differ by a few pixels", **POSITIVE),
+    Param("size_weight", 1.0, float, "matching cost weight of the box size ratio", lambda v: v >= 0, ">= 0"),
+    Param("appearance_weight", 1.0, float, "matching cost weight of the mean-colour difference", lambda v: v >= 0,
+          ">= 0"),
+    Param("refine_search", 6.0, float, "px: disparity correlation window around the box-centre disparity (clipped "
+          "to the disparities of [`min_range`, `max_range`])", lambda v: 0 <= v <= 20, "in [0, 20] px"),
+    Param("queue_size", 5, int, "images per side waiting for their partner", lambda v: v >= 1, ">= 1"),
+)
+
+
 class PointCloudGenerator:
     def __init__(self):
-        positive = (lambda v: v > 0, "> 0")
-        backend = get_param("backend", "", str, lambda v: v in ("",) + BACKENDS,
-                            "one of " + ", ".join(BACKENDS) + ", or empty (the backend of ~weights)")
-        weights = get_param("weights", "", str)
-        confidence = get_param("confidence", 0.3, float, lambda v: 0.0 < v < 1.0, "in (0, 1)")
-        iou_thresh = get_param("iou_thresh", 0.5, float, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
-        max_detections = get_param("max_detections", 300, int, lambda v: v >= 1, ">= 1")
+        p = read_params(PARAMS)
+        backend, weights, confidence, iou_thresh = p.backend, p.weights, p.confidence, p.iou_thresh
+        max_detections, img_size, device, half, classes = p.max_detections, p.img_size, p.device, p.half, p.classes
         if max_detections < CROWD_DETECTIONS:
             rospy.logwarn(f"parameter ~max_detections = {max_detections} is unsafe: it caps the people seen per "
                           f"image, and in a crowd of more the lower-scoring ones get no point (the landing "
                           f"site may hold people the map does not); keep 300 (the default)")
-        img_size = get_param("img_size", 640, int, lambda v: 32 <= v <= 4096 and v % 32 == 0,
-                             "a multiple of 32 in [32, 4096]")
-        device = get_param("device", "cpu", object, lambda v: v in ("cpu", "cuda") or _gpu_index(v),
-                           "cpu, cuda or a GPU index (int >= 0, read as cuda)")
         if not isinstance(device, str):
             device = self._device_of_index(device)
-        half = get_param("half", False, bool)
-        classes = get_param("classes", [0], list, lambda v: all(isinstance(c, int) and c >= 0 for c in v),
-                            "a list of class ids >= 0 (empty: all classes)")
-        threads = get_param("threads", 2, int, lambda v: v >= 0, ">= 0 (0: torch's default)")
-        self.max_skew = get_param("max_stereo_skew", 0.02, float, lambda v: v >= 0, ">= 0 s")
-        min_range = get_param("min_range", 1.0, float, *positive)
-        max_range = get_param("max_range", 60.0, float, lambda v: v > min_range, "> ~min_range")
-        self.ground_fallback = get_param("ground_fallback", True, bool)
-        fallback_height = get_param("fallback_height", 0.85, float, lambda v: 0.0 <= v <= 3.0, "in [0, 3] m")
-        self.ground_frame = get_param("ground_frame", "map", str, lambda v: v != "", "a non-empty frame name")
-        self.ground_z = get_param("ground_z", 0.0, float, finite(lambda v: abs(v) <= 1e4), "finite, |z| <= 10 km")
-        point_heights = get_param("point_heights", [-1.0, 3.0], list,
-                                  lambda v: len(v) == 2 and all(isinstance(h, (int, float)) for h in v) and v[0] < v[1],
-                                  "[lowest, highest] m above the ground, lowest < highest")
-        self.publish_image = get_param("publish_image", False, bool)
-        convention = get_param("camera_convention", "optical", str, lambda v: v in CONVENTIONS,
-                               "one of " + ", ".join(CONVENTIONS))
-        self.T_frame_optical = frame_from_optical(convention)
-        self.max_lead = get_param("max_stamp_lead", 1.0, float, finite(lambda v: v >= 0), ">= 0 s")
-        self.max_age = get_param("max_stamp_age", 30.0, float, finite(lambda v: v > 0), "> 0 s")
+        threads = p.threads
+        self.max_skew = p.max_stereo_skew
+        self.ground_fallback = p.ground_fallback
+        self.ground_frame = p.ground_frame
+        self.ground_z = p.ground_z
+        self.publish_image = p.publish_image
+        self.T_frame_optical = frame_from_optical(p.camera_convention)
+        self.max_lead = p.max_stamp_lead
+        self.max_age = p.max_stamp_age
         ignore_params(AUTHORS_IGNORED)
         ignore_params({name: f"topics are set by remapping: launch arg {arg}:="
                              f"{rospy.get_param('~' + name, '<topic>')} (remaps {topic})"
                        for name, (arg, topic) in AUTHORS_TOPICS.items()})
         self.matcher = StereoMatcher(
-            row_tolerance=get_param("row_tolerance", 5.0, float, *positive),
-            min_range=min_range, max_range=max_range,
-            size_weight=get_param("size_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
-            appearance_weight=get_param("appearance_weight", 1.0, float, lambda v: v >= 0, ">= 0"),
-            refine_search=get_param("refine_search", 6.0, float, lambda v: 0 <= v <= 20, "in [0, 20] px"),
-            fallback_height=fallback_height if self.ground_fallback else None,
-            point_heights=tuple(float(h) for h in point_heights))
-        queue_size = get_param("queue_size", 5, int, lambda v: v >= 1, ">= 1")
+            row_tolerance=p.row_tolerance, min_range=p.min_range, max_range=p.max_range, size_weight=p.size_weight,
+            appearance_weight=p.appearance_weight, refine_search=p.refine_search,
+            fallback_height=p.fallback_height if self.ground_fallback else None,
+            point_heights=tuple(float(h) for h in p.point_heights))
+        queue_size = p.queue_size
         if threads:
             import torch
             torch.set_num_threads(threads)

@@ -14,19 +14,28 @@ import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from tf2_msgs.msg import TFMessage
 
-from safety_pipeline.nodes.params import finite, get_param
+from safety_pipeline.nodes.params import Param, finite, read_params
 
 MODES = ("auto", "true")
 LOG_PERIOD = 5.0  # s between repeats of one error line
+_FRAME = dict(valid=lambda v: v.strip("/") != "", expectation="a non-empty frame name")
+PARAMS = (
+    Param("publish", "auto", str, "`auto`: publish only while no other node publishes the transform; `true`: always",
+          lambda v: v in MODES, "one of " + ", ".join(MODES)),
+    Param("frame_id", "map", str, "parent frame (the MAVROS local ENU frame)", **_FRAME),
+    Param("child_frame_id", "base_link", str, "the vehicle frame", **_FRAME),
+    Param("other_timeout", 1.0, float, "s after the last transform of another publisher before `auto` publishes",
+          finite(lambda v: v > 0), "a finite number > 0 s"),
+)
 
 
 class PoseTf:
     def __init__(self):
-        frame = (lambda v: v.strip("/") != "", "a non-empty frame name")
-        self.auto = get_param("publish", "auto", str, lambda v: v in MODES, "one of " + ", ".join(MODES)) == "auto"
-        self.frame_id = get_param("frame_id", "map", str, *frame).strip("/")
-        self.child_frame_id = get_param("child_frame_id", "base_link", str, *frame).strip("/")
-        self.other_timeout = get_param("other_timeout", 1.0, float, finite(lambda v: v > 0), "a finite number > 0 s")
+        p = read_params(PARAMS)
+        self.auto = p.publish == "auto"
+        self.frame_id = p.frame_id.strip("/")
+        self.child_frame_id = p.child_frame_id.strip("/")
+        self.other_timeout = p.other_timeout
         self.other = None          # (caller id, ROS time) of the last other publisher of the transform seen
         self.publishing = False
         self.last_stamp = rospy.Time(0)

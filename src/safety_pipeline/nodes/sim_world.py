@@ -30,7 +30,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import transform
 from safety_pipeline.msg import People, Person
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import Depends, Param, ParameterError, read_params
 from safety_pipeline.sim.camera import BASE_TO_CAMERA, CAMERA_TO_OPTICAL, StereoCamera, vehicle_pose
 from safety_pipeline.sim.scenario import ScenarioError, load_scenario
 from safety_pipeline.sim.world import World
@@ -45,32 +45,75 @@ def _numbers(count):
         isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
 
 
+_CAMERA = StereoCamera()
+_SCENARIO = "the scenario's camera section, else "
+_FRAME = dict(valid=lambda v: v != "", expectation="a frame name")
+PARAMS = (
+    Param("world", "", str, "scenario YAML or Gazebo SDF world (`.world` / `.sdf`)", lambda v: v != "",
+          "the path of a scenario YAML or a Gazebo SDF world"),
+    Param("physics_rate", 20.0, float, "social-force steps and `/clock` ticks per sim second",
+          lambda v: 20.0 <= v <= 1000.0, "in [20, 1000] Hz"),
+    Param("width", _CAMERA.width, int, "image width, px", lambda v: v >= 16, ">= 16", in_config=False,
+          default_note=_SCENARIO + str(_CAMERA.width)),
+    Param("height", _CAMERA.height, int, "image height, px", lambda v: v >= 16, ">= 16", in_config=False,
+          default_note=_SCENARIO + str(_CAMERA.height)),
+    Param("hfov", _CAMERA.hfov, float, "rad, horizontal field of view", lambda v: 0.1 <= v <= 2.8,
+          "in [0.1, 2.8] rad", in_config=False, default_note=_SCENARIO + str(_CAMERA.hfov)),
+    Param("baseline", _CAMERA.baseline, float, "m between the cameras", lambda v: 0.0 < v <= 2.0, "in (0, 2] m",
+          in_config=False, default_note=_SCENARIO + str(_CAMERA.baseline)),
+    Param("camera_rate", 20.0, float, "stereo pairs per sim second",
+          Depends(lambda v, p: 0.0 < v <= p.physics_rate), "in (0, physics_rate]", in_config=False,
+          default_note=_SCENARIO + "20.0"),
+    Param("mount_xyz", [0.01, 0.025, -0.035], list, "m, the camera's position on `base_link`", _numbers(3),
+          "[x, y, z] (3 finite numbers, m)", in_config=False, default_note=_SCENARIO + "[0.01, 0.025, -0.035]"),
+    Param("real_time_factor", 1.0, float, "sim seconds per wall second (at most; lower when the machine cannot "
+          "keep up)", lambda v: 0.0 < v <= 100.0, "in (0, 100]"),
+    Param("people_rate", 10.0, float, "ground-truth people and markers per sim second",
+          Depends(lambda v, p: 0.0 < v <= p.physics_rate), "in (0, physics_rate]"),
+    Param("default_pose", [0.0, 0.0, 10.0, 0.0], list, "x, y, z, yaw of `base_link` in `map` until the first "
+          "vehicle pose", _numbers(4), "[x, y, z, yaw] (4 finite numbers)"),
+    Param("map_frame", "map", str, "the world frame (MAVROS's local ENU frame)", **_FRAME),
+    Param("base_frame", "base_link", str, "the vehicle frame", **_FRAME),
+    Param("camera_frame", "stereo_cam", str, "the camera body frame (x forward, z up)", **_FRAME),
+    Param("optical_frame", "stereo_cam_optical", str, "the left camera's optical frame", **_FRAME),
+    Param("clock", "sim", str, "`sim`: publish `/clock` and stamp everything with sim time; `wall`: a camera "
+          "driver beside a real clock (needs `/use_sim_time` false): no `/clock`, every stamp is ROS's wall time "
+          "(`real_stack.test`)", lambda v: v in CLOCKS, "one of " + ", ".join(CLOCKS)),
+    Param("publish_camera_tf", True, bool, "false leaves the camera mount to another node (a URDF, "
+          "`safety_pipeline.launch`)"),
+    Param("camera_convention", "optical", str, "the images' frame: `optical` (`optical_frame`) or `body` "
+          "(`camera_frame`, as a Gazebo camera link)", lambda v: v in CONVENTIONS, "one of " + ", ".join(CONVENTIONS)),
+)
+
+
 class SimWorld:
     def __init__(self):
-        path = get_param("world", "", str, lambda v: v != "", "the path of a scenario YAML or a Gazebo SDF world")
+        path = read_params(PARAMS[:1]).world
         try:
             scenario = load_scenario(path)
         except ScenarioError as error:
             raise ParameterError(f"parameter ~world: {error}") from None
         for warning in scenario.warnings:
             rospy.logwarn("sim_world: %s", warning)
-        physics_rate = get_param("physics_rate", 20.0, float, lambda v: 20.0 <= v <= 1000.0, "in [20, 1000] Hz")
-        camera = self._camera(scenario.camera, physics_rate)
-        self.real_time_factor = get_param("real_time_factor", 1.0, float, lambda v: 0.0 < v <= 100.0, "in (0, 100]")
-        people_rate = get_param("people_rate", 10.0, float, lambda v: 0.0 < v <= physics_rate,
-                                "in (0, physics_rate]")
-        x, y, z, yaw = get_param("default_pose", [0.0, 0.0, 10.0, 0.0], list, _numbers(4),
-                                 "[x, y, z, yaw] (4 finite numbers)")
-        self.frames = {key: get_param(f"{key}_frame", default, str, lambda v: v != "", "a frame name")
-                       for key, default in (("map", "map"), ("base", "base_link"), ("camera", "stereo_cam"),
-                                            ("optical", "stereo_cam_optical"))}
-        clock = get_param("clock", "sim", str, lambda v: v in CLOCKS, "one of " + ", ".join(CLOCKS))
-        self.sim_clock = clock == "sim"
+        try:
+            p = read_params(PARAMS[1:], defaults=scenario.camera)
+        except ParameterError as error:
+            if error.name in scenario.camera and not rospy.has_param("~" + error.name):
+                raise ParameterError(f"{error} (camera.{error.name} of the scenario)") from None
+            raise
+        physics_rate = p.physics_rate
+        camera = StereoCamera(p.width, p.height, p.hfov, p.baseline)
+        self.camera_rate = p.camera_rate
+        self.mount_xyz = tuple(p.mount_xyz)
+        self.real_time_factor = p.real_time_factor
+        people_rate = p.people_rate
+        x, y, z, yaw = p.default_pose
+        self.frames = {key: getattr(p, f"{key}_frame") for key in ("map", "base", "camera", "optical")}
+        self.sim_clock = p.clock == "sim"
         if not self.sim_clock and rospy.get_param("/use_sim_time", False):
             raise ParameterError("parameter ~clock = 'wall' needs /use_sim_time false (nothing publishes /clock)")
-        publish_camera_tf = get_param("publish_camera_tf", True, bool)
-        convention = get_param("camera_convention", "optical", str, lambda v: v in CONVENTIONS,
-                               "one of " + ", ".join(CONVENTIONS))
+        publish_camera_tf = p.publish_camera_tf
+        convention = p.camera_convention
         self.image_frame = self.frames["optical" if convention == "optical" else "camera"]
         self.world = World(scenario, camera, self.mount_xyz, 1.0 / physics_rate)
         self.camera = camera
@@ -100,28 +143,6 @@ class SimWorld:
                       camera.height, self.camera_rate, self.real_time_factor)
         self.thread = threading.Thread(target=self.run, name="sim_world", daemon=True)
         self.thread.start()
-
-    def _camera(self, overrides, physics_rate):
-        """Camera parameters: a private parameter wins over the scenario's camera section."""
-        default = StereoCamera()
-
-        def param(name, fallback, kind, valid, expectation):
-            try:
-                return get_param(name, overrides.get(name, fallback), kind, valid, expectation)
-            except ParameterError as error:
-                if name in overrides and not rospy.has_param("~" + name):
-                    raise ParameterError(f"{error} (camera.{name} of the scenario)") from None
-                raise
-
-        width = param("width", default.width, int, lambda v: v >= 16, ">= 16")
-        height = param("height", default.height, int, lambda v: v >= 16, ">= 16")
-        hfov = param("hfov", default.hfov, float, lambda v: 0.1 <= v <= 2.8, "in [0.1, 2.8] rad")
-        baseline = param("baseline", default.baseline, float, lambda v: 0.0 < v <= 2.0, "in (0, 2] m")
-        self.camera_rate = param("camera_rate", 20.0, float, lambda v: 0.0 < v <= physics_rate,
-                                 "in (0, physics_rate]")
-        self.mount_xyz = tuple(param("mount_xyz", [0.01, 0.025, -0.035], list, _numbers(3),
-                                     "[x, y, z] (3 finite numbers, m)"))
-        return StereoCamera(width, height, hfov, baseline)
 
     def _camera_info(self, right, header):
         camera = self.camera

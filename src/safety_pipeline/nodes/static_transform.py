@@ -12,7 +12,7 @@ import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from scipy.spatial.transform import Rotation
 
-from safety_pipeline.nodes.params import get_param
+from safety_pipeline.nodes.params import Param, read_params
 
 
 def _three_finite(value):
@@ -20,13 +20,21 @@ def _three_finite(value):
                                    for v in value)
 
 
+_FRAME = dict(valid=lambda v: v.strip("/") != "", expectation="a non-empty frame name")
+PARAMS = (
+    Param("frame_id", "base_link", str, "parent frame", **_FRAME),
+    Param("child_frame_id", "", str, "child frame", **_FRAME),
+    Param("xyz", [0.0, 0.0, 0.0], list, "m, translation", _three_finite,
+          "[x, y, z]: 3 finite numbers (m)"),
+    Param("rpy", [0.0, 0.0, 0.0], list, "rad, roll about x, then pitch about y, then yaw about z, in the parent's "
+          "fixed axes (as in URDF)", _three_finite, "[roll, pitch, yaw]: 3 finite numbers (rad)"),
+)
+
+
 class StaticTransform:
     def __init__(self):
-        frame = (lambda v: v.strip("/") != "", "a non-empty frame name")
-        parent = get_param("frame_id", "base_link", str, *frame).strip("/")
-        child = get_param("child_frame_id", "", str, *frame).strip("/")
-        xyz = get_param("xyz", [0.0, 0.0, 0.0], list, _three_finite, "[x, y, z]: 3 finite numbers (m)")
-        rpy = get_param("rpy", [0.0, 0.0, 0.0], list, _three_finite, "[roll, pitch, yaw]: 3 finite numbers (rad)")
+        p = read_params(PARAMS)
+        parent, child, xyz, rpy = p.frame_id.strip("/"), p.child_frame_id.strip("/"), p.xyz, p.rpy
         msg = TransformStamped()
         msg.header.stamp = rospy.Time.now()
         msg.header.frame_id, msg.child_frame_id = parent, child

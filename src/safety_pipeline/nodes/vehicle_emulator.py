@@ -8,34 +8,52 @@ import math
 
 import rospy
 
-from safety_pipeline.nodes.params import ParameterError, get_param
+from safety_pipeline.nodes.params import Param, ParameterError, read_params
 from safety_pipeline.sim.mavlink_link import (FcuUrlError, MavlinkEndpoint, open_transport, parse_fcu_url,
                                               signing_key)
 from safety_pipeline.sim.vehicle import Vehicle, VehicleConfig
 from safety_pipeline.sim.vehicle_mavlink import VehicleEmulator
 
 
-def _positive(name, default):
-    return get_param(name, default, float, lambda v: math.isfinite(v) and v > 0.0, "a finite number > 0")
+_POSITIVE = dict(valid=lambda v: math.isfinite(v) and v > 0.0, expectation="a finite number > 0")
+PARAMS = (
+    Param("link_url", "udp://:14557@127.0.0.1:14540", str, "its link, in `fcu_url` syntax (see "
+          "[mavros_bridge](mavros_bridge.md#fcu_url)): PX4 SITL's onboard port, talking to MAVROS's"),
+    Param("system_id", 1, int, "its MAVLink system id (`?ids=` in `link_url` overrides it)", lambda v: 1 <= v <= 255,
+          "in 1..255"),
+    Param("component_id", 1, int, "its MAVLink component id", lambda v: 1 <= v <= 255, "in 1..255"),
+    Param("rate", 50.0, float, "steps (and LOCAL_POSITION_NED) per second of ROS time",
+          lambda v: 1.0 <= v <= 1000.0, "in 1..1000 Hz"),
+    Param("max_speed_xy", 5.0, float, "m/s (MPC_XY_CRUISE)", **_POSITIVE),
+    Param("max_speed_up", 3.0, float, "m/s (MPC_Z_VEL_MAX_UP)", **_POSITIVE),
+    Param("max_speed_down", 1.5, float, "m/s (MPC_Z_VEL_MAX_DN)", **_POSITIVE),
+    Param("max_accel_xy", 3.0, float, "m/s² (MPC_ACC_HOR)", **_POSITIVE),
+    Param("max_accel_z", 3.0, float, "m/s²", **_POSITIVE),
+    Param("position_gain", 1.0, float, "1/s (MPC_XY_P, MPC_Z_P)", **_POSITIVE),
+    Param("max_yaw_rate_deg", 45.0, float, "deg/s (MPC_YAWRAUTO_MAX)", **_POSITIVE),
+    Param("land_speed", 0.7, float, "m/s, AUTO.LAND descent (MPC_LAND_SPEED)", **_POSITIVE),
+    Param("takeoff_altitude", 2.5, float, "m, AUTO.TAKEOFF height (MIS_TAKEOFF_ALT)", **_POSITIVE),
+    Param("stream_timeout", 0.5, float, "s: a longer setpoint gap breaks the OFFBOARD stream (< 2 Hz)", **_POSITIVE),
+    Param("stream_min_duration", 1.0, float, "s of stream before OFFBOARD is accepted", **_POSITIVE),
+    Param("land_detect_time", 1.0, float, "s on the ground and still -> landed", **_POSITIVE),
+    Param("disarm_delay", 2.0, float, "s landed -> auto-disarm (COM_DISARM_LAND)", **_POSITIVE),
+    Param("tilt", True, bool, "roll/pitch from the acceleration (false: the vehicle stays level)"),
+    Param("signing_key", "", str, "MAVLink 2 signing of its link, as mavros_bridge's; empty: off"),
+)
 
 
 class VehicleEmulatorNode:
     def __init__(self):
-        url = get_param("link_url", "udp://:14557@127.0.0.1:14540", str)
-        system_id = get_param("system_id", 1, int, lambda v: 1 <= v <= 255, "in 1..255")
-        component_id = get_param("component_id", 1, int, lambda v: 1 <= v <= 255, "in 1..255")
-        rate = get_param("rate", 50.0, float, lambda v: 1.0 <= v <= 1000.0, "in 1..1000 Hz")
+        p = read_params(PARAMS)
+        url, system_id, component_id, rate = p.link_url, p.system_id, p.component_id, p.rate
         config = VehicleConfig(
-            max_speed_xy=_positive("max_speed_xy", 5.0), max_speed_up=_positive("max_speed_up", 3.0),
-            max_speed_down=_positive("max_speed_down", 1.5), max_accel_xy=_positive("max_accel_xy", 3.0),
-            max_accel_z=_positive("max_accel_z", 3.0), position_gain=_positive("position_gain", 1.0),
-            max_yaw_rate=math.radians(_positive("max_yaw_rate_deg", 45.0)),
-            land_speed=_positive("land_speed", 0.7), takeoff_altitude=_positive("takeoff_altitude", 2.5),
-            stream_timeout=_positive("stream_timeout", 0.5),
-            stream_min_duration=_positive("stream_min_duration", 1.0),
-            land_detect_time=_positive("land_detect_time", 1.0), disarm_delay=_positive("disarm_delay", 2.0),
-            tilt=get_param("tilt", True, bool))
-        key = signing_key(get_param("signing_key", "", str))
+            max_speed_xy=p.max_speed_xy, max_speed_up=p.max_speed_up, max_speed_down=p.max_speed_down,
+            max_accel_xy=p.max_accel_xy, max_accel_z=p.max_accel_z, position_gain=p.position_gain,
+            max_yaw_rate=math.radians(p.max_yaw_rate_deg), land_speed=p.land_speed,
+            takeoff_altitude=p.takeoff_altitude, stream_timeout=p.stream_timeout,
+            stream_min_duration=p.stream_min_duration, land_detect_time=p.land_detect_time,
+            disarm_delay=p.disarm_delay, tilt=p.tilt)
+        key = signing_key(p.signing_key)
         try:
             parsed = parse_fcu_url(url)
             system_id, component_id = parsed.ids or (system_id, component_id)
