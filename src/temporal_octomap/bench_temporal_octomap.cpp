@@ -1,7 +1,8 @@
 // bench_temporal_octomap: the figures of scripts/bench_octomap (run through it; docs/nodes/temporal_octomap.md).
 //  1. survey: a 640x480 camera (hfov 1.65 rad, as the simulator's) at 10 m flies a lawnmower over
 //     200 m x 200 m at 0.5 m; each frame inserts 100 people points and its ground footprint,
-//     expires and projects. Lifetime 600 s, so the map fills the whole area. Median ms per frame.
+//     expires and projects. Lifetime 5 s, memory 0 (what left the view is kept for the whole flight),
+//     so the map fills the whole area. Median ms per frame; leaf count against the area's columns.
 //  2. soak: 10 simulated minutes at 10 Hz, lifetime 5 s, a steady crowd of 50 people walking
 //     (1.2 m/s, 2 points each) under a hovering camera (0.3 m position jitter); leaf count at the
 //     end over the count after the first lifetime (a leak would keep every trail: several x).
@@ -80,7 +81,8 @@ int main(int argc, char** argv) {
   // 1. survey
   TemporalOctomapConfig config;
   config.resolution = 0.5;
-  config.lifetime = config.memory = 600.0;
+  config.lifetime = 5.0;
+  config.memory = 0.0;
   TemporalOctomap survey(config);
   const double half_x = kHeight * camera.width / 2 / camera.fx, half_y = kHeight * camera.height / 2 / camera.fy;
   const double lane_spacing = 1.8 * half_y;  // 10 % overlap between lanes
@@ -108,15 +110,17 @@ int main(int argc, char** argv) {
   };
   const double survey_median = column(&Frame::total_ms);
   const auto& survey_map = survey.project();
-  std::printf("survey: %zu frames, 100 points + footprint each, map %u x %u cells (%.0f x %.0f m) at %.2f m, %u leaves\n",
-              frames.size(), survey_map.width, survey_map.height, survey_map.width * config.resolution,
-              survey_map.height * config.resolution, config.resolution, survey.leafCount());
+  const double survey_columns = 200.0 * 200.0 / (config.resolution * config.resolution);
+  std::printf("survey: %zu frames, 100 points + footprint each, lifetime %.0f s, memory %.0f (the whole flight), map "
+              "%u x %u cells (%.0f x %.0f m) at %.2f m, %u leaves = %.2f x the area's %.0f columns\n",
+              frames.size(), config.lifetime, config.memory, survey_map.width, survey_map.height,
+              survey_map.width * config.resolution, survey_map.height * config.resolution, config.resolution,
+              survey.leafCount(), survey.leafCount() / survey_columns, survey_columns);
   std::printf("  median ms per frame: total %.3f = footprint %.3f + insert %.3f + expire %.3f + project %.3f\n",
               survey_median, column(&Frame::footprint_ms), column(&Frame::insert_ms), column(&Frame::expire_ms),
               column(&Frame::project_ms));
 
   // 2. soak
-  config.lifetime = 5.0;
   TemporalOctomap soak(config);
   struct Walker {
     double x, y, heading;
@@ -171,10 +175,10 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf(
         "{\"insert_project_ms_median\": %.4f, \"node_growth_ratio_soak\": %.4f, \"cloud_1e5_points_ms\": %.3f, "
-        "\"survey_frames\": %zu, \"survey_map_cells\": [%u, %u], \"soak_leaves_after_first_lifetime\": %u, "
-        "\"soak_leaves_end\": %u, \"soak_ms_median\": %.4f}\n",
-        survey_median, growth, median(big_ms), frames.size(), survey_map.width, survey_map.height, after_first_lifetime,
-        soak.leafCount(), median(soak_ms));
+        "\"survey_frames\": %zu, \"survey_map_cells\": [%u, %u], \"survey_leaves\": %u, \"survey_columns\": %.0f, "
+        "\"soak_leaves_after_first_lifetime\": %u, \"soak_leaves_end\": %u, \"soak_ms_median\": %.4f}\n",
+        survey_median, growth, median(big_ms), frames.size(), survey_map.width, survey_map.height, survey.leafCount(),
+        survey_columns, after_first_lifetime, soak.leafCount(), median(soak_ms));
   }
   return 0;
 }
