@@ -4,27 +4,27 @@
        safety_pipeline.launch's flight pipeline), the evaluator and the mission monitor, which ends
        the mission (touchdown + linger, or max_duration of sim time) and takes the launch down with it. -->
   <arg name="scenario" default="$(find safety_pipeline)/config/scenarios/sp2.yaml" doc="scenario YAML or Gazebo SDF world"/>
-  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second (at most)"/>
+  <arg name="real_time_factor" default="" doc="sim seconds per wall second (at most); empty: the config's value"/>
   <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius, also the evaluator's and the intrusion's"/>
   <arg name="safety_mode" default="kernel" doc="the commander's safety element, also the evaluator's ground truth: kernel (square) | clearance (disc)"/>
-  <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
-  <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
-  <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
-  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist the commander's new targets must be free (hysteresis)"/>
+  <arg name="approach_altitude" default="" doc="m, the commander's approach height; empty: the config's value"/>
+  <arg name="map_timeout" default="" doc="s without a map before the commander holds; empty: the config's value"/>
+  <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: the config's value"/>
+  <arg name="selection_margin" default="" doc="m beyond safety_dist the commander's new targets must be free (hysteresis); empty: the config's value"/>
   <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="predict" default="true" doc="true: people_tracker runs and the commander avoids the people's predicted paths (recommended) / false: the paper's commander (reproduction mode)"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
-  <arg name="monitor_path" default="mission_monitor.json" doc="the mission monitor's summary JSON (relative to ROS_HOME)"/>
-  <arg name="max_duration" default="300.0" doc="s of sim time after which the mission ends (timeout)"/>
-  <arg name="linger" default="1.0" doc="s of sim time after touchdown before the mission ends"/>
-  <arg name="intruder" default="" doc="walker sent onto the active target (empty: none)"/>
-  <arg name="intrude_on" default="DESCEND" doc="commander state that sends the intruder: APPROACH | DESCEND"/>
-  <arg name="intrude_timing" default="now" doc="now: the intruder walks at its own speed | touchdown: at the speed that brings it onto the target as the vehicle touches down"/>
-  <arg name="paced_walker" default="" doc="walker whose speed the monitor sets so it reaches paced_goal as the vehicle touches down (empty: none)"/>
-  <arg name="paced_goal" default="[0.0, 0.0]" doc="[x, y] the paced walker walks to"/>
-  <arg name="fault" default="" doc="injected fault: empty (none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
-  <arg name="freeze_duration" default="3.0" doc="s the bridge stays stopped (fault freeze_bridge)"/>
+  <arg name="monitor_path" default="" doc="the mission monitor's summary JSON (relative to ROS_HOME); empty: the config's value"/>
+  <arg name="max_duration" default="" doc="s of sim time after which the mission ends (timeout); empty: the config's value"/>
+  <arg name="linger" default="" doc="s of sim time after touchdown before the mission ends; empty: the config's value"/>
+  <arg name="intruder" default="" doc="walker sent onto the active target; empty: the config's value (none)"/>
+  <arg name="intrude_on" default="" doc="commander state that sends the intruder: APPROACH | DESCEND; empty: the config's value"/>
+  <arg name="intrude_timing" default="" doc="now: the intruder walks at its own speed | touchdown: at the speed that brings it onto the target as the vehicle touches down; empty: the config's value"/>
+  <arg name="paced_walker" default="" doc="walker whose speed the monitor sets so it reaches paced_goal as the vehicle touches down; empty: the config's value (none)"/>
+  <arg name="paced_goal" default="" doc="[x, y] the paced walker walks to; empty: the config's value"/>
+  <arg name="fault" default="" doc="injected fault: empty (the config's value: none) | stop_map (the map node killed at the first descent) | freeze_bridge (the bridge stopped at the first approach) | kill_detector (the point cloud generator killed when the commander engages; it respawns)"/>
+  <arg name="freeze_duration" default="" doc="s the bridge stays stopped (fault freeze_bridge); empty: the config's value"/>
   <arg name="gcs_port" default="14540" doc="UDP port of the bridge (one per concurrent mission)"/>
   <arg name="vehicle_port" default="14557" doc="UDP port of the emulator (one per concurrent mission)"/>
   <arg name="rviz" default="false"/>
@@ -58,16 +58,17 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <node pkg="safety_pipeline" type="mission_monitor" name="mission_monitor" output="$(arg output)" required="true">
-    <param name="summary_path" type="str" value="$(arg monitor_path)"/>
-    <param name="max_duration" value="$(arg max_duration)"/>
-    <param name="linger" value="$(arg linger)"/>
-    <param name="intruder" type="str" value="$(arg intruder)"/>
-    <param name="intrude_on" value="$(arg intrude_on)"/>
-    <param name="intrude_timing" value="$(arg intrude_timing)"/>
-    <param name="paced_walker" type="str" value="$(arg paced_walker)"/>
-    <rosparam param="paced_goal" subst_value="true">$(arg paced_goal)</rosparam>
+    <rosparam command="load" file="$(find safety_pipeline)/config/mission_monitor.yaml"/>
+    <param name="summary_path" type="str" value="$(arg monitor_path)" if="$(eval arg('monitor_path') != '')"/>
+    <param name="max_duration" value="$(arg max_duration)" if="$(eval arg('max_duration') != '')"/>
+    <param name="linger" value="$(arg linger)" if="$(eval arg('linger') != '')"/>
+    <param name="intruder" type="str" value="$(arg intruder)" if="$(eval arg('intruder') != '')"/>
+    <param name="intrude_on" value="$(arg intrude_on)" if="$(eval arg('intrude_on') != '')"/>
+    <param name="intrude_timing" value="$(arg intrude_timing)" if="$(eval arg('intrude_timing') != '')"/>
+    <param name="paced_walker" type="str" value="$(arg paced_walker)" if="$(eval arg('paced_walker') != '')"/>
+    <rosparam param="paced_goal" subst_value="true" if="$(eval arg('paced_goal') != '')">$(arg paced_goal)</rosparam>
     <param name="safety_radius" value="$(arg safety_dist)"/>
-    <param name="fault" type="str" value="$(arg fault)"/>
-    <param name="freeze_duration" value="$(arg freeze_duration)"/>
+    <param name="fault" type="str" value="$(arg fault)" if="$(eval arg('fault') != '')"/>
+    <param name="freeze_duration" value="$(arg freeze_duration)" if="$(eval arg('freeze_duration') != '')"/>
   </node>
 </launch>

@@ -27,16 +27,16 @@
   <arg name="right_image" default="$(arg stereo)/right/image_raw" doc="right rectified image"/>
   <arg name="left_info" default="$(arg stereo)/left/camera_info" doc="left camera_info"/>
   <arg name="right_info" default="$(arg stereo)/right/camera_info" doc="right camera_info"/>
-  <arg name="camera_convention" default="optical" doc="frame of the images: optical (REP 103) | body (a camera link, x forward: the cloud comes out in it)"/>
+  <arg name="camera_convention" default="" doc="frame of the images: optical (REP 103) | body (a camera link, x forward: the cloud comes out in it); empty: the config's value"/>
 
   <!-- point_cloud_generator -->
   <arg name="point_cloud_generator" default="true" doc="false: the clouds come from elsewhere (a bag)"/>
-  <arg name="detector_backend" default="" doc="empty: chosen from the weights file | builtin (trained on synthetic renders) | onnx (YOLOv8/YOLOv5 ONNX export: real cameras) | ultralytics (.pt)"/>
-  <arg name="detector_weights" default="" doc="weights file (empty: the builtin models/person_detector.pt)"/>
-  <arg name="detector_confidence" default="0.3" doc="detection score threshold"/>
-  <arg name="detector_device" default="cpu" doc="cpu | cuda"/>
-  <arg name="detector_threads" default="2" doc="torch CPU threads"/>
-  <arg name="detector_max_range" default="60.0" doc="m, farthest plausible stereo depth"/>
+  <arg name="detector_backend" default="" doc="empty: the config's value (chosen from the weights file) | builtin (trained on synthetic renders) | onnx (YOLOv8/YOLOv5 ONNX export: real cameras) | ultralytics (.pt)"/>
+  <arg name="detector_weights" default="" doc="weights file; empty: the config's value (the builtin models/person_detector.pt)"/>
+  <arg name="detector_confidence" default="" doc="detection score threshold; empty: the config's value"/>
+  <arg name="detector_device" default="" doc="cpu | cuda; empty: the config's value"/>
+  <arg name="detector_threads" default="" doc="torch CPU threads; empty: the config's value"/>
+  <arg name="detector_max_range" default="" doc="m, farthest plausible stereo depth; empty: the config's value"/>
 
   <!-- temporal_octomap -->
   <arg name="temporal_octomap" default="true"/>
@@ -50,18 +50,18 @@
   <arg name="method" default="predict" doc="predict: people_tracker runs and the commander avoids the people's predicted paths (recommended) | paper: the paper's commander (reproduction mode)"/>
   <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied and unknown cell"/>
   <arg name="safety_mode" default="kernel" doc="kernel (the paper's square) | clearance (disc)"/>
-  <arg name="selection" default="nearest" doc="nearest | score (distance weighed against clearance)"/>
-  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist a new target must be free"/>
-  <arg name="approach_altitude" default="10.0" doc="m, local z of the approach"/>
-  <arg name="map_timeout" default="3.0" doc="s without a fresh map: hold, never descend"/>
-  <arg name="engage_on_offboard" default="true" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour); ~engage always does"/>
-  <arg name="auto_engage" default="false" doc="engage as soon as the vehicle is armed and airborne"/>
-  <arg name="land_to_base" default="false" doc="search from home (mavros/home_position/home; the local origin until it comes) instead of the vehicle"/>
+  <arg name="selection" default="" doc="nearest | score (distance weighed against clearance); empty: the config's value"/>
+  <arg name="selection_margin" default="" doc="m beyond safety_dist a new target must be free; empty: the config's value"/>
+  <arg name="approach_altitude" default="" doc="m, local z of the approach; empty: the config's value"/>
+  <arg name="map_timeout" default="" doc="s without a fresh map: hold, never descend; empty: the config's value"/>
+  <arg name="engage_on_offboard" default="" doc="a pilot's switch to OFFBOARD engages (the authors' behaviour); ~engage always does; empty: the config's value"/>
+  <arg name="auto_engage" default="" doc="engage as soon as the vehicle is armed and airborne; empty: the config's value"/>
+  <arg name="land_to_base" default="" doc="search from home (mavros/home_position/home; the local origin until it comes) instead of the vehicle; empty: the config's value"/>
 
   <!-- evaluation (Gazebo ground truth) -->
   <arg name="evaluate" default="false" doc="true: the evaluator against Gazebo's model states"/>
   <arg name="model_states" default="/gazebo/model_states" doc="Gazebo's model states (evaluate)"/>
-  <arg name="world_offset" default="[0.0, 0.0, 0.0]" doc="m, the vehicle's spawn point in Gazebo's world (MAVROS's map origin), subtracted from the model states (evaluate)"/>
+  <arg name="world_offset" default="" doc="m, the vehicle's spawn point in Gazebo's world (MAVROS's map origin), subtracted from the model states (evaluate); empty: the config's value"/>
   <arg name="summary_path" default="evaluation_summary.json" doc="the evaluator's summary JSON (relative to ROS_HOME)"/>
   <arg name="rviz" default="false" doc="true: rviz with the pipeline view (config/rviz/pipeline.rviz)"/>
   <arg name="output" default="screen"/>
@@ -76,6 +76,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
   <node unless="$(eval pose_tf is False)" pkg="safety_pipeline" type="pose_tf" name="pose_tf" output="$(arg output)">
+    <rosparam command="load" file="$(find safety_pipeline)/config/pose_tf.yaml"/>
     <param name="publish" type="str" value="$(arg pose_tf)"/>
     <param name="frame_id" value="$(arg map_frame)"/>
     <param name="child_frame_id" value="$(arg base_frame)"/>

@@ -7,7 +7,7 @@
   <arg name="scenario" default="$(find safety_pipeline)/config/scenarios/small_crowd.yaml"
        doc="scenario YAML or Gazebo SDF world (world and mission)"/>
   <arg name="use_sim_time" default="$(arg world)" doc="every node on sim_world's /clock (false leaves /use_sim_time alone)"/>
-  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second"/>
+  <arg name="real_time_factor" default="" doc="sim seconds per wall second; empty: the config's value"/>
   <arg name="mission" default="true" doc="run the mission driver"/>
   <arg name="emulator" default="true" doc="run the vehicle emulator (false: a PX4 SITL or vehicle on the bridge's link)"/>
   <arg name="bridge" default="true" doc="run mavros_bridge as /mavros (false: a real MAVROS provides it)"/>
@@ -17,12 +17,12 @@
   <arg name="temporal_octomap" default="$(arg pipeline)"/>
   <arg name="method" default="predict" doc="the commander's method: predict (people_tracker + predicted paths, recommended) | paper (reproduction mode)"/>
   <arg name="engage_on_offboard" default="false" doc="commander engaged by the switch to OFFBOARD (mission engage: offboard)"/>
-  <arg name="approach_altitude" default="10.0" doc="m, the commander's approach height"/>
+  <arg name="approach_altitude" default="" doc="m, the commander's approach height; empty: the config's value"/>
   <arg name="safety_dist" default="2.0" doc="m, the commander's safety radius"/>
   <arg name="safety_mode" default="kernel" doc="the commander's safety element: kernel | clearance"/>
-  <arg name="map_timeout" default="3.0" doc="s without a map before the commander holds"/>
-  <arg name="selection" default="nearest" doc="the commander's target selection: nearest | score"/>
-  <arg name="selection_margin" default="0.5" doc="m beyond safety_dist new targets must be free"/>
+  <arg name="map_timeout" default="" doc="s without a map before the commander holds; empty: the config's value"/>
+  <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: the config's value"/>
+  <arg name="selection_margin" default="" doc="m beyond safety_dist new targets must be free; empty: the config's value"/>
   <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="rviz" default="false"/>
@@ -30,7 +30,7 @@
   <arg name="gcs_port" default="14540"/>
   <arg name="vehicle_port" default="14557"/>
   <arg name="fcu_url" default="udp://:$(arg gcs_port)@127.0.0.1:$(arg vehicle_port)" doc="the bridge's link, MAVROS syntax"/>
-  <arg name="emulator_rate" default="50.0"/>
+  <arg name="emulator_rate" default="" doc="emulator steps per second of ROS time; empty: the config's value"/>
   <arg name="output" default="screen"/>
 
   <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
