@@ -9,7 +9,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import in_image
-from safety_pipeline.core.prediction import moving, path_cells, paths_reach, paths_reaching, predicted_cells
+from safety_pipeline.core.prediction import StandingSpots, WalkingRule, moving, path_cells, paths_reach, paths_reaching, predicted_cells
 from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
@@ -491,3 +491,32 @@ def test_border_flags_must_match_the_points_and_merge_with_them():
     merged, border = clean_points(points, 0.5, np.array([True, False, True, True, False]))
     assert merged.tolist() == [[0.1, 0.0], [5.1, 0.0], [9.0, 0.0]]
     assert border.tolist() == [False, True, False]      # a detection is in the band only when all of it is
+
+
+def test_standing_spots_are_kept_for_their_memory_after_the_sighting():
+    spots = StandingSpots(memory=60.0)
+    spots.add(10.0, [[3.0, 4.0]])
+    spots.add(40.0, [[-1.0, 2.0], [5.0, 5.0]])
+    assert spots.at(5.0).shape == (0, 2)                       # none sighted yet
+    np.testing.assert_allclose(spots.at(69.0), [[3.0, 4.0], [-1.0, 2.0], [5.0, 5.0]])
+    np.testing.assert_allclose(spots.at(71.0), [[-1.0, 2.0], [5.0, 5.0]])   # the first is 61 s old
+    assert spots.at(101.0).shape == (0, 2)
+    forgetful = StandingSpots(memory=0.0)
+    forgetful.add(10.0, [[3.0, 4.0]])
+    assert forgetful.at(10.0).shape == (0, 2)
+
+
+def test_a_walker_coasting_out_of_view_keeps_walking_and_a_noisy_standing_track_keeps_standing():
+    rule = WalkingRule(min_speed=0.5, sigma=2.0)
+    sure, unsure = np.diag([0.01, 0.01, 0.04, 0.04]), np.diag([0.01, 0.01, 1.0, 1.0])   # velocity std 0.2, 1.0 m/s
+    state = [[0.0, 0.0, 1.2, 0.0], [5.0, 5.0, 0.6, 0.0]]
+    # seen: the walker walks, the border-noise velocity of the standing person does not
+    out = rule([1, 2], state, [sure, unsure], [0.0, 0.0])
+    np.testing.assert_allclose(out[:, 2:], [[1.2, 0.0], [0.0, 0.0]])
+    # both coasting unseen, the walker's velocity std grown to 1 m/s: each keeps its decision
+    out = rule([1, 2], state, [unsure, sure], [6.0, 6.0])
+    np.testing.assert_allclose(out[:, 2:], [[1.2, 0.0], [0.0, 0.0]])
+    # the same test on the coasting tracks alone would have it the other way round
+    np.testing.assert_allclose(moving(state, [unsure, sure], 0.5, 2.0)[:, 2:], [[0.0, 0.0], [0.6, 0.0]])
+    # a track first met coasting is standing until it is seen walking
+    np.testing.assert_allclose(rule([3], [[0.0, 0.0, 1.2, 0.0]], [sure], [2.0])[:, 2:], [[0.0, 0.0]])

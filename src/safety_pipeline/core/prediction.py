@@ -3,14 +3,16 @@ path checks out, for the landing commander.
 
 :func:`moving` keeps the velocity of a track only where it is at least a walking pace and
 significant: a young track has a velocity so uncertain that, extrapolated until a touchdown
-seconds away, noise reads as a walk.
+seconds away, noise reads as a walk. :class:`WalkingRule` applies it to the tracks seen and keeps
+the decision for those coasting out of view.
 
 :func:`predicted_cells` rasterises, for each track, the cells it may reach within a horizon: its
 constant-velocity path widened by its body radius plus ``sigma`` standard deviations of the
 predicted position (the covariance propagated along the path). :func:`path_cells` marks the cells
 near each moving track's mean path over a time window and :func:`paths_reach` asks whether one
 comes near a point (the landing commander's search and descent check until the expected
-touchdown, seconds beyond what the discs cover).
+touchdown, seconds beyond what the discs cover). :class:`StandingSpots` remembers where standing
+people were found at a target, after their tracks are lost.
 """
 import numpy as np
 
@@ -73,6 +75,30 @@ def moving(state, covariance, min_speed, sigma):
     return state
 
 
+class WalkingRule:
+    """:func:`moving` for the tracks seen in the latest cloud; a track coasting unseen keeps the
+    decision made when it was last seen. Its velocity std grows while it is unseen, so the same test
+    would take a walker's path away seconds after the walker leaves the camera's view, which is
+    when the path matters; a standing person's track, velocity noise at the view's border
+    included, stays standing."""
+
+    def __init__(self, min_speed, sigma):
+        self.min_speed, self.sigma = min_speed, sigma
+        self._walked = {}   # track id -> walking when last seen
+
+    def __call__(self, ids, state, covariance, last_seen):
+        """``state`` (n, 4) with the velocity of every track that does not walk set to 0;
+        ``last_seen`` (n,) s since each track's last detection (0: in this cloud)."""
+        state = np.array(state, dtype=float).reshape(-1, 4)
+        tested = moving(state, covariance, self.min_speed, self.sigma)
+        walks = np.hypot(tested[:, 2], tested[:, 3]) > 0.0
+        walked = np.array([self._walked.get(int(i), False) for i in ids], bool)
+        walks = np.where(np.asarray(last_seen, dtype=float) <= 0.0, walks, walked)
+        self._walked = {int(i): bool(w) for i, w in zip(ids, walks)}
+        state[~walks, 2:] = 0.0
+        return state
+
+
 def paths_reaching(state, point, radius, start, end):
     """bool (n,): whether each track's constant-velocity mean path passes within ``radius`` of
     ``point`` (x, y) between ``start`` and ``end`` s after the tracks' time (``state`` (n, 4) x, y,
@@ -108,6 +134,29 @@ def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius)
         near = _distance2(centres, first[None], last[None])[:, 0] <= radius * radius
         mask[row0:row1, col0:col1] |= near.reshape(cy.shape)
     return mask
+
+
+class StandingSpots:
+    """Where standing people were found at a landing target, kept ``memory`` s after each sighting.
+
+    A person the detector finds only from low altitude (in a dense crowd, half hidden) is tracked
+    during a descent and lost again once the vehicle climbs back; without this memory the search
+    would choose the same target again and the descent would abort there again and again."""
+
+    def __init__(self, memory):
+        self.memory = memory
+        self._spots = np.zeros((0, 3))   # stamp, x, y
+
+    def add(self, stamp, points):
+        """Sightings at ``stamp`` (s) of people standing at ``points`` (n, 2)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if self.memory > 0 and len(points):
+            self._spots = np.vstack([self._spots, np.column_stack([np.full(len(points), stamp), points])])
+
+    def at(self, stamp):
+        """(n, 2) the spots sighted within ``memory`` s before ``stamp``; older ones are dropped."""
+        self._spots = self._spots[self._spots[:, 0] >= stamp - self.memory]
+        return self._spots[self._spots[:, 0] <= stamp, 1:]
 
 
 def _segments(state, start, end):

@@ -138,8 +138,11 @@ PARAMS = (
     Param("prediction_max_std", 0.5, float, "m, cap of the position std that widens the path", group=PREDICTION,
           **POSITIVE),
     Param("person_radius", 0.4, float, "m, body radius around the predicted path", group=PREDICTION, **NONNEG),
-    Param("path_min_speed", 0.5, float, "m/s; a track slower than this, or slower than `prediction_sigma` standard "
-          "deviations of its velocity, counts as standing where it is", group=PREDICTION, **NONNEG),
+    Param("path_min_speed", 0.5, float, "m/s; a track seen slower than this, or slower than `prediction_sigma` "
+          "standard deviations of its velocity, counts as standing where it is; one coasting unseen keeps what it "
+          "was when last seen", group=PREDICTION, **NONNEG),
+    Param("standing_memory", 60.0, float, "s a standing person found at the target (the descent aborted) stays an "
+          "obstacle where found after the track is lost; 0: not kept", group=PREDICTION, **NONNEG),
 )
 
 
@@ -189,7 +192,8 @@ class LandingCommander:
         self.prediction_sigma = p.prediction_sigma
         self.prediction_max_std = p.prediction_max_std
         self.person_radius = p.person_radius
-        self.path_min_speed = p.path_min_speed
+        self.standing_spots = prediction.StandingSpots(p.standing_memory)
+        self.walking_rule = prediction.WalkingRule(p.path_min_speed, p.prediction_sigma)
         self.map_timeout = fsm_config.map_timeout
         self.tracks_msg = None
 
@@ -292,7 +296,8 @@ class LandingCommander:
         ids, state, covariance = arrays
         # For the mean paths until touchdown only the tracks that walk keep their velocity
         # (extrapolated over seconds, noise reads as a walk); the discs keep every track's.
-        walking = prediction.moving(state, covariance, self.path_min_speed, self.prediction_sigma)
+        last_seen = np.array([t.last_seen for t in msg.tracks], dtype=float)
+        walking = self.walking_rule(ids, state, covariance, np.where(np.isfinite(last_seen), last_seen, np.inf))
         self.tracks_msg = (msg.header.stamp, arrays, walking)
         stamp = msg.header.stamp.to_sec()
         radius = self.search_config.safety_dist
@@ -302,9 +307,11 @@ class LandingCommander:
                 return False   # tracks stopped (clouds stopped): the map goes stale too, and aborts
             reach = prediction.paths_reaching(walking, point, radius, start - stamp, end - stamp)
             reached = bool(reach.any())
-            if reached:   # the descent aborts: say who
+            if reached:   # the descent aborts: say who, and remember where people stand
                 who = [f"track {i} at ({x:.1f}, {y:.1f}) m, ({vx:.2f}, {vy:.2f}) m/s"
                        for i, (x, y, vx, vy) in zip(ids[reach], walking[reach])]
+                standing = reach & (np.hypot(walking[:, 2], walking[:, 3]) == 0.0)
+                self.standing_spots.add(stamp, walking[standing, :2])   # the fsm calls this under self.lock
                 rospy.loginfo_throttle(1.0, "landing_commander: target (%.2f, %.2f) reached before touchdown (%.1f s) by %s"
                                        % (point[0], point[1], end - start, "; ".join(who)))
             return reached
@@ -321,21 +328,27 @@ class LandingCommander:
 
     def predicted(self, shape, meta, origin, stamp):
         """bool mask of the cells the tracked people may reach: within prediction_horizon (widened by
-        their uncertainty), and along their mean paths until a touchdown (moving tracks)."""
+        their uncertainty), along their mean paths until a touchdown (moving tracks), and around
+        the spots where standing people were found at a target (``standing_memory``)."""
+        with self.lock:
+            spots = self.standing_spots.at(stamp.to_sec())
+        mask = prediction.predicted_cells(np.column_stack([spots, np.zeros_like(spots)]), np.zeros((len(spots), 4, 4)),
+                                          0.0, shape, meta.resolution, *origin, person_radius=self.person_radius,
+                                          sigma=0.0)
         if self.tracks_msg is None:
-            return np.zeros(shape, bool)
+            return mask
         tracks_stamp, (_ids, state, covariance), walking = self.tracks_msg
         lead = (stamp - tracks_stamp).to_sec()
         if lead > self.map_timeout:
             rospy.logwarn_throttle(5.0, f"landing_commander: tracks {lead:.1f} s older than the map: not used")
-            return np.zeros(shape, bool)
-        discs = prediction.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
-                                         *origin, lead=lead, person_radius=self.person_radius,
-                                         sigma=self.prediction_sigma, max_std=self.prediction_max_std)
+            return mask
+        mask |= prediction.predicted_cells(state, covariance, self.prediction_horizon, shape, meta.resolution,
+                                           *origin, lead=lead, person_radius=self.person_radius,
+                                           sigma=self.prediction_sigma, max_std=self.prediction_max_std)
         # and each moving track's mean path until a descent from the approach altitude would touch down
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
-        return discs | prediction.path_cells(walking, lead, lead + touchdown, shape, meta.resolution, *origin,
-                                           radius=self.person_radius)
+        return mask | prediction.path_cells(walking, lead, lead + touchdown, shape, meta.resolution, *origin,
+                                            radius=self.person_radius)
 
     def on_engage(self, _request):
         with self.lock:
