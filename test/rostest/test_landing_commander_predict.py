@@ -52,7 +52,9 @@ class TestPredict(unittest.TestCase):
         # Both commanders up (targets flowing) and the predictive one subscribed to the tracks.
         wait_for(lambda: all(cls.targets.values()) and cls.tracks_pub.get_num_connections() > 0, 30.0,
                  "both commanders")
-        rospy.sleep(0.5)
+
+    def setUp(self):
+        type(self).tracks = "good"
 
     @classmethod
     def publish(cls, _event):
@@ -65,7 +67,7 @@ class TestPredict(unittest.TestCase):
         if cls.tracks != "none":
             header = Header(stamp=now, frame_id=frame)
             cls.tracks_pub.publish(conversions.tracks_to_msg([7], state, COVARIANCE[None], [20], [0.0], header))
-            rospy.sleep(0.05)
+            rospy.sleep(0.05)     # paced: the tracks reach the commander before the map
         cls.map_pub.publish(conversions.array_to_grid(cls.grid, META, stamp=now))
 
     def latest(self, name, after):
@@ -74,8 +76,8 @@ class TestPredict(unittest.TestCase):
         wait_for(lambda: store and store[-1].header.stamp.to_sec() > after, 5.0, f"{name} targets")
         return store[-1].targets
 
-    def test_1_predictive_targets_avoid_the_predicted_path(self):
-        start = rospy.get_time() + 0.5
+    def test_predictive_targets_avoid_the_predicted_path(self):
+        start = rospy.get_time() + 0.5   # maps of good tracks only
         paper, predictive = self.latest("paper", start), self.latest("predictive", start)
         self.assertLess(path_distance(paper[0].x, paper[0].y), SAFETY)       # the paper lands in the way
         self.assertGreater(paper[0].distance, 0.0)
@@ -95,23 +97,21 @@ class TestPredict(unittest.TestCase):
     def check_prediction_not_used(self, mode, log_text):
         type(self).tracks = mode
         start = rospy.get_time() + 1.2       # the last good tracks are older than map_timeout by then
-        rospy.sleep(1.3)
         paper, predictive = self.latest("paper", start), self.latest("predictive", start)
         self.assertAlmostEqual(predictive[0].x, paper[0].x)
         self.assertAlmostEqual(predictive[0].y, paper[0].y)
         if log_text:
             wait_for(lambda: any(log_text in m for m in self.logs), 5.0, f"log line '{log_text}'")
         type(self).tracks = "good"
-        rospy.sleep(0.5)
-        self.test_1_predictive_targets_avoid_the_predicted_path()
+        self.test_predictive_targets_avoid_the_predicted_path()
 
-    def test_2_stale_tracks_are_not_used(self):
+    def test_stale_tracks_are_not_used(self):
         self.check_prediction_not_used("none", "older than the map: not used")
 
-    def test_3_non_finite_tracks_are_dropped(self):
+    def test_non_finite_tracks_are_dropped(self):
         self.check_prediction_not_used("nan", "dropped tracks on /test/tracks: track 7: position, velocity")
 
-    def test_4_tracks_in_another_frame_are_dropped(self):
+    def test_tracks_in_another_frame_are_dropped(self):
         self.check_prediction_not_used("foreign", "tracks are in frame 'elsewhere'")
 
 
