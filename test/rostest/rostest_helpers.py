@@ -15,6 +15,16 @@ def wait_for(condition, timeout, what):
         rospy.sleep(0.02)
 
 
+def assert_nothing_within(span, happened, what):
+    """Watch ``happened()`` for ``span`` s of ROS time, the span over which a test asserts that
+    nothing happens; AssertionError naming ``what`` as soon as it holds."""
+    deadline = rospy.get_time() + span
+    while rospy.get_time() < deadline:
+        if happened():
+            raise AssertionError(f"{what} within {span} s")
+        rospy.sleep(0.02)
+
+
 def run_node(node_type, name, *args):
     """Run a node of the package once (``rosrun``, private ``_param:=value`` args); (exit status, output)."""
     result = subprocess.run(["rosrun", "safety_pipeline", node_type, f"__name:={name}", *args],

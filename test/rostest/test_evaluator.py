@@ -2,13 +2,16 @@
 """Drives two real evaluators (safety radius 2 m and 3 m): this test node publishes one person
 standing at (2.5, 2.5) on /sim/people, a hand-made /occupancy_output with its
 /Debug_Landing_Targets (same stamp), and the vehicle's pose, /mavros/state and
-/mavros/extended_state. In order: the figures of the map (values computed by hand below), bad
+/mavros/extended_state. The cases: the figures of the map (values computed by hand below), bad
 input dropped with one log line while the node keeps serving, a descent in AUTO.LAND and a
 touchdown 2.2 m from the person (a success at 2 m, a failure at 3 m) with the summary JSON, bad
 parameters stopping the node, the summary of a mission that never lands written at shutdown,
 hostile maps (over the cell budget, absurd geometry or stamps) refused while the next valid map is
 evaluated, a third evaluator whose people are Gazebo model states (spawn offset applied), and the
-ground-truth grid in the authors' convention, recorded with rosbag and read back by evaluate_bag."""
+ground-truth grid in the authors' convention, recorded with rosbag and read back by evaluate_bag.
+Every case starts from the same world (the hand-made map, the vehicle in the air 3 m from the
+person); the touchdown, which an evaluator keeps, is made by a pair of evaluators of its own with a
+vehicle of its own."""
 import json
 import math
 import shutil
@@ -30,7 +33,7 @@ from rosgraph_msgs.msg import Log
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import EvaluationStats, LandingTarget, LandingTargets, People, Person
-from rostest_helpers import wait_for
+from rostest_helpers import assert_nothing_within, wait_for
 
 META = GridMeta(1.0, -5.0, -5.0, "map")
 PERSON = (2.5, 2.5)   # centre of cell (7, 7)
@@ -55,23 +58,64 @@ def hand_made_grid():
 TARGETS = [(-4.5, -2.5), (-3.5, -2.5), (-4.5, -1.5), (3.5, 2.5)]
 
 
+class Vehicle:
+    """The MAVROS side of one vehicle under ``namespace``: pose, state and extended state."""
+
+    def __init__(self, namespace):
+        self.lock = threading.Lock()
+        self.reset()
+        self.state_pub = rospy.Publisher(f"{namespace}/state", State, queue_size=10)
+        self.ext_pub = rospy.Publisher(f"{namespace}/extended_state", ExtendedState, queue_size=10)
+        self.pose_pub = rospy.Publisher(f"{namespace}/local_position/pose", PoseStamped, queue_size=10)
+
+    def reset(self):
+        """In the air 3 m from the person."""
+        with self.lock:
+            self.position = [5.5, 2.5, 10.0]
+            self.mode, self.landed_state = "OFFBOARD", ExtendedState.LANDED_STATE_IN_AIR
+
+    @staticmethod
+    def pose_msg(position):
+        msg = PoseStamped()
+        msg.header.stamp, msg.header.frame_id = rospy.Time.now(), "map"
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = position
+        msg.pose.orientation.w = 1.0
+        return msg
+
+    def publish(self):
+        with self.lock:
+            pose, mode, landed = self.pose_msg(self.position), self.mode, self.landed_state
+        self.state_pub.publish(State(connected=True, armed=True, mode=mode))
+        self.ext_pub.publish(ExtendedState(landed_state=landed))
+        self.pose_pub.publish(pose)
+
+
 class World:
-    """People, map + targets and the vehicle side, published by timers."""
+    """People, map + targets and two vehicles (the one of the evaluators that never land, on
+    /mavros, and the one of the touchdown's pair, on /landing/mavros), published by timers."""
 
     def __init__(self):
-        self.lock = threading.Lock()
-        self.position = [5.5, 2.5, 10.0]          # 3 m from the person
-        self.mode, self.landed_state = "OFFBOARD", ExtendedState.LANDED_STATE_IN_AIR
+        self.map_lock = threading.Lock()
         self.maps_paused = False
+        self.vehicle, self.landing_vehicle = Vehicle("/mavros"), Vehicle("/landing/mavros")
         self.people_pub = rospy.Publisher("/sim/people", People, queue_size=5)
         self.grid_pub = rospy.Publisher("/occupancy_output", OccupancyGrid, queue_size=5)
         self.targets_pub = rospy.Publisher("/Debug_Landing_Targets", LandingTargets, queue_size=5)
-        self.state_pub = rospy.Publisher("/mavros/state", State, queue_size=10)
-        self.ext_pub = rospy.Publisher("/mavros/extended_state", ExtendedState, queue_size=10)
-        self.pose_pub = rospy.Publisher("/mavros/local_position/pose", PoseStamped, queue_size=10)
         self.timers = [rospy.Timer(rospy.Duration(0.1), self.publish_people),
                        rospy.Timer(rospy.Duration(0.2), self.publish_map),
-                       rospy.Timer(rospy.Duration(0.05), self.publish_vehicle)]
+                       rospy.Timer(rospy.Duration(0.05), self.publish_vehicles)]
+
+    def reset(self):
+        """The hand-made maps flowing, the vehicles in the air 3 m from the person."""
+        self.vehicle.reset()
+        self.landing_vehicle.reset()
+        with self.map_lock:
+            self.maps_paused = False
+
+    def pause_maps(self):
+        """No hand-made map is published from the return on (maps passed to publish_map still are)."""
+        with self.map_lock:
+            self.maps_paused = True
 
     def people_msg(self, frame="map", position=PERSON):
         msg = People()
@@ -85,31 +129,25 @@ class World:
         self.people_pub.publish(self.people_msg())
 
     def publish_map(self, _event=None, grid_msg=None, stamp=None):
-        if self.maps_paused and grid_msg is None:
-            return
-        stamp = rospy.Time.now() if stamp is None else stamp
-        if grid_msg is None:
-            grid_msg = conversions.array_to_grid(hand_made_grid(), META, stamp=stamp)
-        grid_msg.header.stamp = stamp
-        targets = LandingTargets(active_index=3)
-        targets.header.stamp, targets.header.frame_id = stamp, "map"
-        targets.targets = [LandingTarget(x=x, y=y, distance=1.0, clearance=1.0) for x, y in TARGETS]
-        self.grid_pub.publish(grid_msg)
-        self.targets_pub.publish(targets)
+        with self.map_lock:
+            if self.maps_paused and grid_msg is None:
+                return
+            stamp = rospy.Time.now() if stamp is None else stamp
+            if grid_msg is None:
+                grid_msg = conversions.array_to_grid(hand_made_grid(), META, stamp=stamp)
+            grid_msg.header.stamp = stamp
+            targets = LandingTargets(active_index=3)
+            targets.header.stamp, targets.header.frame_id = stamp, "map"
+            targets.targets = [LandingTarget(x=x, y=y, distance=1.0, clearance=1.0) for x, y in TARGETS]
+            self.grid_pub.publish(grid_msg)
+            self.targets_pub.publish(targets)
 
-    def pose_msg(self, position):
-        msg = PoseStamped()
-        msg.header.stamp, msg.header.frame_id = rospy.Time.now(), "map"
-        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = position
-        msg.pose.orientation.w = 1.0
-        return msg
+    def publish_vehicles(self, _event):
+        self.vehicle.publish()
+        self.landing_vehicle.publish()
 
-    def publish_vehicle(self, _event):
-        with self.lock:
-            pose, mode, landed = self.pose_msg(self.position), self.mode, self.landed_state
-        self.state_pub.publish(State(connected=True, armed=True, mode=mode))
-        self.ext_pub.publish(ExtendedState(landed_state=landed))
-        self.pose_pub.publish(pose)
+
+LANDING = ("evaluator_landing", "evaluator_landing_strict")   # the touchdown's pair: 2 m and 3 m
 
 
 class TestEvaluator(unittest.TestCase):
@@ -117,7 +155,7 @@ class TestEvaluator(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_evaluator")
         cls.summary_dir = Path(rospy.get_param("~summary_dir"))
-        cls.stats = {"evaluator": [], "evaluator_strict": []}
+        cls.stats = {name: [] for name in ("evaluator", "evaluator_strict") + LANDING}
         cls.logs = []
         for name, series in cls.stats.items():
             rospy.Subscriber(f"/{name}/stats", EvaluationStats, series.append)
@@ -128,8 +166,16 @@ class TestEvaluator(unittest.TestCase):
     def tearDownClass(cls):
         for timer in cls.world.timers:
             timer.shutdown()
-        rospy.sleep(0.1)
+        for timer in cls.world.timers:
+            timer.join()
         shutil.rmtree(cls.summary_dir, ignore_errors=True)
+
+    def setUp(self):
+        self.world.reset()
+        for name in self.stats:
+            wait_for(lambda: self.evaluated(name) and self.last(name).land_points == 5
+                     and abs(self.last(name).nearest_person_distance - 3.0) < 1e-6, 20.0,
+                     f"the hand-made map evaluated by {name}, the vehicle 3 m from the person")
 
     def last(self, name="evaluator"):
         return self.stats[name][-1]
@@ -140,10 +186,7 @@ class TestEvaluator(unittest.TestCase):
     def logged(self, node, text):
         return any(m.name == node and text in m.msg for m in list(self.logs))
 
-    def test_1_figures_of_a_hand_made_map(self):
-        for name in self.stats:
-            wait_for(lambda: self.evaluated(name), 20.0, f"a first evaluation by {name}")
-        rospy.sleep(0.3)
+    def test_figures_of_a_hand_made_map(self):
         for name, iou in (("evaluator", 8 / 27), ("evaluator_strict", 8 / 29)):
             stats = self.last(name)
             self.assertAlmostEqual(stats.iou, iou, places=9, msg=name)
@@ -156,15 +199,11 @@ class TestEvaluator(unittest.TestCase):
             self.assertTrue(math.isnan(stats.touchdown_distance) and math.isnan(stats.min_descent_distance), name)
             self.assertEqual(stats.header.frame_id, "map")
         # the stats come over time at ~publish_rate (20 Hz for "evaluator")
-        count, start = len(self.stats["evaluator"]), rospy.get_time()
-        rospy.sleep(1.0)
-        rate = (len(self.stats["evaluator"]) - count) / (rospy.get_time() - start)
-        self.assertGreater(rate, 12.0)
+        count = len(self.stats["evaluator"])
+        wait_for(lambda: len(self.stats["evaluator"]) - count > 12, 1.0, "stats at more than 12 Hz")
 
-    def test_2_bad_input_is_dropped_with_a_log_line_and_the_node_keeps_serving(self):
-        self.world.maps_paused = True
-        self.addCleanup(setattr, self.world, "maps_paused", False)   # the later tests need maps again
-        rospy.sleep(0.5)
+    def test_bad_input_is_dropped_with_a_log_line_and_the_node_keeps_serving(self):
+        self.world.pause_maps()
         bad_grid = conversions.array_to_grid(np.full((10, 10), 100, np.int8), META)
         bad_grid.data = bad_grid.data[:-3]
         rotated = conversions.array_to_grid(np.full((10, 10), 100, np.int8), META)
@@ -181,43 +220,52 @@ class TestEvaluator(unittest.TestCase):
         for publisher, message, text in (
                 (world.people_pub, world.people_msg(frame="odom", position=(5.5, 2.5)), "dropped people in frame 'odom'"),
                 (world.people_pub, world.people_msg(position=(math.nan, 2.5)), "dropped people: a position is not finite"),
-                (world.pose_pub, world.pose_msg((math.inf, 0.0, 1.0)), "dropped pose: position (inf")):
+                (world.vehicle.pose_pub, Vehicle.pose_msg((math.inf, 0.0, 1.0)), "dropped pose: position (inf")):
             publisher.publish(message)
             wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
         count = len(self.stats["evaluator"])
-        rospy.sleep(0.5)
-        self.assertGreater(len(self.stats["evaluator"]), count + 5)      # still publishing
+        wait_for(lambda: len(self.stats["evaluator"]) > count + 5, 0.5, "6 stats within 0.5 s (still publishing)")
         stats = self.last()
         self.assertAlmostEqual(stats.iou, 8 / 27, places=9)                # the bad maps changed nothing
         self.assertAlmostEqual(stats.nearest_person_distance, 3.0, places=6)
 
-    def test_3_descent_and_touchdown_give_the_distance_the_success_and_the_summary(self):
-        with self.world.lock:
-            self.world.mode, self.world.landed_state = "AUTO.LAND", ExtendedState.LANDED_STATE_LANDING
-        rospy.sleep(0.3)
+    def test_descent_and_touchdown_give_the_distance_the_success_and_the_summary(self):
+        landing, strict = LANDING
+        vehicle = self.world.landing_vehicle
+        # the summary's series: a flight of more than 20 samples (2 s at 10 Hz, about 10 maps) before the descent
+        for name in LANDING:
+            wait_for(lambda: sum(math.isfinite(s.nearest_person_distance) for s in self.stats[name]) > 20, 10.0,
+                     f"20 samples of the flight by {name}")
+        with vehicle.lock:
+            vehicle.mode, vehicle.landed_state = "AUTO.LAND", ExtendedState.LANDED_STATE_LANDING
+        for name in LANDING:
+            wait_for(lambda: not math.isnan(self.last(name).min_descent_distance), 5.0, f"the descent seen by {name}")
         for x, z in ((5.3, 8.0), (5.0, 6.0), (4.7, 3.0), (4.8, 1.0), (4.7, 0.0)):
-            with self.world.lock:
-                self.world.position = [x, 2.5, z]
-            rospy.sleep(0.2)
-        wait_for(lambda: abs(self.last().nearest_person_distance - 2.2) < 1e-6, 5.0, "the pose on the ground")
-        self.assertFalse(self.last().landed)
-        self.assertAlmostEqual(self.last().min_descent_distance, 2.2, places=6)
-        with self.world.lock:
-            self.world.landed_state = ExtendedState.LANDED_STATE_ON_GROUND
-        for name in self.stats:
+            with vehicle.lock:
+                vehicle.position = [x, 2.5, z]
+            wait_for(lambda: all(abs(self.last(name).nearest_person_distance - (x - 2.5)) < 1e-6 for name in LANDING),
+                     5.0, f"the pose at x = {x}, z = {z}")
+        self.assertFalse(self.last(landing).landed)
+        self.assertAlmostEqual(self.last(landing).min_descent_distance, 2.2, places=6)
+        with vehicle.lock:
+            vehicle.landed_state = ExtendedState.LANDED_STATE_ON_GROUND
+        for name in LANDING:
             wait_for(lambda: self.last(name).landed, 5.0, f"touchdown by {name}")
             self.assertAlmostEqual(self.last(name).touchdown_distance, 2.2, places=6)
-        self.assertTrue(self.last("evaluator").success)
-        self.assertFalse(self.last("evaluator_strict").success)
-        self.assertTrue(self.logged("/evaluator", "touchdown, nearest person 2.20 m (safety radius 2.00 m): success"))
-        self.assertTrue(self.logged("/evaluator_strict", "(safety radius 3.00 m): FAILURE"))
+        self.assertTrue(self.last(landing).success)
+        self.assertFalse(self.last(strict).success)
+        for name, text in ((landing, "touchdown, nearest person 2.20 m (safety radius 2.00 m): success"),
+                           (strict, "(safety radius 3.00 m): FAILURE")):
+            wait_for(lambda: self.logged(f"/{name}", text), 5.0, f"the log line '{text}' of {name}")
 
-        with self.world.lock:
-            self.world.position = [2.5, 2.5, 0.0]       # moved after touchdown: the result stays
-        rospy.sleep(0.3)
-        self.assertAlmostEqual(self.last().touchdown_distance, 2.2, places=6)
-        self.assertTrue(self.last().success)
+        with vehicle.lock:
+            vehicle.position = [2.5, 2.5, 0.0]          # moved after touchdown: the result stays
+        wait_for(lambda: self.last(landing).nearest_person_distance < 1e-6, 5.0, "the pose moved onto the person")
+        self.assertAlmostEqual(self.last(landing).touchdown_distance, 2.2, places=6)
+        self.assertTrue(self.last(landing).success)
 
+        for path in ("summary.json", "summary_strict.json"):
+            wait_for((self.summary_dir / path).exists, 5.0, f"{path} written at touchdown")
         summary = json.loads((self.summary_dir / "summary.json").read_text())
         self.assertTrue(summary["landed"] and summary["success"])
         self.assertAlmostEqual(summary["min_distance_m"], 2.2, places=6)
@@ -235,7 +283,7 @@ class TestEvaluator(unittest.TestCase):
         self.assertTrue(strict["landed"] and not strict["success"])
         self.assertAlmostEqual(strict["iou_final"], 8 / 29, places=9)
 
-    def test_4_bad_parameters_stop_the_node_naming_them(self):
+    def test_bad_parameters_stop_the_node_naming_them(self):
         for param, text in (("_safety_radius:=-1.0", "parameter ~safety_radius = -1.0 is out of range"),
                             ("_publish_rate:=0.0", "parameter ~publish_rate = 0.0 is out of range"),
                             ("_gazebo_prefixes:=[]", "parameter ~gazebo_prefixes = [] is out of range"),
@@ -251,15 +299,13 @@ class TestEvaluator(unittest.TestCase):
             self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
             self.assertIn(text, result.stdout + result.stderr)
 
-    def test_5_a_mission_that_never_lands_writes_its_summary_at_shutdown(self):
+    def test_a_mission_that_never_lands_writes_its_summary_at_shutdown(self):
         path = self.summary_dir / "never_landed.json"
         node = subprocess.Popen(["rosrun", "safety_pipeline", "evaluator", "__name:=evaluator_hold",
                                  f"_summary_path:={path}"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             series = []
             rospy.Subscriber("/evaluator_hold/stats", EvaluationStats, series.append)
-            with self.world.lock:
-                self.world.mode, self.world.landed_state = "OFFBOARD", ExtendedState.LANDED_STATE_IN_AIR
             wait_for(lambda: series and not math.isnan(series[-1].iou), 20.0, "an evaluation by evaluator_hold")
             self.assertFalse(path.exists())
         finally:
@@ -271,11 +317,9 @@ class TestEvaluator(unittest.TestCase):
         self.assertAlmostEqual(summary["iou_final"], 8 / 27, places=9)
         self.assertGreater(summary["evaluations"], 0)
 
-    def test_6_hostile_maps_are_refused_and_the_next_valid_map_is_evaluated(self):
+    def test_hostile_maps_are_refused_and_the_next_valid_map_is_evaluated(self):
         world = self.world
-        world.maps_paused = True
-        self.addCleanup(setattr, world, "maps_paused", False)
-        rospy.sleep(0.5)
+        world.pause_maps()
         claim = conversions.array_to_grid(np.zeros((1, 1), np.int8), META)
         claim.info.width = claim.info.height = 20000          # refused on its header, before its data
         hand_made = conversions.array_to_grid(hand_made_grid(), META)
@@ -285,12 +329,14 @@ class TestEvaluator(unittest.TestCase):
         too_large = conversions.array_to_grid(np.zeros((400, 400), np.int8), META)
         for _ in range(6):
             world.publish_map(grid_msg=too_large)
-            rospy.sleep(0.1)
+            rospy.sleep(0.1)     # paced: the node's map queue holds 2
         text = "on /occupancy_output: grid of 400 x 400 = 160000 cells exceeds the cell budget max_cells = 100000"
         wait_for(lambda: self.logged("/evaluator", text), 5.0, f"the log line '{text}'")
-        rospy.sleep(0.3)
-        budget = [m.msg for m in list(self.logs) if m.name == "/evaluator" and "exceeds the cell budget" in m.msg]
-        self.assertEqual(len(budget), 1, budget)
+
+        def budget():
+            return [m.msg for m in list(self.logs) if m.name == "/evaluator" and "exceeds the cell budget" in m.msg]
+        assert_nothing_within(0.3, lambda: len(budget()) > 1, "a second cell-budget line")
+        self.assertEqual(len(budget()), 1, budget())
         # the others (other numbers are the same complaint: the header claim is looked for at evaluator_strict)
         now = rospy.Time.now()
         for grid, stamp, node, text in (
@@ -308,14 +354,12 @@ class TestEvaluator(unittest.TestCase):
         self.assertTrue(math.isnan(self.last().valid_percentage))
         self.assertAlmostEqual(self.last().targets_valid_percentage, 75.0, places=9)
 
-    def test_7_gazebo_model_states_are_the_people_less_the_spawn_offset(self):
+    def test_gazebo_model_states_are_the_people_less_the_spawn_offset(self):
         series, models = [], []
         rospy.Subscriber("/evaluator_gazebo/stats", EvaluationStats, series.append)
         pub = rospy.Publisher("/test_gazebo/model_states", ModelStates, queue_size=2)
         timer = rospy.Timer(rospy.Duration(0.1), lambda _event: models and pub.publish(models[-1]))
         self.addCleanup(timer.shutdown)
-        with self.world.lock:
-            self.world.position = [5.5, 2.5, 10.0]
 
         def model_states(people):
             """People at map positions, in Gazebo's world (the vehicle spawned at (10, -4)); the
@@ -343,7 +387,7 @@ class TestEvaluator(unittest.TestCase):
                 wait_for(lambda: self.logged("/evaluator_gazebo", "dropped model states: 4 names but 3 poses"),
                          10.0, "the mismatch logged")
 
-    def test_8_the_ground_truth_grid_is_the_authors_and_evaluate_bag_reads_it_back(self):
+    def test_the_ground_truth_grid_is_the_authors_and_evaluate_bag_reads_it_back(self):
         grids = []
         rospy.Subscriber("/Ground_Truth_Occupancy_Grid", OccupancyGrid, grids.append)
         wait_for(lambda: grids, 10.0, "a ground-truth grid")
