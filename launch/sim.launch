@@ -23,7 +23,7 @@
   <arg name="map_timeout" default="" doc="s without a map before the commander holds; empty: the config's value"/>
   <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: the config's value"/>
   <arg name="selection_margin" default="" doc="m beyond safety_dist new targets must be free; empty: the config's value"/>
-  <arg name="octomap_lifetime" default="5.0" doc="s a map node in the camera's view lives without a new observation"/>
+  <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="" doc="an rviz config file (empty: rviz's default view)"/>

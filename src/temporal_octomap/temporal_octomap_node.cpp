@@ -46,32 +46,131 @@ double msSince(Clock::time_point start) {
 constexpr double kLogPeriod = 5.0;     // s between repeated log lines of one kind
 constexpr double kLongLifetime = 60.0;  // s; a longer ~lifetime gets a warning
 
-// Private parameters: typed reads, older names with one deprecation warning, names without
-// effect with one warning saying why, and a warning for every private parameter nothing read.
+// One private parameter, declared once: Params reads it by name (type, default, older names), and
+// --print-parameters prints the table as JSON, from which scripts/param_tables writes
+// config/temporal_octomap.yaml and the table of docs/nodes/temporal_octomap.md.
+struct ParamSpec {
+  std::string name;
+  std::string type;                  // double, int or string
+  double number;                     // the default of a double or an int
+  std::string text;                  // the default of a string
+  std::string doc;                   // one line
+  std::string range;                 // the text of its range check
+  std::vector<std::string> aliases;  // older names (the authors'), read when the name is not set
+  std::string default_note;          // set: the default follows another parameter (the config leaves it out)
+};
+
+const std::vector<ParamSpec>& parameterTable() {
+  static const TemporalOctomapConfig d;  // the core's defaults
+  static const std::vector<ParamSpec> table = {
+      {"resolution", "double", d.resolution, "", "m, voxel edge and grid cell", "in (0, 10] m", {"res"}, ""},
+      {"sensor_model/hit", "double", d.prob_hit, "", "hit probability", "in (0.5, 1)", {}, ""},
+      {"sensor_model/miss", "double", d.prob_miss, "", "miss probability", "in (0, 0.5)", {}, ""},
+      {"sensor_model/min", "double", d.clamp_min, "",
+       "lower clamping probability; a value in [0.5, 1) is replaced by the default with a warning (see below)",
+       "in (0, 0.5)", {}, ""},
+      {"sensor_model/max", "double", d.clamp_max, "", "upper clamping probability", "in (0.5, 1)", {}, ""},
+      {"occupancy_threshold", "double", d.occupancy_threshold, "", "probability from which a voxel is occupied",
+       "between ~sensor_model/min and ~sensor_model/max", {"Occupancy_Thres"}, ""},
+      {"max_range", "double", d.max_range, "", "m from the sensor; farther points and ground are ignored", "> 0 m",
+       {}, ""},
+      {"lifetime", "double", d.lifetime, "",
+       "s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is "
+       "unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec)",
+       "> 0 s", {"decaytime/sec", "decaytime/nsec"}, ""},
+      {"memory", "double", d.lifetime, "",
+       "s a node out of the camera's view is kept after its last observation; = lifetime (the default) makes the "
+       "expiry ignore the view",
+       "0 (the whole flight) or >= ~lifetime s", {}, "`lifetime`"},
+      {"ground_z", "double", d.ground_z, "", "m, height of the ground plane of the footprint", "finite", {}, ""},
+      {"min_z", "double", d.min_z, "", "m, lower end of the height band of occupied voxels that project as 100",
+       "finite", {}, ""},
+      {"max_z", "double", d.max_z, "", "m, upper end of that band", "finite and > ~min_z", {}, ""},
+      {"publish_rate", "double", 2.0, "", "Hz, timer that expires and publishes (expiry shows without clouds)",
+       "in (0, 1000] Hz", {}, ""},
+      {"max_publish_rate", "double", 10.0, "", "Hz, at most this often on insertion", "in (0, 1000] Hz", {}, ""},
+      {"transform_timeout", "double", 0.5, "", "s a cloud waits for its transform to frame_id", "in (0, 60] s", {},
+       ""},
+      {"max_points", "int", 500000, "",
+       "a cloud with more points, or a width or height above it, is refused; at about 18 ms per 10^5 points "
+       "(bench_octomap) this bounds one cloud to about 0.1 s",
+       ">= 1", {}, ""},
+      {"max_stamp_lead", "double", 1.0, "", "s; a cloud stamped further ahead of now is refused",
+       ">= 0 s and < ~lifetime (a cloud stamped further ahead would read as a clock jumping back)", {}, ""},
+      {"max_stamp_age", "double", 10.0, "",
+       "s; a cloud stamped further behind now is refused; under use_sim_time these are simulated seconds, so a "
+       "simulation run much faster than real time ages a delayed cloud as fast, and may need more",
+       "> 0 s", {}, ""},
+      {"frame_id", "string", 0, "map", "map frame", "a frame name", {}, ""},
+  };
+  return table;
+}
+
+const ParamSpec& spec(const std::string& name) {
+  for (const ParamSpec& entry : parameterTable()) {
+    if (entry.name == name) return entry;
+  }
+  throw std::logic_error("no parameter ~" + name + " in the table");
+}
+
+std::string jsonString(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string jsonNumber(const ParamSpec& entry) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.15g", entry.number);
+  std::string number = buffer;
+  if (entry.type == "double" && number.find_first_of(".e") == std::string::npos) number += ".0";
+  return number;
+}
+
+// The table as a JSON list (--print-parameters).
+void printParameters() {
+  std::printf("[\n");
+  const std::vector<ParamSpec>& table = parameterTable();
+  for (size_t i = 0; i < table.size(); ++i) {
+    const ParamSpec& p = table[i];
+    std::string aliases;
+    for (const std::string& alias : p.aliases) aliases += (aliases.empty() ? "" : ", ") + jsonString(alias);
+    std::printf("  {\"name\": %s, \"kind\": %s, \"default\": %s, \"doc\": %s, \"expectation\": %s, "
+                "\"aliases\": [%s], \"in_config\": %s, \"default_note\": %s}%s\n",
+                jsonString(p.name).c_str(), jsonString(p.type).c_str(),
+                (p.type == "string" ? jsonString(p.text) : jsonNumber(p)).c_str(), jsonString(p.doc).c_str(),
+                jsonString(p.range).c_str(), aliases.c_str(), p.default_note.empty() ? "true" : "false",
+                jsonString(p.default_note).c_str(), i + 1 < table.size() ? "," : "");
+  }
+  std::printf("]\n");
+}
+
+// Private parameters of the table: typed reads, an older name with one deprecation warning, names
+// without effect with one warning saying why, and a warning for every private parameter nothing read.
 class Params {
  public:
   explicit Params(const ros::NodeHandle& pnh) : pnh_(pnh) {}
 
-  template <typename T>
-  T get(const std::string& name, const T& fallback, const char* type) {
-    read_.insert(name);
-    T value = fallback;
-    if (pnh_.hasParam(name) && !pnh_.getParam(name, value)) {
-      throw std::invalid_argument("parameter ~" + name + " must be of type " + type);
-    }
-    return value;
-  }
-  double get(const std::string& name, double fallback) { return get(name, fallback, "double"); }
-
-  // ~name, or, when only the older ~old is set, its value with a deprecation warning.
-  double get(const std::string& name, const std::string& old, double fallback) {
-    const double value = get(name, fallback);
-    if (!has(old) || pnh_.hasParam(name)) return value;
-    const double older = get(old, fallback);
-    ROS_WARN("parameter ~%s is deprecated: read as ~%s = %g; set ~%s instead", old.c_str(), name.c_str(), older,
-             name.c_str());
+  // ~name as a double (its default, or `fallback`), or, when only its one older name is set, that
+  // one's value with a deprecation warning. (lifetime's two older names add up: see readLifetime.)
+  double number(const std::string& name) { return number(name, spec(name).number); }
+  double number(const std::string& name, double fallback) {
+    const double value = get(name, fallback, "double");
+    const std::vector<std::string>& aliases = spec(name).aliases;
+    if (aliases.size() != 1 || !has(aliases[0]) || pnh_.hasParam(name)) return value;
+    const double older = get(aliases[0], fallback, "double");
+    ROS_WARN("parameter ~%s is deprecated: read as ~%s = %g; set ~%s instead", aliases[0].c_str(), name.c_str(),
+             older, name.c_str());
     return older;
   }
+  int integer(const std::string& name) { return get(name, static_cast<int>(spec(name).number), "int"); }
+  std::string text(const std::string& name) { return get(name, spec(name).text, "string"); }
+
+  // ~name read as a double with no default in the table (an older name)
+  double older(const std::string& name) { return get(name, 0.0, "double"); }
 
   void ignore(const std::string& name, const std::string& why) {
     if (has(name)) ROS_WARN("parameter ~%s has no effect in this node (%s); remove it", name.c_str(), why.c_str());
@@ -97,9 +196,22 @@ class Params {
   }
 
  private:
+  template <typename T>
+  T get(const std::string& name, const T& fallback, const char* type) {
+    read_.insert(name);
+    T value = fallback;
+    if (pnh_.hasParam(name) && !pnh_.getParam(name, value)) {
+      throw std::invalid_argument("parameter ~" + name + " must be of type " + type);
+    }
+    return value;
+  }
+
   ros::NodeHandle pnh_;
   std::set<std::string> read_;
 };
+
+// checkParameter with the range text of the table
+void check(bool ok, const std::string& name, double value) { checkParameter(ok, name, value, spec(name).range); }
 
 const char* failureReason(tf2_ros::FilterFailureReason reason) {
   switch (reason) {
@@ -142,47 +254,45 @@ class TemporalOctomapNode {
 
   TemporalOctomapConfig readConfig() {
     TemporalOctomapConfig c;
-    c.resolution = params_.get("resolution", "res", c.resolution);
-    c.prob_hit = params_.get("sensor_model/hit", c.prob_hit);
-    c.prob_miss = params_.get("sensor_model/miss", c.prob_miss);
-    c.clamp_min = params_.get("sensor_model/min", c.clamp_min);
+    c.resolution = params_.number("resolution");
+    c.prob_hit = params_.number("sensor_model/hit");
+    c.prob_miss = params_.number("sensor_model/miss");
+    c.clamp_min = params_.number("sensor_model/min");
     if (c.clamp_min >= 0.5 && c.clamp_min < 1) {  // the authors' 0.5
       ROS_WARN("parameter ~sensor_model/min = %g would keep a voxel seen free at probability >= %g, which "
                "~occupancy_threshold then reads as occupied (the whole observed ground an obstacle): using %g instead",
                c.clamp_min, c.clamp_min, TemporalOctomapConfig().clamp_min);
       c.clamp_min = TemporalOctomapConfig().clamp_min;
     }
-    c.clamp_max = params_.get("sensor_model/max", c.clamp_max);
-    c.occupancy_threshold = params_.get("occupancy_threshold", "Occupancy_Thres", c.occupancy_threshold);
-    c.max_range = params_.get("max_range", c.max_range);
-    c.lifetime = readLifetime(c.lifetime);
-    c.memory = params_.get("memory", c.lifetime);
-    c.ground_z = params_.get("ground_z", c.ground_z);
-    c.min_z = params_.get("min_z", c.min_z);
-    c.max_z = params_.get("max_z", c.max_z);
+    c.clamp_max = params_.number("sensor_model/max");
+    c.occupancy_threshold = params_.number("occupancy_threshold");
+    c.max_range = params_.number("max_range");
+    c.lifetime = readLifetime();
+    c.memory = params_.number("memory", c.lifetime);
+    c.ground_z = params_.number("ground_z");
+    c.min_z = params_.number("min_z");
+    c.max_z = params_.number("max_z");
     validate(c);
     if (c.lifetime > kLongLifetime) {
       ROS_WARN("parameter ~lifetime = %g s is unsafe: ground seen free stays free for %g s although people may "
                "have walked onto it since, out of view, and people stay mapped that long after they left (the "
                "pipeline is tuned for %g s)", c.lifetime, c.lifetime, TemporalOctomapConfig().lifetime);
     }
-    publish_rate_ = params_.get("publish_rate", 2.0);
-    checkParameter(publish_rate_ > 0 && publish_rate_ <= 1000, "publish_rate", publish_rate_, "in (0, 1000] Hz");
-    max_publish_rate_ = params_.get("max_publish_rate", 10.0);
-    checkParameter(max_publish_rate_ > 0 && max_publish_rate_ <= 1000, "max_publish_rate", max_publish_rate_,
-                   "in (0, 1000] Hz");
-    const double timeout = params_.get("transform_timeout", 0.5);
-    checkParameter(timeout > 0 && timeout <= 60, "transform_timeout", timeout, "in (0, 60] s");
+    publish_rate_ = params_.number("publish_rate");
+    check(publish_rate_ > 0 && publish_rate_ <= 1000, "publish_rate", publish_rate_);
+    max_publish_rate_ = params_.number("max_publish_rate");
+    check(max_publish_rate_ > 0 && max_publish_rate_ <= 1000, "max_publish_rate", max_publish_rate_);
+    const double timeout = params_.number("transform_timeout");
+    check(timeout > 0 && timeout <= 60, "transform_timeout", timeout);
     transform_timeout_ = ros::Duration(timeout);
-    const int max_points = params_.get("max_points", 500000, "int");
-    checkParameter(max_points >= 1, "max_points", max_points, ">= 1");
+    const int max_points = params_.integer("max_points");
+    check(max_points >= 1, "max_points", max_points);
     max_points_ = static_cast<uint64_t>(max_points);
-    max_stamp_lead_ = params_.get("max_stamp_lead", 1.0);
-    checkParameter(max_stamp_lead_ >= 0 && max_stamp_lead_ < c.lifetime, "max_stamp_lead", max_stamp_lead_,
-                   ">= 0 s and < ~lifetime (a cloud stamped further ahead would read as a clock jumping back)");
-    max_stamp_age_ = params_.get("max_stamp_age", 10.0);
-    checkParameter(max_stamp_age_ > 0 && std::isfinite(max_stamp_age_), "max_stamp_age", max_stamp_age_, "> 0 s");
-    map_frame_ = params_.get<std::string>("frame_id", "map", "string");
+    max_stamp_lead_ = params_.number("max_stamp_lead");
+    check(max_stamp_lead_ >= 0 && max_stamp_lead_ < c.lifetime, "max_stamp_lead", max_stamp_lead_);
+    max_stamp_age_ = params_.number("max_stamp_age");
+    check(max_stamp_age_ > 0 && std::isfinite(max_stamp_age_), "max_stamp_age", max_stamp_age_);
+    map_frame_ = params_.text("frame_id");
     if (!map_frame_.empty() && map_frame_[0] == '/') map_frame_.erase(0, 1);  // tf2 frames have no leading slash
     if (map_frame_.empty()) throw std::invalid_argument("parameter ~frame_id = '' is out of range: must be a frame name");
     // The authors' octomap_server names without an equivalent here.
@@ -196,11 +306,11 @@ class TemporalOctomapNode {
   }
 
   // ~lifetime, or the authors' ~decaytime/sec + ~decaytime/nsec (one deprecation warning).
-  double readLifetime(double fallback) {
-    const double lifetime = params_.get("lifetime", fallback);
+  double readLifetime() {
+    const double lifetime = params_.number("lifetime");
     const bool sec = params_.has("decaytime/sec"), nsec = params_.has("decaytime/nsec");
     if (params_.has("lifetime") || !(sec || nsec)) return lifetime;
-    const double older = params_.get("decaytime/sec", 0.0) + 1e-9 * params_.get("decaytime/nsec", 0.0);
+    const double older = params_.older("decaytime/sec") + 1e-9 * params_.older("decaytime/nsec");
     ROS_WARN("parameters ~decaytime/sec and ~decaytime/nsec are deprecated: read as ~lifetime = %g s; set ~lifetime "
              "instead", older);
     return older;
@@ -488,6 +598,10 @@ class TemporalOctomapNode {
 }  // namespace safety_pipeline
 
 int main(int argc, char** argv) {
+  if (std::find(argv + 1, argv + argc, std::string("--print-parameters")) != argv + argc) {
+    safety_pipeline::printParameters();  // no master needed
+    return 0;
+  }
   ros::init(argc, argv, "temporal_octomap");
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<safety_pipeline::TemporalOctomapNode> node;

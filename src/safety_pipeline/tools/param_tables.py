@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parents[3]
 PYTHON_NODES = ("evaluator", "landing_commander", "mavros_bridge", "message_validator", "mission_driver",
                 "mission_monitor", "people_tracker", "point_cloud_generator", "pose_tf", "sim_world",
                 "static_transform", "vehicle_emulator")
-CPP_NODES = ()
+CPP_NODES = ("temporal_octomap",)
 MARKERS = re.compile(r"(<!-- parameters begin ?(?P<spec>[^>]*?) ?-->\n)(?P<body>.*?)(<!-- parameters end -->)",
                      re.DOTALL)
 KIND_NAMES = {object: "any"}
@@ -39,7 +39,7 @@ def python_rows(node):
 
 def cpp_rows(node):
     """The declaration printed by the C++ node's ``--print-parameters`` (found with catkin_find)."""
-    binary = subprocess.run(["catkin_find", "safety_pipeline", node], capture_output=True, text=True,
+    binary = subprocess.run(["catkin_find", "--first-only", "safety_pipeline", node], capture_output=True, text=True,
                             check=True).stdout.split()[0]
     dumped = json.loads(subprocess.run([binary, "--print-parameters"], capture_output=True, text=True,
                                        check=True, timeout=30).stdout)
@@ -70,7 +70,8 @@ def plain(text):
 def meaning(row):
     text = row["doc"] + (f" ({row['expectation']})" if row["expectation"] else "")
     if row["aliases"]:
-        text += "; older name " + ", ".join(f"`{a}`" for a in row["aliases"])
+        text += ("; older name " if len(row["aliases"]) == 1 else "; older names ") + ", ".join(
+            f"`{a}`" for a in row["aliases"])
     return text
 
 
