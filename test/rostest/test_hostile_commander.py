@@ -2,12 +2,13 @@
 """The real landing_commander against hostile input, engaged with a fake FCU (the MAVROS side of
 test_landing_commander.py). For every case: the clear error on /rosout, no traceback, the node
 serving the next valid map, no setpoint farther than max_target_distance (30 m here) from the
-vehicle. In order: non-finite parameters stop the node; the candidate budget thins the
+vehicle. The cases: non-finite parameters stop the node; the candidate budget thins the
 candidates; absurd, oversized and far grids and grids with stamps from the future or another
 clock are refused (the vehicle held at home in APPROACH: the fake FCU refuses OFFBOARD); tracks
 stamped in the future are not used; the last map replayed with stamps in the future after the
 temporal octomap died at the start of the descent aborts it and never lands until valid maps
-return."""
+return. Each case starts with the vehicle disarmed (the commander back to IDLE) and flies on from
+there."""
 import math
 import threading
 import unittest
@@ -24,17 +25,20 @@ from std_srvs.srv import Trigger
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.msg import LandingCommanderDebug, LandingTargets, Tracks
-from rostest_helpers import run_node, wait_for
-from test_landing_commander import META, META_IN_MAP, FakeMavros, MapSource
+from rostest_helpers import assert_nothing_within, run_node, wait_for
+from test_landing_commander import META, META_IN_MAP, FakeMavros, MapSource, back_to_idle
 
 MAX_TARGET_DISTANCE = 30.0
 LOG_PERIOD = 5.0           # s: the node's error lines of one kind are this far apart at least
+WALKER = (-15.0, -15.0)    # the tracks' person, on the map's cells (its cell in ~predicted)
 
 
 class GuardedFcu(FakeMavros):
     """The fake FCU, refusing OFFBOARD while ``refuse_offboard`` (the vehicle stays where it is)."""
 
-    refuse_offboard = True
+    def reset(self):
+        super().reset()
+        self.refuse_offboard = True
 
     def on_set_mode(self, request):
         if request.custom_mode == "OFFBOARD" and self.refuse_offboard:
@@ -70,9 +74,12 @@ class TestHostileCommander(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        cls.fcu.timer.shutdown()
-        cls.maps.timer.shutdown()
-        rospy.sleep(0.1)
+        for timer in (cls.fcu.timer, cls.maps.timer):
+            timer.shutdown()
+            timer.join()
+
+    def setUp(self):
+        back_to_idle(self.fcu, self.maps, self.debug)
 
     # ------------------------------------------------------------------ checks
     def commander_logs(self, since=0.0):
@@ -97,17 +104,30 @@ class TestHostileCommander(unittest.TestCase):
     def valid_map(self):
         return conversions.array_to_grid(self.maps.grid, META, stamp=rospy.Time.now())
 
+    def walker_marked(self):
+        """Whether the latest ~predicted marks the tracks' person."""
+        return np.array(self.predicted[-1].data).reshape(40, 40)[META_IN_MAP.world_to_cell(*WALKER)] == 100
+
+    def approach_held_at_home(self):
+        """Engaged in APPROACH, the vehicle held at home (OFFBOARD refused)."""
+        with self.fcu.lock:
+            self.fcu.armed = True
+        wait_for(lambda: self.fcu.setpoints, 5.0, "the hold stream once armed")
+        response = self.engage()
+        self.assertTrue(response.success, response.message)
+        wait_for(lambda: self.debug and self.debug[-1].state == "APPROACH", 5.0, "APPROACH")
+
     def refused(self, msg, error, kind):
         """Publish ``msg`` (maps paused): the ``error`` line comes, no output for it; then one valid
         map is served. ``kind``: the error's kind, whose lines the node throttles."""
         wait = self.last_error.get(kind, -math.inf) + LOG_PERIOD + 0.2 - rospy.get_time()
         if wait > 0:
-            rospy.sleep(wait)
+            rospy.sleep(wait)     # the node's throttle of these lines is a span of time: out of it
         before, start = len(self.debug), rospy.get_time()
         self.maps.pub.publish(msg)
         self.expect_log(error, start)
         self.last_error[kind] = rospy.get_time()
-        rospy.sleep(0.2)
+        assert_nothing_within(0.2, lambda: len(self.debug) > before, f"an update on a map with '{error}'")
         self.assertEqual(len(self.debug), before, f"a map with '{error}' was processed")
         self.maps.pub.publish(self.valid_map())
         wait_for(lambda: len(self.debug) > before, 3.0, "the next valid map served")
@@ -117,19 +137,14 @@ class TestHostileCommander(unittest.TestCase):
         self.assert_no_traceback()
 
     # ------------------------------------------------------------------ the cases
-    def test_1_non_finite_parameters_stop_the_node_naming_them(self):
+    def test_non_finite_parameters_stop_the_node_naming_them(self):
         for name in ("safety_dist", "map_timeout"):
             status, output = run_node("landing_commander", f"bad_{name}", f"_{name}:=.inf")
             self.assertEqual(status, 2, output)
             self.assertIn(f"parameter ~{name} = inf is out of range", output)
 
-    def test_2_engaged_approach_with_the_candidate_budget(self):
-        with self.fcu.lock:
-            self.fcu.armed = True
-        wait_for(lambda: self.fcu.setpoints, 5.0, "the hold stream once armed")
-        response = self.engage()
-        self.assertTrue(response.success, response.message)
-        wait_for(lambda: self.debug and self.debug[-1].state == "APPROACH", 5.0, "APPROACH")
+    def test_engaged_approach_with_the_candidate_budget(self):
+        self.approach_held_at_home()
         # 34 x 34 cells are free of the border band, more than max_candidates = 400: thinned by the stride
         self.assertGreaterEqual(self.debug[-1].stride, 2)
         self.assertLessEqual(self.debug[-1].candidates, 400)
@@ -137,15 +152,10 @@ class TestHostileCommander(unittest.TestCase):
         self.assertTrue(self.targets[-1].targets)
         self.assert_setpoints_within_reach()
 
-    def test_3_absurd_oversized_far_and_badly_stamped_grids_are_refused(self):
-        self.maps.paused = True
-        try:
-            self.check_refused_grids()
-        finally:
-            self.maps.paused = False
-
-    def check_refused_grids(self):
-        rospy.sleep(0.3)
+    def test_absurd_oversized_far_and_badly_stamped_grids_are_refused(self):
+        self.approach_held_at_home()
+        last = self.maps.pause()
+        wait_for(lambda: self.debug[-1].header.stamp >= last, 5.0, "the update on the last map before the pause")
         now = rospy.Time.now()
         bound = "is outside ~min_resolution..~max_resolution"
         self.refused(grid(80, 80, 1e30, -4e31, -4e31), bound, "resolution")
@@ -171,32 +181,31 @@ class TestHostileCommander(unittest.TestCase):
         self.refused(grid(60, 60, 0.001, 0.0, 0.0), bound, "resolution")
         self.refused(grid(60, 60, 1e-30, 0.0, 0.0), bound, "resolution")
 
-    def test_4_tracks_stamped_in_the_future_are_not_used(self):
+    def test_tracks_stamped_in_the_future_are_not_used(self):
         def tracks(stamp):
-            state = np.array([[-15.0, -15.0, 0.0, 0.0]])
+            state = np.array([[*WALKER, 0.0, 0.0]])
             header = Header(stamp=stamp, frame_id="map")
             return conversions.tracks_to_msg([3], state, np.diag([0.01] * 4)[None], [20], [0.0], header)
-        walker = META_IN_MAP.world_to_cell(-15.0, -15.0)   # ~predicted lies on the map's cells
-
-        def marked():
-            return np.array(self.predicted[-1].data).reshape(40, 40)[walker] == 100
         start = rospy.get_time()
         self.tracks_pub.publish(tracks(rospy.Time.now() + rospy.Duration(1e6)))
         self.expect_log("dropped tracks on /hostile/tracks: header.stamp", start)
         before = len(self.predicted)
         wait_for(lambda: len(self.predicted) > before + 2, 3.0, "predicted cells of the next maps")
-        self.assertFalse(marked(), "future-stamped tracks were used")
+        self.assertFalse(self.walker_marked(), "future-stamped tracks were used")
         self.tracks_pub.publish(tracks(rospy.Time.now()))
         before = len(self.predicted)
         wait_for(lambda: len(self.predicted) > before + 1, 3.0, "predicted cells after valid tracks")
-        self.assertTrue(marked(), "valid tracks were not used")
+        self.assertTrue(self.walker_marked(), "valid tracks were not used")
         self.assert_no_traceback()
 
-    def test_5_stale_replay_with_future_stamps_at_the_descent_aborts_and_never_lands(self):
-        rospy.sleep(1.2)                          # the valid tracks above are stale by now
+    def test_stale_replay_with_future_stamps_at_the_descent_aborts_and_never_lands(self):
+        self.approach_held_at_home()
+        before = len(self.predicted)
+        wait_for(lambda: len(self.predicted) > before and not self.walker_marked(), 5.0,
+                 "no tracked person in ~predicted (tracks of an earlier case stale)")
         self.fcu.refuse_offboard = False
         wait_for(lambda: self.fcu.mode_calls and self.fcu.mode_calls[-1][1] == "AUTO.LAND", 20.0, "the descent")
-        self.maps.paused = True                   # the temporal octomap dies: its last map replayed at 2 Hz
+        self.maps.pause()                         # the temporal octomap dies: its last map replayed at 2 Hz
         last = self.valid_map()
         killed = rospy.get_time()
         stop = threading.Event()
@@ -216,7 +225,9 @@ class TestHostileCommander(unittest.TestCase):
             self.expect_log("state ABORT (map stale during descent)", killed, timeout=3.0)
             aborted = rospy.get_time()
             landings = len([m for _, m in self.fcu.mode_calls if m == "AUTO.LAND"])
-            rospy.sleep(3.0)
+            assert_nothing_within(3.0, lambda: any("state DESCEND" in line or "state LANDED" in line
+                                                   for line in self.commander_logs(aborted)),
+                                  "a descent on the replayed map")
             logs = self.commander_logs(aborted)
             self.assertFalse([line for line in logs if "state DESCEND" in line or "state LANDED" in line], logs)
             self.assertEqual(len([m for _, m in self.fcu.mode_calls if m == "AUTO.LAND"]), landings)
@@ -227,7 +238,7 @@ class TestHostileCommander(unittest.TestCase):
             self.assertGreater(self.fcu.position[2], 1.0)
         finally:
             stop.set()
-        self.maps.paused = False                  # valid maps again: the landing completes
+        self.maps.resume()                        # valid maps again: the landing completes
         wait_for(lambda: any("state LANDED" in line for line in self.commander_logs(aborted)), 40.0, "LANDED")
         self.assert_setpoints_within_reach()
         self.assert_no_traceback()
