@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Drives the real people_tracker: clouds (x, y, z, confidence) at 10 Hz in the left optical frame
-of a camera 12 m above the ground (static tf map -> stereo_cam_optical), two walkers at 0.9 m/s
-and a standing person, every cloud with a NaN point and a duplicate; then malformed clouds and
-clouds in an unknown frame; then a bad parameter; then, with the camera's camera_info, people at the
-image border: one in the outer band (tracked with border_noise: standing, it gets no walking speed),
-one a band further in (tracked, then coasting when the clouds empty) and one at the centre (dies
-after max_age)."""
+"""Drives two real people_trackers: clouds (x, y, z, confidence) at 10 Hz in the left optical frame
+of a camera 12 m above the ground (static tf map -> stereo_cam_optical). The first gets two walkers
+at 0.9 m/s and a standing person, every cloud with a NaN point and a duplicate, malformed clouds and
+clouds in an unknown frame; a bad parameter stops a third. The second ("border_tracker") gets the
+camera's camera_info, which a tracker keeps, and people at the image border: one in the outer band
+(tracked with border_noise: standing, it gets no walking speed), one a band further in (tracked,
+then coasting when the clouds empty) and one at the centre (dies after max_age)."""
 import subprocess
 import unittest
 
@@ -24,7 +24,7 @@ from safety_pipeline import conversions
 from safety_pipeline.msg import Tracks
 from safety_pipeline.core.geometry import in_image
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
-from rostest_helpers import wait_for
+from rostest_helpers import assert_nothing_within, wait_for
 
 T_MAP_OPTICAL = optical_pose(vehicle_pose(10.0, 5.0, 12.0, 0.3), (0.0, 0.0, 0.0))
 FRAME = "stereo_cam_optical"
@@ -53,14 +53,16 @@ def truth(t):
 
 
 class CloudSource:
-    """Publishes the people's cloud at RATE Hz; ``extra`` clouds (bad ones) go out before each."""
+    """Publishes the people's cloud on ``topic`` at RATE Hz; ``extra`` clouds (bad ones) go out
+    before each; with ``camera_info`` (a topic), the camera's CameraInfo with each."""
 
-    def __init__(self):
+    def __init__(self, topic, camera_info=None, fixed=None):
         self.rng = np.random.default_rng(0)
         self.extra = None
-        self.fixed = None          # (n, 2) standing people instead of the walkers; empty: nobody
-        self.pub = rospy.Publisher("/PointCloud", PointCloud2, queue_size=10)
-        self.info_pub = None
+        self.fixed = fixed         # (n, 2) standing people instead of the walkers; empty: nobody
+        self.pub = rospy.Publisher(topic, PointCloud2, queue_size=10)
+        self.info_pub = None if camera_info is None else rospy.Publisher(camera_info, CameraInfo, queue_size=2)
+        self.infos = 0             # camera_info messages sent
         transform = TransformStamped()
         transform.header.stamp = rospy.Time.now()
         transform.header.frame_id, transform.child_frame_id = "map", FRAME
@@ -71,7 +73,7 @@ class CloudSource:
          transform.transform.rotation.w) = q
         self.tf = tf2_ros.StaticTransformBroadcaster()
         self.tf.sendTransform(transform)
-        rospy.sleep(0.5)
+        wait_for(lambda: self.pub.get_num_connections() > 0, 10.0, f"the tracker's subscription to {topic}")
         self.start = rospy.get_time()
         self.timer = rospy.Timer(rospy.Duration(1.0 / RATE), self.publish)
 
@@ -84,6 +86,7 @@ class CloudSource:
             info = CameraInfo(header=Header(stamp=now, frame_id=FRAME), width=CAMERA.width, height=CAMERA.height)
             info.P = CAMERA.P().ravel().tolist()
             self.info_pub.publish(info)
+            self.infos += 1
         if self.fixed is None:
             ground = truth(now.to_sec() - self.start) + self.rng.normal(0.0, 0.05, (3, 2))
             ground = np.vstack([ground, ground[2] + [0.15, 0.0]])       # the standing person seen twice
@@ -104,7 +107,7 @@ class TestPeopleTracker(unittest.TestCase):
         rospy.Subscriber("/people_tracker/tracks", Tracks, cls.tracks.append)
         rospy.Subscriber("/people_tracker/markers", MarkerArray, cls.markers.append)
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m.msg) if m.name == "/people_tracker" else None)
-        cls.source = CloudSource()
+        cls.source = CloudSource("/PointCloud")
 
     def check_tracks(self, msg):
         """Every track within 0.3 m and 0.3 m/s of one of the people; returns {person: id}."""
@@ -122,16 +125,30 @@ class TestPeopleTracker(unittest.TestCase):
             people[person] = track.id
         return people
 
-    def test_1_three_people_tracked_with_stable_ids_and_velocities(self):
+    def on_the_people(self, msg):
+        """Whether check_tracks passes on ``msg`` with a track on each of the three people."""
+        try:
+            return len(self.check_tracks(msg)) == 3
+        except AssertionError:
+            return False
+
+    def three_settled_tracks(self):
+        """Waits for three confirmed tracks on the people, their velocities settled."""
         wait_for(lambda: self.tracks and len(self.tracks[-1].tracks) == 3, 30.0, "three confirmed tracks")
-        rospy.sleep(2.0)                         # the velocity settles
+        wait_for(lambda: self.on_the_people(self.tracks[-1]), 5.0, "the tracks' velocities settled")
+
+    def test_three_people_tracked_with_stable_ids_and_velocities(self):
+        self.three_settled_tracks()
         first = self.check_tracks(self.tracks[-1])
         count = len(self.tracks)
-        rospy.sleep(3.0)
+        rospy.sleep(3.0)     # the span over which the ids and velocities must hold
         for msg in self.tracks[count:]:
             self.assertEqual(self.check_tracks(msg), first)
 
-    def test_2_markers_draw_velocity_arrows(self):
+    def test_markers_draw_velocity_arrows(self):
+        self.three_settled_tracks()
+        count = len(self.markers)
+        wait_for(lambda: len(self.markers) > count, 2.0, "markers of the three tracks")
         msg = self.markers[-1]
         self.assertEqual(msg.markers[0].action, Marker.DELETEALL)
         arrows = [m for m in msg.markers if m.ns == "velocity"]
@@ -141,7 +158,8 @@ class TestPeopleTracker(unittest.TestCase):
             self.assertEqual(arrow.type, Marker.ARROW)
             self.assertEqual(len(arrow.points), 2)
 
-    def test_3_malformed_and_unknown_frame_clouds_are_dropped(self):
+    def test_malformed_and_unknown_frame_clouds_are_dropped(self):
+        self.three_settled_tracks()
         before = self.check_tracks(self.tracks[-1])
         self.source.extra = lambda header: conversions.array_to_cloud(np.zeros((2, 2)), ("x", "y"), header)
         wait_for(lambda: any("dropped cloud" in m and "no field z" in m for m in self.logs), 5.0, "the log line")
@@ -150,41 +168,47 @@ class TestPeopleTracker(unittest.TestCase):
         wait_for(lambda: any("dropped cloud" in m and "'nowhere'" in m for m in self.logs), 5.0, "the log line")
         self.source.extra = None
         count = len(self.tracks)
-        rospy.sleep(1.0)
-        self.assertGreater(len(self.tracks), count + 5)       # still tracking
+        wait_for(lambda: len(self.tracks) > count + 5, 1.0, "6 tracks messages within 1 s (still tracking)")
         self.assertEqual(self.check_tracks(self.tracks[-1]), before)
 
-    def test_4_bad_parameter_stops_the_node_naming_it(self):
+    def test_bad_parameter_stops_the_node_naming_it(self):
         result = subprocess.run(["rosrun", "safety_pipeline", "people_tracker", "__name:=bad_tracker", "_min_hits:=0"],
                                 capture_output=True, text=True, timeout=30)
         self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
         self.assertIn("parameter ~min_hits = 0 is out of range", result.stdout + result.stderr)
 
-    def test_5_border_band_and_coasting_out_of_view(self):
+    def test_border_band_and_coasting_out_of_view(self):
         outer = across_border(0.0, VIEW_MARGIN, HEIGHT, HEIGHT)      # in the image, in the untracked band
         coasting = across_border(VIEW_MARGIN, 2 * VIEW_MARGIN, HEIGHT, 0.0)   # tracked, then out of view
         centre = T_MAP_OPTICAL[:2, 3]
-        self.source.info_pub = rospy.Publisher("/stereo/left/camera_info", CameraInfo, queue_size=2)
+        tracks = []
+        rospy.Subscriber("/border_tracker/tracks", Tracks, tracks.append)
+        source = CloudSource("/border/PointCloud", "/border/camera_info", fixed=np.zeros((0, 2)))
+        self.addCleanup(source.timer.shutdown)
         # The people appear once the node has the camera's view (on a loaded host the subscription
         # can come up after the tracks were born, and the border person's track would not coast).
-        wait_for(lambda: self.source.info_pub.get_num_connections() > 0, 10.0, "the tracker's camera_info subscription")
-        rospy.sleep(0.5)
-        self.source.fixed = np.array([outer, coasting, centre])
+        wait_for(lambda: source.info_pub.get_num_connections() > 0, 10.0, "the tracker's camera_info subscription")
+        sent = source.infos
+        wait_for(lambda: source.infos > sent + 1, 2.0, "camera_info sent to the tracker")
+        source.fixed = np.array([outer, coasting, centre])
         near = lambda msg, p: [t.id for t in msg.tracks if np.hypot(t.position.x - p[0], t.position.y - p[1]) < 0.5]
-        wait_for(lambda: near(self.tracks[-1], coasting) and near(self.tracks[-1], centre), 10.0,
+        wait_for(lambda: tracks and near(tracks[-1], coasting) and near(tracks[-1], centre), 10.0,
                  "tracks of the people in view")
-        # A walker's track may have taken over a standing person's detections, with the walker's
-        # velocity: after 1 s it can still be 0.4 m/s (core Tracker, offline), enough to carry the
-        # border person's prediction back into view (it has +-0.5 m of room) before max_age. After 3 s
-        # it is below 0.1 m/s.
-        rospy.sleep(3.0)
-        border_track = [t for t in self.tracks[-1].tracks if np.hypot(t.position.x - outer[0], t.position.y - outer[1]) < 0.5]
+        # A new track's velocity takes a few seconds to settle (it may carry the coasting one away).
+        at_rest = lambda p: [t for t in tracks[-1].tracks if np.hypot(t.position.x - p[0], t.position.y - p[1]) < 0.5
+                             and np.hypot(t.velocity.x, t.velocity.y) < 0.1]
+        wait_for(lambda: at_rest(coasting) and at_rest(centre), 10.0, "the tracks in view at rest (below 0.1 m/s)")
+        wait_for(lambda: near(tracks[-1], outer), 5.0, "a track of the person in the border band")
+        border_track = [t for t in tracks[-1].tracks if np.hypot(t.position.x - outer[0], t.position.y - outer[1]) < 0.5]
         self.assertEqual(len(border_track), 1, "the person in the border band is not tracked")
         self.assertLess(np.hypot(border_track[0].velocity.x, border_track[0].velocity.y), 0.5)   # path_min_speed
-        coasting_id = near(self.tracks[-1], coasting)
-        self.source.fixed = np.zeros((0, 2))                  # nobody detected any more
-        rospy.sleep(MAX_AGE + 1.5)
-        last = self.tracks[-1]
+        coasting_id = near(tracks[-1], coasting)
+        source.fixed = np.zeros((0, 2))                       # nobody detected any more
+        end = rospy.get_time() + MAX_AGE + 1.5
+        wait_for(lambda: near(tracks[-1], centre) == [], MAX_AGE + 1.5, "the unseen person in view forgotten")
+        assert_nothing_within(end - rospy.get_time(), lambda: near(tracks[-1], coasting) != coasting_id,
+                              "the coasting track lost")
+        last = tracks[-1]
         self.assertEqual(near(last, centre), [], "the unseen person in view is still tracked")
         self.assertEqual(near(last, coasting), coasting_id, "the person at the border did not coast")
 
