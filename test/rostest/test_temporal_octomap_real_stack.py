@@ -4,13 +4,16 @@ plus one unknown name): each gets its warning and the values used are the mapped
 grid, a lifetime of 3600 s measured from the marker colours, observed ground free). Then what a
 real stack gets wrong: without a map -> base_link transform (stock MAVROS) one error names it and
 its fixes; with a camera frame in body convention one error names the convention and nothing is
-inserted; then valid clouds are mapped."""
+inserted; then valid clouds are mapped. Each case runs a node of its own, without the map ->
+base_link transform until the case sends it."""
+import signal
 import subprocess
 import threading
 import time
 import unittest
 
 import numpy as np
+import rosgraph
 import rospy
 import rostest
 import tf2_ros
@@ -23,6 +26,7 @@ from visualization_msgs.msg import MarkerArray
 
 from safety_pipeline import conversions
 from safety_pipeline.msg import TemporalOctomapDebug
+from rostest_helpers import assert_nothing_within, wait_for
 from test_temporal_octomap import (BASE_TO_CAMERA, CAMERA_TO_OPTICAL, FIELDS, HEIGHT, Latest, cell, colour_near,
                                    to_optical, transform)
 
@@ -54,21 +58,26 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
         cls.mount = [transform("base_link", "stereo_cam", (0.0, 0.0, 0.0), BASE_TO_CAMERA, rospy.Time.now()),
                      transform("stereo_cam", "stereo_cam_optical", (0.0, 0.0, 0.0), CAMERA_TO_OPTICAL, rospy.Time.now()),
                      transform("base_link", "authors_cam", (0.0, 0.0, 0.0), BODY, rospy.Time.now())]
-        cls.static.sendTransform(cls.mount)
-        cls.node = subprocess.Popen(["rosrun", "safety_pipeline", "temporal_octomap", f"__name:={NAME}"],
-                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        cls.output = []
-        threading.Thread(target=lambda: cls.output.extend(cls.node.stdout), daemon=True).start()
-        deadline = time.monotonic() + 20.0
-        while cls.cloud_pub.get_num_connections() == 0 or cls.info_pub.get_num_connections() == 0:
-            assert time.monotonic() < deadline, "temporal_octomap did not subscribe"
-            time.sleep(0.05)
-        time.sleep(0.5)
+        cls.master = rosgraph.Master(rospy.get_name())
 
-    @classmethod
-    def tearDownClass(cls):
-        cls.node.terminate()
-        cls.node.wait(10)
+    def setUp(self):
+        self.static.sendTransform(self.mount)
+        for collector in (self.maps, self.markers, self.debug, self.logs):
+            collector.clear()
+        self.node = subprocess.Popen(["rosrun", "safety_pipeline", "temporal_octomap", f"__name:={NAME}"],
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.output = []
+        threading.Thread(target=lambda: self.output.extend(self.node.stdout), daemon=True).start()
+        wait_for(self.subscribed, 20.0, "the subscriptions of temporal_octomap")
+
+    def tearDown(self):
+        self.node.send_signal(signal.SIGINT)
+        self.node.wait(10)
+
+    def subscribed(self):
+        """Whether the master lists the node among the subscribers of the clouds and camera_info."""
+        subscribers = dict(self.master.getSystemState()[1])
+        return all(f"/{NAME}" in subscribers.get(topic, []) for topic in ("/PointCloud", "/stereo/left/camera_info"))
 
     def send(self, map_points, frame):
         """camera_info and a cloud of map_points as the optical frame sees them, in ``frame``; returns the stamp."""
@@ -85,10 +94,8 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
         with self.logs.lock:
             return [m for _, m in self.logs.messages if m.name == f"/{NAME}" and m.level == Log.ERROR and text in m.msg]
 
-    def test_1_the_authors_parameters_warn_and_map_to_the_values_used(self):
-        deadline = time.monotonic() + 10.0
-        while not any("publish_rat" in line for line in self.output) and time.monotonic() < deadline:
-            time.sleep(0.1)
+    def test_the_authors_parameters_warn_and_map_to_the_values_used(self):
+        wait_for(lambda: any("publish_rat" in line for line in self.output), 10.0, "the warning on ~publish_rat")
         output = "".join(self.output)
         for expected in (
                 "parameter ~res is deprecated: read as ~resolution = 1; set ~resolution instead",
@@ -107,14 +114,13 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
             self.assertNotIn(f"~{used} is not a parameter", output)
         self.assertIsNone(self.node.poll(), "the node stopped on the authors' values")
 
-    def test_2_without_map_to_base_link_one_error_names_the_transform_and_its_fixes(self):
-        self.logs.clear()
+    def test_without_map_to_base_link_one_error_names_the_transform_and_its_fixes(self):
         end = time.monotonic() + 2.0
         while time.monotonic() < end:
             self.send([PERSON], "stereo_cam_optical")
-            time.sleep(0.1)
+            time.sleep(0.1)     # paced: clouds at 10 Hz
         self.logs.wait_for(lambda m: m.name == f"/{NAME}" and "no transform to 'map'" in m.msg, what="the tf error")
-        time.sleep(0.5)
+        assert_nothing_within(0.5, lambda: len(self.errors("no transform to 'map'")) > 1, "a second tf error")
         errors = self.errors("no transform to 'map'")
         self.assertEqual(len(errors), 1, [m.msg for m in errors])
         for part in ("dropping every cloud in frame 'stereo_cam_optical'", "nothing publishes frame 'map'",
@@ -123,18 +129,16 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
             self.assertIn(part, errors[0].msg)
         self.assertEqual(self.debug.messages, [], "a cloud was inserted without its transform")
 
-    def test_3_a_body_convention_camera_frame_is_named_and_nothing_is_inserted(self):
+    def test_a_body_convention_camera_frame_is_named_and_nothing_is_inserted(self):
         self.static.sendTransform(self.mount + [transform("map", "base_link", (0.0, 0.0, HEIGHT), Rotation.identity(),
                                                           rospy.Time.now())])
-        time.sleep(0.5)
-        self.logs.clear()
         end = time.monotonic() + 1.5
         while time.monotonic() < end:
             self.send([PERSON], "authors_cam")
-            time.sleep(0.1)
+            time.sleep(0.1)     # paced: clouds at 10 Hz
         log = self.logs.wait_for(lambda m: m.name == f"/{NAME}" and "camera convention" in m.msg,
                                  what="the convention error")
-        time.sleep(0.5)
+        assert_nothing_within(0.5, lambda: len(self.errors("camera convention")) > 1, "a second convention error")
         self.assertEqual(len(self.errors("camera convention")), 1)
         for part in ("dropped cloud in frame 'authors_cam': all 1 of its points land at z = ",
                      "outside [~min_z, ~max_z] = [-1, 3] m", "REP 103", "body convention", "camera_convention (optical",
