@@ -13,7 +13,7 @@ from std_msgs.msg import Header, String
 
 from safety_pipeline import conversions
 from safety_pipeline.conversions import GridMeta
-from rostest_helpers import run_node
+from rostest_helpers import run_node, wait_for
 
 
 class Collector:
@@ -25,12 +25,12 @@ class Collector:
         return self.items.get(timeout=timeout)
 
 
-def wait_for_connection(publisher, timeout=10.0):
-    deadline = rospy.get_time() + timeout
-    while publisher.get_num_connections() == 0:
-        if rospy.get_time() > deadline:
-            raise AssertionError(f"nobody subscribed to {publisher.resolved_name}")
-        rospy.sleep(0.05)
+def wait_for_connections(publisher, *collectors, timeout=10.0):
+    """Until the validator subscribes to ``publisher`` and the collectors to the validator."""
+    wait_for(lambda: publisher.get_num_connections() > 0, timeout, f"a subscriber of {publisher.resolved_name}")
+    for collector in collectors:
+        wait_for(lambda: collector.subscriber.get_num_connections() > 0, timeout,
+                 f"the connection of {collector.subscriber.resolved_name}")
 
 
 class TestMessageValidator(unittest.TestCase):
@@ -42,8 +42,7 @@ class TestMessageValidator(unittest.TestCase):
         output = Collector("/grid_validator/output", OccupancyGrid)
         rejected = Collector("/grid_validator/rejected", String)
         publisher = rospy.Publisher("/grid_in", OccupancyGrid, queue_size=10)
-        wait_for_connection(publisher)
-        rospy.sleep(0.5)  # let the collectors connect too
+        wait_for_connections(publisher, output, rejected)
 
         array = np.array([[0, 100, -1], [50, 0, 0]], dtype=np.int8)
         good = conversions.array_to_grid(array, GridMeta(0.25, -3.0, 4.0, "map"))
@@ -70,8 +69,7 @@ class TestMessageValidator(unittest.TestCase):
         output = Collector("/cloud_validator/output", PointCloud2)
         rejected = Collector("/cloud_validator/rejected", String)
         publisher = rospy.Publisher("/cloud_in", PointCloud2, queue_size=10)
-        wait_for_connection(publisher)
-        rospy.sleep(0.5)
+        wait_for_connections(publisher, output, rejected)
 
         points = np.array([[1.0, 2.0, 10.0, 0.8], [0.5, -1.0, 9.5, 0.6]])
         fields = ("x", "y", "z", "confidence")
