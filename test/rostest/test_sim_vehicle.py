@@ -61,6 +61,10 @@ class TestSimVehicle(unittest.TestCase):
                 self.fail(f"timed out after {timeout} s waiting for {what}; state {self.state}, pose {self.position()}")
             rospy.sleep(0.05)
 
+    def yaw(self):
+        q = self.pose.pose.orientation
+        return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2))
+
     def position(self):
         return None if self.pose is None else (self.pose.pose.position.x, self.pose.pose.position.y,
                                                self.pose.pose.position.z)
@@ -83,9 +87,8 @@ class TestSimVehicle(unittest.TestCase):
         streamer.target = (5.0, -3.0, 3.0)
         self.wait(lambda: math.dist(self.position(), (5.0, -3.0, 3.0)) < 0.2, 20.0, "the setpoint")
         self.assertEqual(self.pose.header.frame_id, "map")
-        rospy.sleep(3.0)  # the heading turns to the setpoint's (ENU yaw 0)
-        q = self.pose.pose.orientation
-        self.assertAlmostEqual(math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y ** 2 + q.z ** 2)), 0.0, delta=0.05)
+        self.wait(lambda: abs(self.yaw()) < 0.05, 3.0, "the heading of the setpoint (ENU yaw 0)")
+        self.assertAlmostEqual(self.yaw(), 0.0, delta=0.05)
         transform = self.tf.lookup_transform("map", "base_link", rospy.Time(0), rospy.Duration(2.0))
         self.assertAlmostEqual(transform.transform.translation.x, 5.0, delta=0.3)
         self.assertAlmostEqual(transform.transform.translation.y, -3.0, delta=0.3)
