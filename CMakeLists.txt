@@ -37,6 +37,8 @@ catkin_install_python(PROGRAMS scripts/landing_commander scripts/bench_landing s
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # rviz views
 catkin_install_python(PROGRAMS scripts/rviz_check DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# parameter declarations -> config YAML and docs tables
+catkin_install_python(PROGRAMS scripts/param_tables DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # simulator (Python)
 catkin_install_python(PROGRAMS scripts/sim_world scripts/bench_sim DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/vehicle_emulator scripts/mavros_bridge scripts/mission_driver
