@@ -8,7 +8,7 @@ sensor_model/max: 0.97        # upper clamping probability (in (0.5, 1))
 occupancy_threshold: 0.5      # probability from which a voxel is occupied (between ~sensor_model/min and ~sensor_model/max); older name Occupancy_Thres
 max_range: 30.0               # m from the sensor; farther points and ground are ignored (> 0 m)
 lifetime: 5.0                 # s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec) (> 0 s); older names decaytime/sec, decaytime/nsec
-# memory: 5.0                 # s a node out of the camera's view is kept after its last observation; = lifetime (the default) makes the expiry ignore the view (0 (the whole flight) or >= ~lifetime s); default: lifetime
+# memory: 120.0               # s a node out of the camera's view is kept after its last observation; = lifetime makes the expiry ignore the view (the expiry of the paper) (0 (the whole flight) or >= ~lifetime s); default: 120, or lifetime if longer
 ground_z: 0.0                 # m, height of the ground plane of the footprint (finite)
 min_z: -1.0                   # m, lower end of the height band of occupied voxels that project as 100 (finite)
 max_z: 3.0                    # m, upper end of that band (finite and > ~min_z)

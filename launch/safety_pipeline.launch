@@ -42,7 +42,7 @@
   <arg name="temporal_octomap" default="true"/>
   <arg name="octomap_resolution" default="" doc="m, voxel edge and grid cell; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
-  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
+  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
   <arg name="octomap_max_range" default="" doc="m from the camera; farther points are ignored; empty: the config's value"/>
 
   <!-- landing_commander (+ people_tracker) -->

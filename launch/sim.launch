@@ -24,7 +24,7 @@
   <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: the config's value"/>
   <arg name="selection_margin" default="" doc="m beyond safety_dist new targets must be free; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
-  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: = octomap_lifetime)"/>
+  <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="" doc="an rviz config file (empty: rviz's default view)"/>
   <arg name="gcs_port" default="14540"/>

@@ -6,7 +6,7 @@
   <arg name="resolution" default="" doc="m, voxel edge and grid cell; empty: the config's value"/>
   <arg name="max_range" default="" doc="m from the sensor; farther points and ground are ignored; empty: the config's value"/>
   <arg name="lifetime" default="" doc="s, a node in the camera's view not re-observed within it is removed; empty: the config's value"/>
-  <arg name="memory" default="" doc="s a node out of the camera's view is kept after its last observation (&gt;= lifetime; 0: the whole flight; empty: = lifetime, expiry ignores the view)"/>
+  <arg name="memory" default="" doc="s a node out of the camera's view is kept after its last observation (&gt;= lifetime; 0: the whole flight; = lifetime: expiry ignores the view; empty: the config's value, 120 s or lifetime if longer)"/>
   <arg name="ground_z" default="" doc="m, height of the ground plane the footprint lies on; empty: the config's value"/>
   <arg name="min_z" default="" doc="m, occupied voxels from this height ...; empty: the config's value"/>
   <arg name="max_z" default="" doc="m, ... to this one project as 100; empty: the config's value"/>

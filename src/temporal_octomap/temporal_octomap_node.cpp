@@ -78,10 +78,10 @@ const std::vector<ParamSpec>& parameterTable() {
        "s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is "
        "unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec)",
        "> 0 s", {"decaytime/sec", "decaytime/nsec"}, ""},
-      {"memory", "double", d.lifetime, "",
-       "s a node out of the camera's view is kept after its last observation; = lifetime (the default) makes the "
-       "expiry ignore the view",
-       "0 (the whole flight) or >= ~lifetime s", {}, "`lifetime`"},
+      {"memory", "double", 120.0, "",
+       "s a node out of the camera's view is kept after its last observation; = lifetime makes the expiry ignore "
+       "the view (the expiry of the paper)",
+       "0 (the whole flight) or >= ~lifetime s", {}, "120, or `lifetime` if longer"},
       {"ground_z", "double", d.ground_z, "", "m, height of the ground plane of the footprint", "finite", {}, ""},
       {"min_z", "double", d.min_z, "", "m, lower end of the height band of occupied voxels that project as 100",
        "finite", {}, ""},
@@ -268,7 +268,7 @@ class TemporalOctomapNode {
     c.occupancy_threshold = params_.number("occupancy_threshold");
     c.max_range = params_.number("max_range");
     c.lifetime = readLifetime();
-    c.memory = params_.number("memory", c.lifetime);
+    c.memory = params_.number("memory", std::max(spec("memory").number, c.lifetime));
     c.ground_z = params_.number("ground_z");
     c.min_z = params_.number("min_z");
     c.max_z = params_.number("max_z");
