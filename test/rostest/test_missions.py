@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Whole missions on the embedded simulator with the whole pipeline, each launched by run_scenarios'
-run_mission (mission.launch, its own ROS master and UDP ports, sim time), one after the other:
+run_mission (mission.launch, its own ROS master and UDP ports, sim time), one after the other, each case
+one mission of its own (its own folder):
 
 - the demo (SP2, short survey): lands, succeeds, touchdown >= the safety radius from everyone,
   the map and candidates measured (IoU, valid points), every module's timing recorded;
@@ -51,7 +52,7 @@ class Missions(unittest.TestCase):
         self.assertTrue(row["success"])
         self.assertGreaterEqual(row["min_distance_m"], SAFETY_RADIUS)
 
-    def test_1_demo(self):
+    def test_demo_lands_safely(self):
         row = self.fly("short_survey")
         self.assert_safe_landing(row)
         self.assertGreater(row["land_points"], 0)
@@ -59,7 +60,7 @@ class Missions(unittest.TestCase):
         for module in rs.MODULES:
             self.assertGreater(row[f"{module}_ms"], 0.0, module)
 
-    def test_2_intruder_during_descent(self):
+    def test_intruder_during_descent(self):
         row = self.fly("intruder_descent")
         self.assert_safe_landing(row)
         intrusion = row["intrusion"]
@@ -73,7 +74,7 @@ class Missions(unittest.TestCase):
             self.assertGreaterEqual(row["reaction_s"], 0.0, intrusion)
         self.assertLessEqual(row["reaction_s"], REACTION_LIMIT, intrusion)
 
-    def test_3_map_stops_during_descent(self):
+    def test_map_stops_during_descent(self):
         row = self.fly("fault_map_stops", max_duration=45.0)
         self.assertIsNone(row["reason"], row)
         self.assertTrue(row["success"])
@@ -92,8 +93,7 @@ class Missions(unittest.TestCase):
         lowest = min(z for z, _ in after)
         self.assertGreater(after[-1][0], lowest + 0.5)   # climbed back from the lowest point
 
-
-    def test_4_detector_killed_respawns(self):
+    def test_detector_killed_respawns(self):
         row = self.fly("fault_detector_killed")
         self.assert_safe_landing(row)
         fault = rs._read_json(Path(row["folder"]) / "monitor.json")["fault"]
@@ -108,7 +108,7 @@ class Missions(unittest.TestCase):
                      and s["reason"].startswith("map stale")]
             self.assertTrue(stale, monitor["commander_states"])
 
-    def test_5_link_cut_loiters_then_resumes(self):
+    def test_link_cut_loiters_then_resumes(self):
         row = self.fly("fault_link_cut")
         self.assert_safe_landing(row)
         monitor = rs._read_json(Path(row["folder"]) / "monitor.json")
@@ -118,13 +118,15 @@ class Missions(unittest.TestCase):
         # the commander carried on after the link came back: it descended after the cut
         after = [s["state"] for s in monitor["commander_states"] if s["t"] >= fault["time"]]
         self.assertIn("DESCEND", after, monitor["commander_states"])
-    def test_6_slow_camera_pauses_the_descent(self):
+
+    def test_slow_camera_pauses_the_descent(self):
         row = self.fly("fault_slow_camera")
         self.assert_safe_landing(row)
         # The commander logs every change of its state or reason (the monitor sees them per map only).
         logged = "".join(path.read_text(errors="replace") for path in (Path(row["folder"]) / "log").rglob("*.log"))
         self.assertIn("state DESCEND (descent paused: map", logged)
         self.assertIn("state DESCEND (descent resumed)", logged)
+
 
 if __name__ == "__main__":
     rostest.rosrun("safety_pipeline", "missions", Missions)
