@@ -35,7 +35,7 @@ from safety_pipeline.msg import Detections, People, PointCloudGeneratorDebug
 from safety_pipeline.sim.camera import StereoCamera
 from safety_pipeline.tools.detector_data import SceneMaker
 
-from rostest_helpers import wait_for
+from rostest_helpers import assert_nothing_within, wait_for
 
 ALTITUDE = 10.0
 FIELDS = ("x", "y", "z", "confidence")
@@ -337,7 +337,7 @@ class TestPointCloudGenerator(unittest.TestCase):
                        for topic, subscribers in master.getSystemState()[1])
         try:
             wait_for(lambda: subscribed() or node.poll() is not None, 120, f"/{name} to subscribe")
-            time.sleep(1.0)
+            assert_nothing_within(1.0, lambda: node.poll() is not None, "the node stopping")
             self.assertIsNone(node.poll(), "the node stopped")
         finally:
             node.send_signal(signal.SIGINT)
