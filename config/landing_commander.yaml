@@ -1,7 +1,7 @@
 # landing_commander parameters, each with its default (docs/nodes/landing_commander.md). Written by
 # scripts/param_tables from the declaration in the node's source: change it there.
 # Search
-safety_dist: 2.0              # m, safety radius around every occupied (and unknown) cell (in (0, 50] m)
+safety_radius: 2.0            # m, safety radius around every occupied (and unknown) cell (in (0, 50] m); older name safety_dist
 safety_mode: kernel           # kernel (the paper's square mean kernel) or clearance (Euclidean disc) (one of kernel, clearance)
 occupied_threshold: 50        # grid value from which a cell is occupied (in 1..100)
 unknown_is_free: false        # unknown cells count as free (unsafe); the border band is never a candidate
@@ -14,7 +14,7 @@ dynamic_stride: false         # Eq. 3-4 stride for very large maps
 stride_coef: 0.02             # a of Eq. 4, initial value (corrected from the measured times) (finite, > 0)
 target_proc_time: 20.0        # ms, T of Eq. 4 (finite, > 0)
 minimum_stride: 1             # cells, a whole number; a float (the authors' 2.0) is read as the int, with a warning (a whole number >= 1)
-selection_margin: 0.5         # m: a new target must be free within safety_dist + selection_margin; the active one stays valid, and its descent goes on, while it is free within safety_dist (see below) (in [0, 10] m)
+selection_margin: 0.5         # m: a new target must be free within safety_radius + selection_margin; the active one stays valid, and its descent goes on, while it is free within safety_radius (see below) (in [0, 10] m)
 max_candidates: 1000000       # candidates at most per map: beyond, the stride is raised (bounds the k-d tree) (>= 1)
 land_to_base: false           # rank by distance to home instead of the vehicle: the position of mavros/home_position/home (frame frame_id) once one has come, the local origin until then
 # Input bounds
@@ -35,7 +35,7 @@ request_interval: 1.0         # s between repeated set_mode requests (finite, > 
 engage_on_offboard: true      # the pilot's switch to OFFBOARD engages (the authors' behaviour): a change into OFFBOARD from another mode seen by the node; a vehicle already flying in OFFBOARD under another controller (a mission's take-off) is left alone
 auto_engage: false            # engage as soon as armed and airborne (landed state known and not ON_GROUND)
 max_target_distance: 100.0    # m, horizontal: a target farther from the vehicle is never selected nor flown to (finite, > 0)
-walking_speed: 1.5            # m/s of an unseen person: the touchdown is made on a map at most safety_dist / walking_speed old (1.33 s with the defaults); an older one pauses the last part of the descent (finite, > 0)
+walking_speed: 1.5            # m/s of an unseen person: the touchdown is made on a map at most safety_radius / walking_speed old (1.33 s with the defaults); an older one pauses the last part of the descent (finite, > 0)
 fcu_timeout: 1.5              # s without any FCU message (mavros/state, extended_state, local_position/pose) after which the FCU link counts as lost: command nothing (finite, > 0)
 setpoint_rate: 30.0           # Hz of the setpoint stream (in 20..200 Hz)
 frame_id: map                 # frame of the targets and setpoints (the MAVROS local ENU frame) (a non-empty frame name)

@@ -11,7 +11,7 @@ physics_rate: 20.0            # social-force steps and /clock ticks per sim seco
 real_time_factor: 1.0         # sim seconds per wall second (at most; lower when the machine cannot keep up) (in (0, 100])
 people_rate: 10.0             # ground-truth people and markers per sim second (in (0, physics_rate])
 default_pose: [0.0, 0.0, 10.0, 0.0]  # x, y, z, yaw of base_link in map until the first vehicle pose ([x, y, z, yaw] (4 finite numbers))
-map_frame: map                # the world frame (MAVROS's local ENU frame) (a frame name)
+frame_id: map                 # the world frame (MAVROS's local ENU frame) (a frame name); older name map_frame
 base_frame: base_link         # the vehicle frame (a frame name)
 camera_frame: stereo_cam      # the camera body frame (x forward, z up) (a frame name)
 optical_frame: stereo_cam_optical  # the left camera's optical frame (a frame name)

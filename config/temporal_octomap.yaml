@@ -6,12 +6,12 @@ sensor_model/miss: 0.4        # miss probability (in (0, 0.5))
 sensor_model/min: 0.12        # lower clamping probability; a value in [0.5, 1) is replaced by the default with a warning (see below) (in (0, 0.5))
 sensor_model/max: 0.97        # upper clamping probability (in (0.5, 1))
 occupancy_threshold: 0.5      # probability from which a voxel is occupied (between ~sensor_model/min and ~sensor_model/max); older name Occupancy_Thres
-max_range: 30.0               # m from the sensor; farther points and ground are ignored (> 0 m)
+sensor_model/max_range: 30.0  # m from the sensor; farther points and ground are ignored (> 0 m); older name max_range
 lifetime: 5.0                 # s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec) (> 0 s); older names decaytime/sec, decaytime/nsec
 # memory: 120.0               # s a node out of the camera's view is kept after its last observation; = lifetime makes the expiry ignore the view (the expiry of the paper) (0 (the whole flight) or >= ~lifetime s); default: 120, or lifetime if longer
 ground_z: 0.0                 # m, height of the ground plane of the footprint (finite)
-min_z: -1.0                   # m, lower end of the height band of occupied voxels that project as 100 (finite)
-max_z: 3.0                    # m, upper end of that band (finite and > ~min_z)
+occupancy_min_z: -1.0         # m, lower end of the height band of occupied voxels that project as 100 (finite); older name min_z
+occupancy_max_z: 3.0          # m, upper end of that band (finite and > ~occupancy_min_z); older name max_z
 publish_rate: 2.0             # Hz, timer that expires and publishes (expiry shows without clouds) (in (0, 1000] Hz)
 max_publish_rate: 10.0        # Hz, at most this often on insertion (in (0, 1000] Hz)
 transform_timeout: 0.5        # s a cloud waits for its transform to frame_id (in (0, 60] s)

@@ -36,7 +36,7 @@
   <arg name="output" default="screen"/>
   <node pkg="safety_pipeline" type="landing_commander" name="$(arg name)" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
-    <param name="safety_dist" value="$(arg safety_dist)" if="$(eval arg('safety_dist') != '')"/>
+    <param name="safety_radius" value="$(arg safety_dist)" if="$(eval arg('safety_dist') != '')"/>
     <param name="safety_mode" value="$(arg safety_mode)" if="$(eval arg('safety_mode') != '')"/>
     <param name="selection" value="$(arg selection)" if="$(eval arg('selection') != '')"/>
     <param name="selection_margin" value="$(arg selection_margin)" if="$(eval arg('selection_margin') != '')"/>

@@ -24,12 +24,12 @@
   <node pkg="safety_pipeline" type="temporal_octomap" name="$(arg name)" output="$(arg output)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="resolution" value="$(arg resolution)" if="$(eval arg('resolution') != '')"/>
-    <param name="max_range" value="$(arg max_range)" if="$(eval arg('max_range') != '')"/>
+    <param name="sensor_model/max_range" value="$(arg max_range)" if="$(eval arg('max_range') != '')"/>
     <param name="lifetime" value="$(arg lifetime)" if="$(eval arg('lifetime') != '')"/>
     <param name="memory" value="$(arg memory)" if="$(eval arg('memory') != '')"/>
     <param name="ground_z" value="$(arg ground_z)" if="$(eval arg('ground_z') != '')"/>
-    <param name="min_z" value="$(arg min_z)" if="$(eval arg('min_z') != '')"/>
-    <param name="max_z" value="$(arg max_z)" if="$(eval arg('max_z') != '')"/>
+    <param name="occupancy_min_z" value="$(arg min_z)" if="$(eval arg('min_z') != '')"/>
+    <param name="occupancy_max_z" value="$(arg max_z)" if="$(eval arg('max_z') != '')"/>
     <param name="publish_rate" value="$(arg publish_rate)" if="$(eval arg('publish_rate') != '')"/>
     <param name="max_publish_rate" value="$(arg max_publish_rate)" if="$(eval arg('max_publish_rate') != '')"/>
     <param name="frame_id" value="$(arg frame_id)" if="$(eval arg('frame_id') != '')"/>

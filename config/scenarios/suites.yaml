@@ -39,7 +39,7 @@ scenarios:
   # on what the map still holds (cells it stops seeing expire to unknown) and lands once clouds return.
   fault_detector_killed: {file: sp2_short.yaml, max_duration: 120, args: {fault: kill_detector}}
   # Perception slower than the descent: clouds at 0.6 Hz; the commander pauses the last part of the
-  # descent on every map older than safety_dist / walking_speed, resumes on the next, and lands.
+  # descent on every map older than safety_radius / walking_speed, resumes on the next, and lands.
   fault_slow_camera: {file: slow_camera.yaml, max_duration: 180}
 suites:
   demo: [short_survey]

@@ -57,13 +57,14 @@ struct TemporalOctomapConfig {
   double clamp_min = 0.12;           // sensor_model/min
   double clamp_max = 0.97;           // sensor_model/max
   double occupancy_threshold = 0.5;  // occupancy_threshold
-  double max_range = 30.0;           // max_range: points and ground farther from the sensor are ignored (m)
+  double max_range = 30.0;           // sensor_model/max_range: points and ground farther from the sensor are
+                                     //   ignored (m)
   double lifetime = 5.0;             // lifetime: a node in the camera's view not re-observed within it is removed (s)
   double memory = 5.0;               // memory: a node out of view is kept this long after its last observation
                                      //   (s, >= lifetime; 0: the whole flight; = lifetime: expiry ignores the view)
   double ground_z = 0.0;             // ground_z: height of the ground plane (m)
-  double min_z = -1.0;               // min_z, max_z: occupied voxels in this height band project
-  double max_z = 3.0;                //   to the grid as 100 (m)
+  double min_z = -1.0;               // occupancy_min_z, occupancy_max_z: occupied voxels in this height band
+  double max_z = 3.0;                //   project to the grid as 100 (m)
 };
 
 // Throws std::invalid_argument "parameter ~NAME = VALUE is out of range: must be EXPECTATION"

@@ -41,13 +41,14 @@ void validate(const TemporalOctomapConfig& c) {
   checkParameter(c.clamp_max > 0.5 && c.clamp_max < 1, "sensor_model/max", c.clamp_max, "in (0.5, 1)");
   checkParameter(c.occupancy_threshold > c.clamp_min && c.occupancy_threshold < c.clamp_max, "occupancy_threshold",
                  c.occupancy_threshold, "between ~sensor_model/min and ~sensor_model/max");
-  checkParameter(c.max_range > 0 && std::isfinite(c.max_range), "max_range", c.max_range, "> 0 m");
+  checkParameter(c.max_range > 0 && std::isfinite(c.max_range), "sensor_model/max_range", c.max_range, "> 0 m");
   checkParameter(c.lifetime > 0 && std::isfinite(c.lifetime), "lifetime", c.lifetime, "> 0 s");
   checkParameter(c.memory == 0 || (c.memory >= c.lifetime && std::isfinite(c.memory)), "memory", c.memory,
                  "0 (the whole flight) or >= ~lifetime s");
   checkParameter(std::isfinite(c.ground_z), "ground_z", c.ground_z, "finite");
-  checkParameter(std::isfinite(c.min_z), "min_z", c.min_z, "finite");
-  checkParameter(std::isfinite(c.max_z) && c.max_z > c.min_z, "max_z", c.max_z, "finite and > ~min_z");
+  checkParameter(std::isfinite(c.min_z), "occupancy_min_z", c.min_z, "finite");
+  checkParameter(std::isfinite(c.max_z) && c.max_z > c.min_z, "occupancy_max_z", c.max_z,
+                 "finite and > ~occupancy_min_z");
 }
 
 std::string stampProblem(double stamp, double now, double max_lead, double max_age) {

@@ -72,8 +72,8 @@ const std::vector<ParamSpec>& parameterTable() {
       {"sensor_model/max", "double", d.clamp_max, "", "upper clamping probability", "in (0.5, 1)", {}, ""},
       {"occupancy_threshold", "double", d.occupancy_threshold, "", "probability from which a voxel is occupied",
        "between ~sensor_model/min and ~sensor_model/max", {"Occupancy_Thres"}, ""},
-      {"max_range", "double", d.max_range, "", "m from the sensor; farther points and ground are ignored", "> 0 m",
-       {}, ""},
+      {"sensor_model/max_range", "double", d.max_range, "", "m from the sensor; farther points and ground are ignored",
+       "> 0 m", {"max_range"}, ""},
       {"lifetime", "double", d.lifetime, "",
        "s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is "
        "unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec)",
@@ -83,9 +83,10 @@ const std::vector<ParamSpec>& parameterTable() {
        "the view (the expiry of the paper)",
        "0 (the whole flight) or >= ~lifetime s", {}, "120, or `lifetime` if longer"},
       {"ground_z", "double", d.ground_z, "", "m, height of the ground plane of the footprint", "finite", {}, ""},
-      {"min_z", "double", d.min_z, "", "m, lower end of the height band of occupied voxels that project as 100",
-       "finite", {}, ""},
-      {"max_z", "double", d.max_z, "", "m, upper end of that band", "finite and > ~min_z", {}, ""},
+      {"occupancy_min_z", "double", d.min_z, "",
+       "m, lower end of the height band of occupied voxels that project as 100", "finite", {"min_z"}, ""},
+      {"occupancy_max_z", "double", d.max_z, "", "m, upper end of that band", "finite and > ~occupancy_min_z",
+       {"max_z"}, ""},
       {"publish_rate", "double", 2.0, "", "Hz, timer that expires and publishes (expiry shows without clouds)",
        "in (0, 1000] Hz", {}, ""},
       {"max_publish_rate", "double", 10.0, "", "Hz, at most this often on insertion", "in (0, 1000] Hz", {}, ""},
@@ -266,12 +267,12 @@ class TemporalOctomapNode {
     }
     c.clamp_max = params_.number("sensor_model/max");
     c.occupancy_threshold = params_.number("occupancy_threshold");
-    c.max_range = params_.number("max_range");
+    c.max_range = params_.number("sensor_model/max_range");
     c.lifetime = readLifetime();
     c.memory = params_.number("memory", std::max(spec("memory").number, c.lifetime));
     c.ground_z = params_.number("ground_z");
-    c.min_z = params_.number("min_z");
-    c.max_z = params_.number("max_z");
+    c.min_z = params_.number("occupancy_min_z");
+    c.max_z = params_.number("occupancy_max_z");
     validate(c);
     if (c.lifetime > kLongLifetime) {
       ROS_WARN("parameter ~lifetime = %g s is unsafe: ground seen free stays free for %g s although people may "

@@ -456,12 +456,12 @@ TEST(TemporalOctomapConfig, OutOfRangeValuesNameTheParameter) {
       {[](TemporalOctomapConfig& c) { c.clamp_min = 0; }, "~sensor_model/min"},
       {[](TemporalOctomapConfig& c) { c.clamp_max = 1; }, "~sensor_model/max"},
       {[](TemporalOctomapConfig& c) { c.occupancy_threshold = 0.99; }, "~occupancy_threshold"},
-      {[](TemporalOctomapConfig& c) { c.max_range = -1; }, "~max_range"},
+      {[](TemporalOctomapConfig& c) { c.max_range = -1; }, "~sensor_model/max_range"},
       {[](TemporalOctomapConfig& c) { c.lifetime = std::nan(""); }, "~lifetime"},
       {[](TemporalOctomapConfig& c) { c.memory = 3.0; }, "~memory"},
       {[](TemporalOctomapConfig& c) { c.memory = INFINITY; }, "~memory"},
       {[](TemporalOctomapConfig& c) { c.ground_z = INFINITY; }, "~ground_z"},
-      {[](TemporalOctomapConfig& c) { c.max_z = c.min_z; }, "~max_z"},
+      {[](TemporalOctomapConfig& c) { c.max_z = c.min_z; }, "~occupancy_max_z"},
   };
   for (const Case& broken : cases) {
     TemporalOctomapConfig config = testConfig();

@@ -49,7 +49,7 @@ def test_safety_pipeline_launch_defaults_are_the_safe_method_on_the_wall_clock()
 def test_safety_pipeline_launch_names_its_tunables_by_node():
     dumped = params("safety_pipeline.launch", "detector_max_range:=25", "octomap_max_range:=12")
     assert dumped["/point_cloud_generator/max_range"] == 25
-    assert dumped["/temporal_octomap/max_range"] == 12
+    assert dumped["/temporal_octomap/sensor_model/max_range"] == 12
 
 
 def test_bridge_launch_takes_the_fcu_url():
@@ -67,7 +67,7 @@ def test_sim_launch_passes_the_vehicle_args_through():
 
 def test_rviz_launch_adds_rviz_and_takes_the_pipeline_args():
     assert nodes("safety_pipeline_rviz.launch", "method:=paper") == PIPELINE - {"/people_tracker"} | {"/rviz"}
-    assert params("safety_pipeline_rviz.launch", "safety_dist:=3")["/landing_commander/safety_dist"] == 3
+    assert params("safety_pipeline_rviz.launch", "safety_dist:=3")["/landing_commander/safety_radius"] == 3
 
 
 @pytest.mark.parametrize("launch, args", [

@@ -67,3 +67,18 @@ def test_read_params_defaults_replace_the_declared_ones_but_a_set_value_wins(ser
     assert read_params(DECLARATIONS[:1], defaults={"rate": 30.0}).rate == 30.0
     server["rate"] = 40.0
     assert read_params(DECLARATIONS[:1], defaults={"rate": 30.0}).rate == 40.0
+
+
+@pytest.mark.parametrize("node, name, older", [
+    ("landing_commander", "safety_radius", "safety_dist"),
+    ("mission_driver", "arrival_tolerance", "tolerance"),
+    ("mission_driver", "setpoint_rate", "rate"),
+    ("sim_world", "frame_id", "map_frame"),
+    ("temporal_octomap", "sensor_model/max_range", "max_range"),
+    ("temporal_octomap", "occupancy_min_z", "min_z"),
+    ("temporal_octomap", "occupancy_max_z", "max_z"),
+])
+def test_a_parameter_named_as_in_the_other_nodes_still_reads_its_older_name(node, name, older):
+    rows = {row["name"]: row for row in param_tables.rows_of(node)}
+    assert rows[name]["aliases"] == [older]
+    assert older not in rows

@@ -52,8 +52,9 @@ NONNEG = dict(valid=finite(lambda v: v >= 0), expectation="finite, >= 0")
 FRAME = dict(valid=lambda v: len(v) > 0, expectation="a non-empty frame name")
 SEARCH, BOUNDS, MACHINE, PREDICTION = "Search", "Input bounds", "State machine and frames", "Predicted occupancy"
 PARAMS = (
-    Param("safety_dist", 2.0, float, "m, safety radius around every occupied (and unknown) cell",
-          finite(lambda v: 0 < v <= 50), "in (0, 50] m", group=SEARCH),
+    Param("safety_radius", 2.0, float, "m, safety radius around every occupied (and unknown) cell",
+          finite(lambda v: 0 < v <= 50), "in (0, 50] m", aliases=(Alias("safety_dist", note="the authors' name"),),
+          group=SEARCH),
     Param("safety_mode", "kernel", str, "`kernel` (the paper's square mean kernel) or `clearance` (Euclidean disc)",
           lambda v: v in landing.SAFETY_MODES, "one of " + ", ".join(landing.SAFETY_MODES), group=SEARCH),
     Param("occupied_threshold", 50, int, "grid value from which a cell is occupied", lambda v: 1 <= v <= 100,
@@ -74,8 +75,8 @@ PARAMS = (
     Param("target_proc_time", 20.0, float, "ms, T of Eq. 4", group=SEARCH, **POSITIVE),
     Param("minimum_stride", 1, float, "cells, a whole number; a float (the authors' 2.0) is read as the int, "
           "with a warning", finite(lambda v: v >= 1 and v.is_integer()), "a whole number >= 1", group=SEARCH),
-    Param("selection_margin", 0.5, float, "m: a new target must be free within `safety_dist + selection_margin`; "
-          "the active one stays valid, and its descent goes on, while it is free within `safety_dist` (see below)",
+    Param("selection_margin", 0.5, float, "m: a new target must be free within `safety_radius + selection_margin`; "
+          "the active one stays valid, and its descent goes on, while it is free within `safety_radius` (see below)",
           finite(lambda v: 0 <= v <= 10), "in [0, 10] m", group=SEARCH),
     Param("max_candidates", 1_000_000, int, "candidates at most per map: beyond, the stride is raised (bounds the "
           "k-d tree)", lambda v: v >= 1, ">= 1", group=SEARCH),
@@ -110,7 +111,7 @@ PARAMS = (
     Param("max_target_distance", 100.0, float, "m, horizontal: a target farther from the vehicle is never selected "
           "nor flown to", group=MACHINE, **POSITIVE),
     Param("walking_speed", 1.5, float, "m/s of an unseen person: the touchdown is made on a map at most "
-          "`safety_dist / walking_speed` old (1.33 s with the defaults); an older one pauses the last part of the "
+          "`safety_radius / walking_speed` old (1.33 s with the defaults); an older one pauses the last part of the "
           "descent", group=MACHINE, **POSITIVE),
     Param("max_stamp_lead", 0.5, float, "s a `header.stamp` or `map_load_time` (maps, tracks) may lie ahead of now "
           "(clock skew between machines)", group=BOUNDS, **NONNEG),
@@ -159,7 +160,7 @@ class LandingCommander:
         ignore_params(AUTHORS_NO_EFFECT)
         p = read_params(PARAMS)
         self.search_config = landing.SearchConfig(
-            safety_dist=p.safety_dist, safety_mode=p.safety_mode, occupied_threshold=p.occupied_threshold,
+            safety_dist=p.safety_radius, safety_mode=p.safety_mode, occupied_threshold=p.occupied_threshold,
             unknown_is_free=p.unknown_is_free, selection=p.selection, max_targets=p.max_targets,
             score_clearance_weight=p.score_clearance_weight, score_clearance_goal=p.score_clearance_goal,
             score_pool=p.score_pool, dynamic_stride=p.dynamic_stride, stride_coef=p.stride_coef,
@@ -176,7 +177,7 @@ class LandingCommander:
             touchdown_margin=p.touchdown_margin, offboard_warmup=p.offboard_warmup,
             request_interval=p.request_interval, engage_on_offboard=p.engage_on_offboard,
             auto_engage=p.auto_engage, max_target_distance=p.max_target_distance,
-            max_descent_map_age=descent_map_age(p.safety_dist, p.walking_speed))
+            max_descent_map_age=descent_map_age(p.safety_radius, p.walking_speed))
         self.max_stamp_lead = p.max_stamp_lead
         self.max_stamp_age = p.max_stamp_age
         self.land_to_base = p.land_to_base

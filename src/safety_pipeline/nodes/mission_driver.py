@@ -1,7 +1,7 @@
 """mission_driver: flies a scenario's mission through /mavros only (take-off, survey, engage).
 
 The plan (``safety_pipeline.sim.mission``) is ROS-free; this node feeds it the MAVROS state,
-streams its setpoints at ``~rate`` and makes its requests (set_mode, arming, the landing
+streams its setpoints at ``~setpoint_rate`` and makes its requests (set_mode, arming, the landing
 commander's engage) on a worker thread, so that a slow service never stalls the stream.
 """
 import queue
@@ -14,7 +14,7 @@ from mavros_msgs.srv import CommandBool, SetMode
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from safety_pipeline.nodes.params import Param, ParameterError, read_params
+from safety_pipeline.nodes.params import Alias, Param, ParameterError, read_params
 from safety_pipeline.sim.mission import MissionError, MissionPlan, Vehicle, parse_mission
 from safety_pipeline.sim.scenario import load_scenario
 from safety_pipeline.sim.spec import ScenarioError
@@ -26,13 +26,14 @@ PARAMS = (
     Param("mission", {"home": [0.0, 0.0], "takeoff_altitude": 10.0, "survey_speed": 2.0, "survey_duration": 30.0,
                       "engage_time": 30.0, "engage": "service"}, dict,
           "the mission flown when there is no `scenario`, with the keys of a scenario's `mission:` section"),
-    Param("rate", 20.0, float, "Hz of the setpoint stream", lambda v: 5.0 <= v <= 100.0, "in 5..100 Hz"),
+    Param("setpoint_rate", 20.0, float, "Hz of the setpoint stream", lambda v: 5.0 <= v <= 100.0, "in 5..100 Hz",
+          aliases=(Alias("rate"),)),
     Param("frame_id", "map", str, "setpoint frame", bool,
           "a non-empty frame name"),
     Param("offboard_warmup", 1.5, float, "s of stream before OFFBOARD is requested", lambda v: 1.0 <= v <= 10.0,
           "in 1..10 s"),
-    Param("tolerance", 0.5, float, "m, arrival at take-off height and at the survey start", lambda v: 0.05 <= v <= 5.0,
-          "in 0.05..5 m"),
+    Param("arrival_tolerance", 0.5, float, "m, arrival at take-off height and at the survey start",
+          lambda v: 0.05 <= v <= 5.0, "in 0.05..5 m", aliases=(Alias("tolerance"),)),
     Param("request_interval", 1.0, float, "s between repeated requests", lambda v: 0.1 <= v <= 10.0, "in 0.1..10 s"),
 )
 
@@ -48,9 +49,9 @@ class MissionDriver:
                 mission = parse_mission(p.mission, "parameter ~mission")
         except (ScenarioError, MissionError) as error:
             raise ParameterError(str(error)) from error
-        rate = p.rate
+        rate = p.setpoint_rate
         self.frame_id = p.frame_id
-        self.plan = MissionPlan(mission, warmup=p.offboard_warmup, tolerance=p.tolerance,
+        self.plan = MissionPlan(mission, warmup=p.offboard_warmup, tolerance=p.arrival_tolerance,
                                 retry=p.request_interval, log=rospy.loginfo)
         self.lock = threading.Lock()
         self.state = State()

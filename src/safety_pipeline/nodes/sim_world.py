@@ -30,7 +30,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import transform
 from safety_pipeline.msg import People, Person
-from safety_pipeline.nodes.params import Depends, Param, ParameterError, read_params
+from safety_pipeline.nodes.params import Alias, Depends, Param, ParameterError, read_params
 from safety_pipeline.sim.camera import BASE_TO_CAMERA, CAMERA_TO_OPTICAL, StereoCamera, vehicle_pose
 from safety_pipeline.sim.scenario import ScenarioError, load_scenario
 from safety_pipeline.sim.world import World
@@ -72,7 +72,8 @@ PARAMS = (
           Depends(lambda v, p: 0.0 < v <= p.physics_rate), "in (0, physics_rate]"),
     Param("default_pose", [0.0, 0.0, 10.0, 0.0], list, "x, y, z, yaw of `base_link` in `map` until the first "
           "vehicle pose", _numbers(4), "[x, y, z, yaw] (4 finite numbers)"),
-    Param("map_frame", "map", str, "the world frame (MAVROS's local ENU frame)", **_FRAME),
+    Param("frame_id", "map", str, "the world frame (MAVROS's local ENU frame)", aliases=(Alias("map_frame"),),
+          **_FRAME),
     Param("base_frame", "base_link", str, "the vehicle frame", **_FRAME),
     Param("camera_frame", "stereo_cam", str, "the camera body frame (x forward, z up)", **_FRAME),
     Param("optical_frame", "stereo_cam_optical", str, "the left camera's optical frame", **_FRAME),
@@ -108,7 +109,7 @@ class SimWorld:
         self.real_time_factor = p.real_time_factor
         people_rate = p.people_rate
         x, y, z, yaw = p.default_pose
-        self.frames = {key: getattr(p, f"{key}_frame") for key in ("map", "base", "camera", "optical")}
+        self.frames = {"map": p.frame_id, "base": p.base_frame, "camera": p.camera_frame, "optical": p.optical_frame}
         self.sim_clock = p.clock == "sim"
         if not self.sim_clock and rospy.get_param("/use_sim_time", False):
             raise ParameterError("parameter ~clock = 'wall' needs /use_sim_time false (nothing publishes /clock)")
