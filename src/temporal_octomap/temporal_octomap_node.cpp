@@ -56,7 +56,7 @@ struct ParamSpec {
   std::string text;                  // the default of a string
   std::string doc;                   // one line
   std::string range;                 // the text of its range check
-  std::vector<std::string> aliases;  // older names (the authors'), read when the name is not set
+  std::vector<std::string> aliases;  // older names (the authors'); one that is set wins over the name
   std::string default_note;          // set: the default follows another parameter (the config leaves it out)
 };
 
@@ -155,13 +155,14 @@ class Params {
  public:
   explicit Params(const ros::NodeHandle& pnh) : pnh_(pnh) {}
 
-  // ~name as a double (its default, or `fallback`), or, when only its one older name is set, that
+  // ~name as a double (its default, or `fallback`), or, when its one older name is set, that
   // one's value with a deprecation warning. (lifetime's two older names add up: see readLifetime.)
   double number(const std::string& name) { return number(name, spec(name).number); }
   double number(const std::string& name, double fallback) {
     const double value = get(name, fallback, "double");
     const std::vector<std::string>& aliases = spec(name).aliases;
-    if (aliases.size() != 1 || !has(aliases[0]) || pnh_.hasParam(name)) return value;
+    // An older name set wins over the current one, which the config YAML always sets.
+    if (aliases.size() != 1 || !has(aliases[0])) return value;
     const double older = get(aliases[0], fallback, "double");
     ROS_WARN("parameter ~%s is deprecated: read as ~%s = %g; set ~%s instead", aliases[0].c_str(), name.c_str(),
              older, name.c_str());
@@ -310,7 +311,7 @@ class TemporalOctomapNode {
   double readLifetime() {
     const double lifetime = params_.number("lifetime");
     const bool sec = params_.has("decaytime/sec"), nsec = params_.has("decaytime/nsec");
-    if (params_.has("lifetime") || !(sec || nsec)) return lifetime;
+    if (!(sec || nsec)) return lifetime;   // the older names, when set, win over the config's ~lifetime
     const double older = params_.older("decaytime/sec") + 1e-9 * params_.older("decaytime/nsec");
     ROS_WARN("parameters ~decaytime/sec and ~decaytime/nsec are deprecated: read as ~lifetime = %g s; set ~lifetime "
              "instead", older);

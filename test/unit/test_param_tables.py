@@ -49,6 +49,11 @@ def test_read_params_converts_ints_to_floats_and_reads_aliases(server):
     assert values.rate == 20.0 and isinstance(values.rate, float) and values.frame == "odom"
 
 
+def test_an_older_name_set_over_the_config_wins_over_the_current_one(server):
+    server.update(frame="map", old_frame="odom")   # the config YAML sets every current name
+    assert read_params(DECLARATIONS[2:]).frame == "odom"
+
+
 @pytest.mark.parametrize("setting, message", [
     ({"rate": "fast"}, "parameter ~rate must be of type float, got 'fast' (str)"),
     ({"rate": True}, "parameter ~rate must be of type float, got True (bool)"),

@@ -50,8 +50,8 @@ class Param:
 
     ``kind`` is bool, int, float, str, list, dict (or object: any); ``valid(value)`` must hold (a
     ``Depends`` for a range given by earlier parameters), ``expectation`` is its human text ("> 0",
-    "one of a, b"), used in the error and the table. ``aliases`` are older names (``Alias``),
-    read when ``~name`` is not set. ``group`` names the documentation table the parameter is
+    "one of a, b"), used in the error and the table. ``aliases`` are older names (``Alias``);
+    one that is set wins over ``~name``. ``group`` names the documentation table the parameter is
     listed in. ``in_config`` false: the default depends on something else (``default_note``
     says what), so the config YAML shows the parameter commented out.
     """
@@ -79,13 +79,14 @@ def get_param(name, default, kind, valid=None, expectation="", aliases=()):
     """Read ``~name`` as ``kind`` (bool, int, float, str, list); ``valid(value)`` must hold.
 
     ``expectation`` is the human text of ``valid`` ("> 0", "one of a, b") used in the error.
-    ``aliases`` are older names (``Alias``), read when ``~name`` is not set.
+    ``aliases`` are older names (``Alias``): one that is set wins over ``~name``, which the node's
+    config YAML always sets (an older name is only ever set on purpose, over the config).
     """
     _read.add(name)
     value, source = rospy.get_param("~" + name, default), name
     for alias in aliases:
         _read.add(alias.name)
-        if _has(alias.name) and not _has(name):
+        if _has(alias.name):
             raw = rospy.get_param("~" + alias.name)
             value, source = alias.convert(raw), alias.name
             rospy.logwarn("parameter ~%s is deprecated: read as ~%s = %r; set ~%s instead%s", alias.name, name,
