@@ -212,8 +212,8 @@ std::string TemporalOctomap::bandProblem(const std::vector<point3d>& points,
   std::ostringstream message;
   message.precision(3);
   message << "all " << count << " of its points land at z = " << lowest << " to " << highest
-          << " m in the map, more than " << kBandSlack << " m outside [~min_z, ~max_z] = [" << config_.min_z << ", "
-          << config_.max_z << "] m";
+          << " m in the map, more than " << kBandSlack << " m outside [~occupancy_min_z, ~occupancy_max_z] = ["
+          << config_.min_z << ", " << config_.max_z << "] m";
   return message.str();
 }
 

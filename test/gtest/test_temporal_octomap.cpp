@@ -432,7 +432,7 @@ TEST(TemporalOctomap, CloudsLandingFarOutsideTheHeightBandAreNamed) {
   // Optical points in a body-convention frame: the depth points forward, the points stay ~10 m up.
   const std::string problem = octomap.bandProblem(people, bodyConventionCamera());
   EXPECT_NE(problem.find("all 2 of its points land at z = "), std::string::npos) << problem;
-  EXPECT_NE(problem.find("more than 3 m outside [~min_z, ~max_z] = [-1, 3] m"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("more than 3 m outside [~occupancy_min_z, ~occupancy_max_z] = [-1, 3] m"), std::string::npos) << problem;
   // One point near the band is enough to insert; NaN and out-of-range points do not count.
   std::vector<point3d> mixed = people;
   mixed.push_back(point3d(0, 0, 1.5));  // lands at z = 10 m

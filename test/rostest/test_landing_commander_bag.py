@@ -59,7 +59,11 @@ class TestLandingCommanderBag(unittest.TestCase):
             played = cls.maps.all()
             if played and time.monotonic() - played[-1][0] > 3.0 and len(played) >= duration * 0.8:
                 break
-        time.sleep(1.0)
+        # the last map answered (the cases assert on every one)
+        last = cls.maps.all()[-1][1].header.stamp if cls.maps.all() else None
+        answered_by = time.monotonic() + 5.0
+        while time.monotonic() < answered_by and not any(m.header.stamp == last for _, m in cls.outputs.all()):
+            time.sleep(0.05)
 
     def test_every_map_is_answered_with_the_authors_inflation(self):
         maps, outputs = self.maps.all(), self.outputs.all()

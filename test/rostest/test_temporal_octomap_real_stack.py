@@ -141,7 +141,7 @@ class TestTemporalOctomapRealStack(unittest.TestCase):
         assert_nothing_within(0.5, lambda: len(self.errors("camera convention")) > 1, "a second convention error")
         self.assertEqual(len(self.errors("camera convention")), 1)
         for part in ("dropped cloud in frame 'authors_cam': all 1 of its points land at z = ",
-                     "outside [~min_z, ~max_z] = [-1, 3] m", "REP 103", "body convention", "camera_convention (optical",
+                     "outside [~occupancy_min_z, ~occupancy_max_z] = [-1, 3] m", "REP 103", "body convention", "camera_convention (optical",
                      "nothing of this cloud"):
             self.assertIn(part, log.msg)
         self.assertEqual(self.debug.messages, [], "a cloud in the wrong convention was inserted")
