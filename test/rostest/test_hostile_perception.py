@@ -44,10 +44,11 @@ class TestHostilePerception(unittest.TestCase):
             transform("base_link", "stereo_cam", (0.0, 0.0, 0.0), BASE_TO_CAMERA, now),
             transform("stereo_cam", "stereo_cam_optical", (0.0, 0.0, 0.0), CAMERA_TO_OPTICAL, now)])
         deadline = time.monotonic() + 20.0
-        while cls.cloud_pub.get_num_connections() < 2 or cls.info_pub.get_num_connections() < 1:
-            assert time.monotonic() < deadline, "the nodes did not subscribe"
+        outputs = (cls.maps, cls.debug, cls.tracks)
+        while (cls.cloud_pub.get_num_connections() < 2 or cls.info_pub.get_num_connections() < 1
+               or any(o.subscriber.get_num_connections() == 0 for o in outputs)):
+            assert time.monotonic() < deadline, "the nodes did not connect"
             time.sleep(0.05)
-        time.sleep(0.5)
 
     def cloud(self, map_points, stamp=None):
         points = to_optical(map_points).reshape(-1, 3)

@@ -126,10 +126,11 @@ class OctomapDriver:
         cls.stop_tf = threading.Event()
         threading.Thread(target=cls._publish_vehicle, daemon=True).start()
         deadline = time.monotonic() + 15.0
-        while cls.cloud_pub.get_num_connections() == 0 or cls.info_pub.get_num_connections() == 0:
-            assert time.monotonic() < deadline, "temporal_octomap did not subscribe"
+        outputs = (cls.maps, cls.markers, cls.debug)
+        while (cls.cloud_pub.get_num_connections() == 0 or cls.info_pub.get_num_connections() == 0
+               or any(o.subscriber.get_num_connections() == 0 for o in outputs)):
+            assert time.monotonic() < deadline, "temporal_octomap did not connect"
             time.sleep(0.05)
-        time.sleep(0.5)
 
     @classmethod
     def tearDownClass(cls):
