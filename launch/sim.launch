@@ -25,6 +25,7 @@
   <arg name="selection_margin" default="" doc="m beyond safety_dist new targets must be free; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
+  <arg name="detector_threads" default="" doc="the detector's CPU threads; empty: the config's value"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="" doc="an rviz config file (empty: rviz's default view)"/>
   <arg name="gcs_port" default="14540"/>
@@ -70,6 +71,7 @@
     <arg name="selection_margin" value="$(arg selection_margin)"/>
     <arg name="octomap_lifetime" value="$(arg octomap_lifetime)"/>
     <arg name="octomap_memory" value="$(arg octomap_memory)"/>
+    <arg name="detector_threads" value="$(arg detector_threads)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

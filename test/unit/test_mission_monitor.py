@@ -217,7 +217,7 @@ def test_rows_success_failure_and_reasons():
     land = rs.Run(rs.Scenario("s", rs.SUITES), 0)
     row = rs.make_row(land, *_summaries(), None, 0, 10.0, "/tmp")
     assert row["success"] and row["reason"] is None and row["duration_s"] == 55.0
-    assert row["landing_commander_ms"] == 1.0
+    assert row["landing_commander_ms"] == 1.0 and row["point_cloud_generator_p95_ms"] == 2.0
     row = rs.make_row(land, *_summaries(success=False, distance=1.5), None, 0, 10.0, "/tmp")
     assert not row["success"] and "1.50 m from a person" in row["reason"]
     row = rs.make_row(land, None, None, None, 1, 3.0, "/tmp")     # a crash: still a row
@@ -243,12 +243,16 @@ def test_summary_and_table():
     rows.append(rs.make_row(run, None, None, None, 1, 1.0, "/"))
     summary = rs.summarise(rows)
     assert set(summary) == {"runs", "not_exercised", "success_rate", "min_distance_m_min", "iou_mean", "iou_observed_mean",
-                            "valid_percentage_mean", "reaction_s_median"}
+                            "valid_percentage_mean", "reaction_s_median", "detector_ms_median", "detector_ms_max",
+                            "detector_p95_ms_median"}
+    assert summary["detector_ms_median"] == 1.0 and summary["detector_p95_ms_median"] == 2.0
     assert summary["runs"] == 3 and summary["success_rate"] == pytest.approx(2 / 3)
     assert summary["iou_mean"] == pytest.approx(0.7) and summary["iou_observed_mean"] == pytest.approx(0.8)
     assert summary["min_distance_m_min"] == 2.5 and summary["reaction_s_median"] is None
     text = rs.table(rows, summary)
-    assert len(text.splitlines()) == 2 + 3 + 2 and "success 66.7 %" in text
+    assert len(text.splitlines()) == 2 + 3 + 3 and "success 66.7 %" in text
+    assert "detector per mission (ms per stereo pair): median 1.0 (largest 1.0), p95 2.0" in text
+    assert rs.check_targets(summary)["detector_ms_max"]["met"] is True
     targets = rs.check_targets(summary)
     assert targets["success_rate"]["met"] is False and targets["success_rate"]["missed_by"] == pytest.approx(0.98 - 2 / 3)
     assert targets["min_distance_m_min"]["met"] is True and targets["min_distance_m_min"]["missed_by"] is None

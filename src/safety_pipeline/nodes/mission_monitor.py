@@ -144,6 +144,9 @@ class MissionMonitor:
 
     def on_debug(self, msg, module):
         self.timings.add(module, msg.total_ms)
+        if module == "point_cloud_generator":  # where a pair's time goes: the network, and the pair's age
+            self.timings.add("detector_network", msg.detect_ms)
+            self.timings.add("detector_pair_age", 1000 * (rospy.get_time() - msg.header.stamp.to_sec()))
         # The respawned detector's first message: one the killed process still had on its way (stamped
         # before the kill, or just after) is not it; a new process needs seconds to start.
         if module == "point_cloud_generator" and self.fault == "kill_detector" and self.fault_time is not None \

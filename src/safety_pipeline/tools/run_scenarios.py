@@ -262,7 +262,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
            "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder),
            "people": None, "people_seen": None, "not_exercised": False}
     for module in MODULES:
-        row[f"{module}_ms"] = None
+        row[f"{module}_ms"] = row[f"{module}_p95_ms"] = None
     if monitor is None:
         row["reason"] = reason or f"launch ended (status {returncode}) before the mission monitor wrote its summary"
         return row
@@ -270,7 +270,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
     row["duration_s"] = monitor["end_time"]
     row["people"], row["people_seen"] = monitor.get("people"), monitor.get("people_seen")
     for module, figures in monitor["timings"].items():
-        row[f"{module}_ms"] = figures["median_ms"]
+        row[f"{module}_ms"], row[f"{module}_p95_ms"] = figures["median_ms"], figures["p95_ms"]
     if monitor.get("intrusion"):
         row["reaction_s"] = monitor["intrusion"]["reaction_s"]
         row["intrusion"] = monitor["intrusion"]
@@ -312,6 +312,7 @@ def summarise(rows):
     mins, ious, valid, reactions = values("min_distance_m"), values("iou_final"), values("valid_percentage"), \
         values("reaction_s")
     observed = values("iou_observed_final")
+    detector, detector_p95 = values("point_cloud_generator_ms"), values("point_cloud_generator_p95_ms")
     exercised = [r for r in rows if not r.get("not_exercised")]
     return {"runs": len(rows), "not_exercised": len(rows) - len(exercised),
             "success_rate": sum(bool(r["success"]) for r in exercised) / len(exercised) if exercised else None,
@@ -319,12 +320,18 @@ def summarise(rows):
             "iou_mean": statistics.fmean(ious) if ious else None,
             "iou_observed_mean": statistics.fmean(observed) if observed else None,
             "valid_percentage_mean": statistics.fmean(valid) if valid else None,
-            "reaction_s_median": statistics.median(reactions) if reactions else None}
+            "reaction_s_median": statistics.median(reactions) if reactions else None,
+            # the detector's per-mission median and p95 (ms per stereo pair), over the missions
+            "detector_ms_median": statistics.median(detector) if detector else None,
+            "detector_ms_max": max(detector) if detector else None,
+            "detector_p95_ms_median": statistics.median(detector_p95) if detector_p95 else None}
 
 
-# The package's end-to-end targets for `--suite all --seeds 5` (at least 50 missions).
+# The package's end-to-end targets for `--suite all --seeds 5` (at least 50 missions); the detector's
+# per-mission median holds with two missions sharing two cores (--jobs 2).
 TARGETS = (("runs", ">=", 50), ("success_rate", ">=", 0.98), ("min_distance_m_min", ">=", 2.0),
-           ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5))
+           ("iou_mean", ">=", 0.75), ("valid_percentage_mean", ">=", 99.0), ("reaction_s_median", "<=", 0.5),
+           ("detector_ms_max", "<=", 150.0))
 
 
 # Why a target is missed where the cause is known (docs/evaluation.md: IoU).
@@ -393,6 +400,9 @@ def table(rows, summary):
                  f"min touchdown distance {_fmt(s['min_distance_m_min'])} m, mean final IoU {_fmt(s['iou_mean'])} (observed cells {_fmt(s['iou_observed_mean'])}), "
                  f"mean valid points {_fmt(s['valid_percentage_mean'], 1)} %, "
                  f"median reaction {_fmt(s['reaction_s_median'])} s")
+    lines.append(f"detector per mission (ms per stereo pair): median {_fmt(s['detector_ms_median'], 1)} "
+                 f"(largest {_fmt(s['detector_ms_max'], 1)}), p95 {_fmt(s['detector_p95_ms_median'], 1)} "
+                 f"(median over the missions)")
     return "\n".join(lines)
 
 
