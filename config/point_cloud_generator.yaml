@@ -9,7 +9,8 @@ img_size: 640                 # network input: the longest image side (builtin; 
 device: cpu                   # cpu or cuda (builtin: torch; onnx: needs onnxruntime-gpu; ultralytics); a GPU index (an int, the authors' device: 0) is deprecated: read as cuda when torch sees a CUDA device, else as cpu, with one warning saying which (cpu, cuda or a GPU index (int >= 0, read as cuda))
 half: false                   # float16 inference: builtin and ultralytics on cuda, onnx with a float16 export
 classes: [0]                  # class ids kept by the YOLOv8 backends (person is 0 in COCO and in the usual Okutama exports); [] keeps every class; the builtin model has one class (a list of class ids >= 0 (empty: all classes))
-threads: 2                    # torch CPU threads (>= 0 (0: torch's default))
+threads: 2                    # CPU threads of torch and of onnxruntime (backends builtin and onnx) (>= 0 (0: torch's default))
+runtime: auto                 # builtin only, what runs its net: auto is onnxruntime on the cpu in float32 (the faster: 0.5-0.8x torch's time per stereo pair on 2 cores, models/MODEL_CARD.md), else torch; onnxruntime runs only where its outputs match torch's within 1e-4 on a start-up check, else torch runs and the start-up warning says why (one of auto, torch, onnxruntime)
 max_stereo_skew: 0.02         # s: left/right stamps further apart are not matched (>= 0 s)
 min_range: 1.0                # m, nearest plausible depth along the optical axis (> 0)
 max_range: 60.0               # m, farthest plausible depth (> ~min_range)

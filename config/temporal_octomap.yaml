@@ -12,8 +12,8 @@ lifetime: 5.0                 # s; a node in the camera's view not re-observed w
 ground_z: 0.0                 # m, height of the ground plane of the footprint (finite)
 occupancy_min_z: -1.0         # m, lower end of the height band of occupied voxels that project as 100 (finite); older name min_z
 occupancy_max_z: 3.0          # m, upper end of that band (finite and > ~occupancy_min_z); older name max_z
-publish_rate: 2.0             # Hz, timer that expires and publishes (expiry shows without clouds) (in (0, 1000] Hz)
-max_publish_rate: 10.0        # Hz, at most this often on insertion (in (0, 1000] Hz)
+publish_rate: 2.0             # Hz, timer that expires and publishes when no map went out for its period (expiry shows without clouds) (in (0, 1000] Hz)
+max_publish_rate: 30.0        # Hz, at most this often on insertion (above the camera's rate, so that every cloud of a 20 Hz camera gets its map) (in (0, 1000] Hz)
 transform_timeout: 0.5        # s a cloud waits for its transform to frame_id (in (0, 60] s)
 max_points: 500000            # a cloud with more points, or a width or height above it, is refused; at about 18 ms per 10^5 points (bench_octomap) this bounds one cloud to about 0.1 s (>= 1)
 max_stamp_lead: 1.0           # s; a cloud stamped further ahead of now is refused (>= 0 s and < ~lifetime (a cloud stamped further ahead would read as a clock jumping back))

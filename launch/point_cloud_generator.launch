@@ -9,7 +9,8 @@
   <arg name="device" default="" doc="cpu | cuda (a GPU index such as 0 is read as cuda, deprecated); empty: the config's value"/>
   <arg name="half" default="" doc="float16 inference (cuda only); empty: the config's value"/>
   <arg name="classes" default="" doc="class ids kept by the YOLOv8 backends; [] keeps all; empty: the config's value"/>
-  <arg name="threads" default="" doc="torch CPU threads (0: torch's default); empty: the config's value"/>
+  <arg name="threads" default="" doc="CPU threads of torch and of the builtin's onnxruntime (0: torch's default); empty: the config's value"/>
+  <arg name="runtime" default="" doc="builtin only: auto (onnxruntime on the cpu in float32, else torch) | torch | onnxruntime; empty: the config's value"/>
   <arg name="max_range" default="" doc="m, farthest plausible depth; empty: the config's value"/>
   <arg name="ground_frame" default="" doc="frame whose z = ground_z plane is the ground; empty: the config's value"/>
   <arg name="ground_z" default="" doc="m, height of the ground in ground_frame; empty: the config's value"/>
@@ -36,6 +37,7 @@
     <param name="half" value="$(arg half)" if="$(eval arg('half') != '')"/>
     <rosparam param="classes" subst_value="true" if="$(eval arg('classes') != '')">$(arg classes)</rosparam>
     <param name="threads" value="$(arg threads)" if="$(eval arg('threads') != '')"/>
+    <param name="runtime" value="$(arg runtime)" if="$(eval arg('runtime') != '')"/>
     <param name="max_range" value="$(arg max_range)" if="$(eval arg('max_range') != '')"/>
     <param name="ground_frame" value="$(arg ground_frame)" if="$(eval arg('ground_frame') != '')"/>
     <param name="ground_z" value="$(arg ground_z)" if="$(eval arg('ground_z') != '')"/>

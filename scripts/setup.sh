@@ -1,9 +1,10 @@
-# make setup: Debian ROS packages, the venv, the catkin workspace and its build.
+# make setup: Debian ROS packages, the venv, the tools venv, the catkin workspace and its build.
 # Idempotent: every step checks first and does nothing when its inputs are unchanged.
 set -uo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$REPO/.venv"
+YOLO_VENV="$REPO/.venv-yolo"  # the tools venv of scripts/export_yolo (requirements-yolo.txt)
 WS="${SP_WS:-$REPO/.ws}"  # SP_WS: another workspace folder (parallel builds)
 STAMPS="$WS/.stamps"
 
@@ -62,6 +63,27 @@ create_venv() {
   fi
   rm -f "$log"
   echo "$want" > "$VENV/.requirements.sha256"
+}
+
+# The tools venv: ultralytics (and its torch and torchvision) for scripts/export_yolo only. No
+# torchvision on PyPI imports beside the main venv's torch CPU build; the nodes never import it.
+create_yolo_venv() {
+  if [ ! -x "$YOLO_VENV/bin/python" ]; then
+    say "tools venv: creating $YOLO_VENV from /usr/bin/python3 (ultralytics for scripts/export_yolo)"
+    /usr/bin/python3 -m venv "$YOLO_VENV" || die "could not create the tools venv $YOLO_VENV (is python3-venv installed?)"
+  fi
+  local want; want="$(sha < "$REPO/requirements-yolo.txt")"
+  if [ "$(cat "$YOLO_VENV/.requirements.sha256" 2>/dev/null)" = "$want" ]; then
+    say "tools venv: requirements-yolo.txt unchanged"
+    return
+  fi
+  say "tools venv: installing requirements-yolo.txt (torch, torchvision, ultralytics, onnx: about 6 GB)"
+  local log; log="$(mktemp)"
+  if ! "$YOLO_VENV/bin/pip" install --disable-pip-version-check -q -r "$REPO/requirements-yolo.txt" >"$log" 2>&1; then
+    die "pip install -r requirements-yolo.txt into $YOLO_VENV failed (is PyPI reachable? 6 GB of disk free?): $(grep -i error "$log" | tail -2 | cut -c1-300)"
+  fi
+  rm -f "$log"
+  echo "$want" > "$YOLO_VENV/.requirements.sha256"
 }
 
 # True when a real package named $1 (MAVROS's mavros_msgs, ...) is visible outside this workspace.
@@ -128,6 +150,7 @@ build_workspace() {
 
 install_debian_packages
 create_venv
+create_yolo_venv
 link_packages
 build_workspace
 say "done: source scripts/env.sh to use the package"

@@ -2,7 +2,8 @@
 // Clouds over ~max_points, malformed or with an implausible stamp are refused first; the others
 // wait in a tf2_ros::MessageFilter for their transform to the map frame (dropped after
 // ~transform_timeout), are inserted with the ground footprint of the camera, and the projection
-// is published on insertion (at most ~max_publish_rate) and at ~publish_rate (so expiry shows).
+// is published on insertion (at most ~max_publish_rate) and, when no map went out for
+// 1 / ~publish_rate, by a timer (so expiry shows without clouds).
 // Every callback logs and drops what it cannot handle; the node keeps serving.
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -87,9 +88,12 @@ const std::vector<ParamSpec>& parameterTable() {
        "m, lower end of the height band of occupied voxels that project as 100", "finite", {"min_z"}, ""},
       {"occupancy_max_z", "double", d.max_z, "", "m, upper end of that band", "finite and > ~occupancy_min_z",
        {"max_z"}, ""},
-      {"publish_rate", "double", 2.0, "", "Hz, timer that expires and publishes (expiry shows without clouds)",
+      {"publish_rate", "double", 2.0, "",
+       "Hz, timer that expires and publishes when no map went out for its period (expiry shows without clouds)",
        "in (0, 1000] Hz", {}, ""},
-      {"max_publish_rate", "double", 10.0, "", "Hz, at most this often on insertion", "in (0, 1000] Hz", {}, ""},
+      {"max_publish_rate", "double", 30.0, "",
+       "Hz, at most this often on insertion (above the camera's rate, so that every cloud of a 20 Hz camera gets "
+       "its map)", "in (0, 1000] Hz", {}, ""},
       {"transform_timeout", "double", 0.5, "", "s a cloud waits for its transform to frame_id", "in (0, 60] s", {},
        ""},
       {"max_points", "int", 500000, "",
@@ -481,8 +485,12 @@ class TemporalOctomapNode {
     debug.total_ms = debug.transform_ms + debug.footprint_ms + debug.insert_ms + debug.expire_ms + debug.projection_ms;
     debug_pub_.publish(debug);
 
+    // The timer's maps do not count: a cloud just after one still gets its own map.
     const ros::Time now = ros::Time::now();
-    if (last_publish_.isZero() || (now - last_publish_).toSec() >= 1.0 / max_publish_rate_) publish(stamp);
+    if (last_insertion_map_.isZero() || (now - last_insertion_map_).toSec() >= 1.0 / max_publish_rate_) {
+      last_insertion_map_ = now;
+      publish(stamp);
+    }
   }
 
   // The ground the camera saw when the cloud was taken; empty (with a warning) without camera_info.
@@ -524,7 +532,7 @@ class TemporalOctomapNode {
   }
 
   void publish(const ros::Time& stamp) {
-    last_publish_ = ros::Time::now();
+    timer_.setPeriod(ros::Duration(1.0 / publish_rate_));  // reset: the timer fires a period after this map
     const ProjectedMap& map = octomap_.project();  // a no-op when nothing changed since the last call
     nav_msgs::OccupancyGrid grid;
     grid.header.stamp = stamp;
@@ -593,7 +601,7 @@ class TemporalOctomapNode {
   ros::Publisher map_pub_, marker_pub_, debug_pub_;
   ros::Subscriber cloud_sub_, info_sub_;
   ros::Timer timer_;
-  ros::Time last_publish_;
+  ros::Time last_insertion_map_;  // when the last map of an insertion went out
   std::map<std::string, ros::WallTime> last_error_;  // by kind, see logError
 };
 

@@ -1,13 +1,14 @@
 """Detection backends: YOLOv8 ONNX decoding on a model built here, the builtin detector on fresh
-renders, and the start-up errors (missing weights, missing ultralytics)."""
+renders (onnxruntime, its default runtime, finds torch's boxes; a mismatch falls back to torch),
+and the start-up errors (missing weights, missing ultralytics)."""
 import importlib.util
 
 import numpy as np
 import pytest
 from onnx import TensorProto
 
-from safety_pipeline.core.detection import (BUILTIN_WARNING, DetectorError, OnnxDetector, decode_yolov8,
-                                            iou_matrix, letterbox, make_detector)
+from safety_pipeline.core.detection import (BUILTIN_WARNING, BuiltinDetector, DetectorError, OnnxDetector,
+                                            decode_yolov8, iou_matrix, letterbox, make_detector)
 from safety_pipeline.tools.detector_data import SceneMaker
 
 from conftest import REPO
@@ -44,7 +45,7 @@ def test_decode_yolov8_layout_and_class_filter():
     assert len(boxes) == 5 and boxes.classes.tolist() == [0, 0, 1, 2, 0]
     np.testing.assert_allclose(boxes.xyxy[0], [28, 15, 36, 21])
     people = decode_yolov8(PREDICTIONS, 0.25, classes=[0])
-    assert people.classes.tolist() == [0, 0, 0]  # the car's best allowed class (person, 0.05) is below 0.25
+    assert people.classes.tolist() == [0, 0, 0]  # the car's best class is car: dropped, not read as a person
     np.testing.assert_allclose(people.scores, [0.9, 0.6, 0.4])
 
 
@@ -116,6 +117,36 @@ def test_builtin_detector_finds_people_on_fresh_renders():
     # IoU 0.5; below these bounds it is broken, not just a little worse.
     assert hits >= 0.7 * people, (hits, people)
     assert false <= 0.35 * people, (false, people)
+
+
+def test_the_builtin_default_runtime_is_onnxruntime_and_finds_torchs_boxes():
+    """On renders (scene and ground seeds as above), both images of each pair in one batch."""
+    default = make_detector("builtin", str(WEIGHTS), confidence=0.3)
+    torch_run = make_detector("builtin", str(WEIGHTS), confidence=0.3, runtime="torch")
+    assert (default.runtime, torch_run.runtime) == ("onnxruntime", "torch")
+    assert default.warning == BUILTIN_WARNING  # no fallback
+    maker = SceneMaker(range(3000, 3003))
+    boxes = 0
+    for seed in range(4):
+        scene = maker.make(7_000_000_000 + seed, altitude=(6.0, 22.0))
+        pair = [scene.left, scene.right]
+        for got, want in zip(default.detect(pair), torch_run.detect(pair)):
+            assert len(got) == len(want)
+            np.testing.assert_allclose(got.xyxy, want.xyxy, atol=1e-3)  # px, of boxes up to 640 px
+            np.testing.assert_allclose(got.scores, want.scores, atol=1e-5)
+            boxes += len(got)
+    assert boxes >= 20
+
+
+def test_the_builtin_detector_runs_torch_with_a_warning_when_onnxruntime_differs():
+    """A tolerance of 0: onnxruntime's float rounding differs from torch's (by about 1e-6)."""
+    detector = BuiltinDetector(str(WEIGHTS), runtime="auto", tolerance=0.0)
+    assert detector.runtime == "torch"
+    assert detector.warning.startswith(BUILTIN_WARNING + ". Runtime auto: onnxruntime's outputs differ from torch's "
+                                       "by up to ")
+    assert detector.warning.endswith("(tolerance 0); running torch instead")
+    with pytest.raises(DetectorError, match="unknown runtime 'tensorrt' \\(one of auto, torch, onnxruntime\\)"):
+        make_detector("builtin", str(WEIGHTS), runtime="tensorrt")
 
 
 def centrenet_maps(people, shape=(12, 16)):

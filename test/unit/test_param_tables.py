@@ -68,6 +68,20 @@ def test_read_params_refuses_a_bad_value_naming_it(server, setting, message):
     assert str(raised.value) == message
 
 
+@pytest.mark.parametrize("value, message", [
+    ("tensorrt", "parameter ~runtime = 'tensorrt' is out of range: must be one of auto, torch, onnxruntime"),
+    ("", "parameter ~runtime = '' is out of range: must be one of auto, torch, onnxruntime"),
+    (1, "parameter ~runtime must be of type str, got 1 (int)"),
+])
+def test_the_point_cloud_generators_runtime_is_one_of_the_builtins_runtimes(server, value, message):
+    from safety_pipeline.nodes.point_cloud_generator import PARAMS
+    assert read_params(PARAMS).runtime == "auto"
+    server["runtime"] = value
+    with pytest.raises(ParameterError) as raised:
+        read_params(PARAMS)
+    assert (str(raised.value), raised.value.name) == (message, "runtime")
+
+
 def test_read_params_defaults_replace_the_declared_ones_but_a_set_value_wins(server):
     assert read_params(DECLARATIONS[:1], defaults={"rate": 30.0}).rate == 30.0
     server["rate"] = 40.0

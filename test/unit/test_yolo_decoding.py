@@ -1,7 +1,11 @@
 """YOLOv8 and YOLOv5 ONNX outputs in their real layouts (``[1, 84, 8400]`` and ``[1, 25200, 85]`` at
 640, and dynamic axes): the layout read from the output shape, and hand-made head outputs with
 known boxes decoded through onnxruntime, the letterbox, the class filter and NMS back to the
-pixels of non-square images."""
+pixels of non-square images; and ~classes the model lacks."""
+import re
+import sys
+import types
+
 import numpy as np
 import pytest
 
@@ -160,3 +164,64 @@ def test_an_onnx_model_whose_output_fits_no_layout_fails_at_start_up(tmp_path):
     assert str(path) in message and "output output0" in message
     assert "output shape [1, 8400, 84] fits no YOLO layout for 80 classes" in message
     assert "[batch, 4 + classes, anchors]" in message and "[batch, anchors, 5 + classes]" in message
+
+
+def test_the_class_filter_keeps_an_anchor_whose_best_class_is_kept(tmp_path):
+    """As in ultralytics: an anchor more car than person is a car, dropped by classes=[PERSON], even
+    with a person score above the confidence."""
+    output = yolov8_output()
+    set_v8(output, 100, (100, 200, 20, 40), {PERSON: 0.5, CAR: 0.8})
+    set_v8(output, 200, (300, 200, 20, 40), {PERSON: 0.8, CAR: 0.5})
+    path = yolo_model(tmp_path / "yolov8.onnx", output, COCO_NAMES, input_shape=(1, 3, 640, 640))
+    image = np.zeros((480, 640, 3), np.uint8)
+    people = make_detector("onnx", str(path), confidence=0.25, classes=[PERSON]).detect([image])[0]
+    np.testing.assert_allclose(people.xyxy, [[290, 100, 310, 140]], atol=1e-3)
+    assert people.classes.tolist() == [PERSON] and people.scores.tolist() == [pytest.approx(0.8)]
+    every = make_detector("onnx", str(path), confidence=0.25, classes=None).detect([image])[0]
+    assert every.classes.tolist() == [CAR, PERSON]
+
+
+def test_nms_sees_the_whole_boxes_before_they_are_clipped_to_the_image(tmp_path):
+    """On a 640 x 480 image (80 rows of padding on top) two boxes reaching above the image: 200 and
+    50 high, they overlap by IoU 0.25 and both stay (as in ultralytics), although clipped to the
+    image both are (90, 0, 110, 50)."""
+    output = yolov8_output()
+    set_v8(output, 100, (100, 30, 20, 200), {PERSON: 0.9})   # input rows -70 to 130 -> image -150 to 50
+    set_v8(output, 101, (100, 105, 20, 50), {PERSON: 0.8})   # input rows 80 to 130 -> image 0 to 50
+    path = yolo_model(tmp_path / "yolov8.onnx", output, COCO_NAMES, input_shape=(1, 3, 640, 640))
+    detector = make_detector("onnx", str(path), confidence=0.25, iou_thresh=0.45)
+    boxes = detector.detect([np.zeros((480, 640, 3), np.uint8)])[0]
+    np.testing.assert_allclose(boxes.xyxy, [[90, 0, 110, 50], [90, 0, 110, 50]], atol=1e-3)
+    np.testing.assert_allclose(boxes.scores, [0.9, 0.8], atol=1e-6)
+
+
+@pytest.mark.parametrize("names, count, classes, known", [
+    ("{0: 'person'}", 1, [5], "0 person"),
+    ("{0: 'person', 1: 'car'}", 2, [0, 3, 2], "0 person, 1 car"),
+    ("", 2, [0, 3, 2], "ids 0 to 1 (no names in the file)"),
+])
+def test_classes_the_onnx_model_lacks_fail_at_start_up_naming_its_classes(tmp_path, names, count, classes, known):
+    path = yolo_model(tmp_path / "model.onnx", yolov8_output(anchors=100, classes=count), names)
+    missing = ", ".join(str(c) for c in sorted(classes) if c >= count)
+    with pytest.raises(DetectorError) as raised:
+        make_detector("onnx", str(path), classes=classes)
+    assert str(raised.value) == (f"weights file {path}: classes {classes} asked for, but the model has no class "
+                                 f"{missing}; its classes: {known}")
+    assert make_detector("onnx", str(path), classes=[0]).classes == [0]
+
+
+def test_classes_an_ultralytics_model_lacks_fail_at_start_up(tmp_path, monkeypatch):
+    """The ultralytics backend checks ~classes against the checkpoint's names (ultralytics stubbed
+    here: the main venv has none)."""
+    class YOLO:
+        names = {0: "person"}
+
+        def __init__(self, weights):
+            pass
+    monkeypatch.setitem(sys.modules, "ultralytics", types.SimpleNamespace(YOLO=YOLO))
+    weights = tmp_path / "best.pt"
+    weights.write_bytes(b"checkpoint")
+    with pytest.raises(DetectorError, match=rf"^weights file {re.escape(str(weights))}: classes \[5\] asked for, but "
+                                            rf"the model has no class 5; its classes: 0 person$"):
+        make_detector("ultralytics", str(weights), classes=[5])
+    assert make_detector("ultralytics", str(weights), classes=[0]).names == ["person"]

@@ -40,6 +40,7 @@ class CentreNet(nn.Module):
         self.down4 = nn.Sequential(_conv(12, width, 2), _separable(width))
         # The stride-2 features folded into stride 4 (each cell's 2x2 of them side by side), so the
         # head sees sub-cell detail: a person of 5-10 px spans only 1-3 cells.
+        self.unshuffle = nn.PixelUnshuffle(2)
         self.detail = nn.Conv2d(4 * 12, width, 1)
         self.down8 = nn.Sequential(_conv(width, 2 * width, 2), _separable(2 * width),
                                    _separable(2 * width, 2), _separable(2 * width, 4))
@@ -53,17 +54,32 @@ class CentreNet(nn.Module):
         f2 = self.down2(x - 0.5)
         f4 = self.down4(f2)
         f8 = self.lateral(self.down8(f4))
-        context = F.interpolate(f8, size=f4.shape[-2:], mode="nearest")
-        return self.head(f4 + self.detail(F.pixel_unshuffle(f2, 2)) + context)
+        context = F.interpolate(f8, scale_factor=2.0, mode="nearest")  # sides multiples of 8: f4 is twice f8
+        return self.head(f4 + self.detail(self.unshuffle(f2)) + context)
 
     def for_inference(self):
-        """A copy for inference: each convolution and its batch norm folded into one convolution
-        (the same function up to float rounding), in eval mode and channels-last memory (about 40 %
-        faster on this CPU than the training layout)."""
+        """A copy for inference, the same function up to float rounding: each convolution and its
+        batch norm folded into one convolution, the 1x1 convolution of the unshuffled stride-2
+        features as one 2x2 convolution of stride 2 on them (onnxruntime runs a pixel_unshuffle as
+        a slow 6-D transpose), in eval mode and channels-last memory (about 40 % faster in torch on
+        a CPU than the training layout)."""
         model = copy.deepcopy(self).eval()
         for block in model.modules():
             if isinstance(block, nn.Sequential):
                 for i in range(len(block) - 1):
                     if isinstance(block[i], nn.Conv2d) and isinstance(block[i + 1], nn.BatchNorm2d):
                         block[i], block[i + 1] = fuse_conv_bn_eval(block[i], block[i + 1]), nn.Identity()
+        model.unshuffle, model.detail = nn.Identity(), _strided(model.detail, 2)
         return model.to(memory_format=torch.channels_last)
+
+
+def _strided(conv, factor):
+    """The 1x1 convolution ``conv`` of ``pixel_unshuffle(x, factor)`` as a convolution of ``x``
+    with a factor x factor kernel and stride (unshuffled channel c * factor² + i * factor + j is
+    pixel (i, j) of channel c's block)."""
+    out, channels = conv.out_channels, conv.in_channels // factor ** 2
+    strided = nn.Conv2d(channels, out, factor, factor).eval()
+    with torch.no_grad():
+        strided.weight.copy_(conv.weight.reshape(out, channels, factor, factor))
+        strided.bias.copy_(conv.bias)
+    return strided

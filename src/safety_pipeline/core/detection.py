@@ -4,9 +4,10 @@
 BGR uint8 images (both images of a stereo pair, run as one batch where the backend allows) and
 returns one :class:`Boxes` per image. Backends:
 
-- ``builtin``: :class:`~safety_pipeline.core.detect_net.CentreNet` trained by ``train_detector``
-  (torch): every cell of the centre heatmap proposes its box, scored by its heat (at half weight
-  unless it is a 3x3 peak), then NMS and box voting (:meth:`BuiltinDetector.decode`);
+- ``builtin``: :class:`~safety_pipeline.core.detect_net.CentreNet` trained by ``train_detector``,
+  run by onnxruntime or torch (``runtime``, RUNTIMES): every cell of the centre heatmap proposes
+  its box, scored by its heat (at half weight unless it is a 3x3 peak), then NMS and box voting
+  (:meth:`BuiltinDetector.decode`);
 - ``onnx``: a YOLOv8 or YOLOv5 detection model exported to ONNX (the output layouts of
   YOLO_LAYOUTS, told apart by :func:`yolo_layout`; boxes as centre x, centre y, width, height in
   input pixels), run by onnxruntime with letterbox, class filter and NMS; no ultralytics needed;
@@ -18,11 +19,14 @@ raise :class:`DetectorError` naming the cause. Each detector's ``warning`` is a 
 at start-up ("" when there is none).
 """
 import ast
+import io
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
+from scipy.special import expit
 
 BACKENDS = ("builtin", "onnx", "ultralytics")
 BACKEND_FILES = {"builtin": "a builtin checkpoint (.pt holding tensors only, written by train_detector)",
@@ -35,6 +39,10 @@ LETTERBOX_FILL = 114  # grey of the YOLOv8 letterbox padding
 NON_PEAK_WEIGHT = 0.5  # score of a cell that is not a 3x3 heat peak, relative to its heat
 VOTE_IOU = 0.6         # a kept box becomes the heat-weighted mean of the cell boxes overlapping it this much
 VOTE_FLOOR = 0.05      # heat from which a cell's box votes (or the confidence, if lower)
+# Builtin runtimes: auto is onnxruntime on the cpu in float32 (the faster, models/MODEL_CARD.md), torch otherwise
+RUNTIMES = ("auto", "torch", "onnxruntime")
+RUNTIME_TOLERANCE = 1e-4  # largest difference from torch's outputs, on RUNTIME_CHECK_SHAPE, for onnxruntime
+RUNTIME_CHECK_SHAPE = (2, 3, 64, 96)  # the seeded noise batch both runtimes run at start-up
 BUILTIN_WARNING = ("the builtin detector is trained on the simulator's synthetic renders only and is not meant "
                    "for real cameras: there use a YOLOv8 model trained on real aerial images through backend onnx "
                    "(docs/nodes/point_cloud_generator.md: Your own YOLOv8 weights)")
@@ -101,11 +109,16 @@ def _check_weights(weights):
 
 
 class BuiltinDetector:
-    """The project's CentreNet person detector (torch)."""
-    warning = BUILTIN_WARNING
+    """The project's CentreNet person detector, its net run by ``runtime`` (one of RUNTIMES; the one
+    in use is ``self.runtime``): ``onnxruntime`` runs the net exported in memory, on the cpu in
+    float32, with torch's thread count (``torch.get_num_threads()`` at construction); ``torch``
+    runs it in torch; ``auto`` is onnxruntime on the cpu in float32, torch otherwise. onnxruntime
+    is only used when its outputs lie within ``tolerance`` of torch's on a seeded noise batch
+    (RUNTIME_CHECK_SHAPE); when they do not, or the export fails, or device or half rule it out for
+    an explicit ``onnxruntime``, the detector runs torch and its ``warning`` says why."""
 
     def __init__(self, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
-                 device="cpu", half=False):
+                 device="cpu", half=False, runtime="auto", tolerance=RUNTIME_TOLERANCE):
         import torch
         from safety_pipeline.core.detect_net import STRIDE, CentreNet
         path = _check_weights(weights)
@@ -126,9 +139,19 @@ class BuiltinDetector:
         self.names = list(checkpoint.get("classes", ["person"]))
         self.confidence, self.iou_thresh = confidence, iou_thresh
         self.max_detections, self.img_size = max_detections, img_size
+        if runtime not in RUNTIMES:
+            raise DetectorError(f"unknown runtime {runtime!r} (one of {', '.join(RUNTIMES)})")
+        self.session, self.warning = None, BUILTIN_WARNING
+        try:
+            if runtime == "onnxruntime" and (device != "cpu" or half):
+                raise DetectorError(f"it runs on the cpu in float32 only (device {device}, half {half})")
+            if runtime != "torch" and device == "cpu" and not half:
+                self.session = _onnx_session(self.model, tolerance)
+        except DetectorError as error:
+            self.warning = f"{BUILTIN_WARNING}. Runtime {runtime}: {error}; running torch instead"
+        self.runtime = "torch" if self.session is None else "onnxruntime"
 
     def detect(self, images):
-        torch = self.torch
         h, w = images[0].shape[:2]
         if any(image.shape[:2] != (h, w) for image in images):
             raise ValueError("all images of one batch must have the same size")
@@ -140,13 +163,17 @@ class BuiltinDetector:
                       for f in frames]
         pad_h, pad_w = -size[1] % self.stride, -size[0] % self.stride
         batch = np.stack([np.pad(f, ((0, pad_h), (0, pad_w), (0, 0)), mode="edge") for f in frames])
-        with torch.inference_mode():
-            # NHWC memory permuted to NCHW: a channels-last tensor, as the inference net expects
-            x = torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0
-            out = self.model(x).float()
-            heat = torch.sigmoid(out[:, 0])
-            peak = torch.nn.functional.max_pool2d(heat[:, None], 3, 1, 1)[:, 0] == heat
-            out, heat, peak = out.cpu().numpy(), heat.cpu().numpy(), peak.cpu().numpy()
+        if self.session is None:
+            with self.torch.inference_mode():
+                # NHWC memory permuted to NCHW: a channels-last tensor, as the inference net expects
+                x = self.torch.from_numpy(batch).to(self.device).permute(0, 3, 1, 2).to(self.dtype) / 255.0
+                out = self.model(x).float().cpu().numpy()
+        else:
+            x = np.ascontiguousarray(batch.transpose(0, 3, 1, 2), dtype=np.float32)
+            x /= np.float32(255.0)
+            out = self.session.run(None, {"image": x})[0]
+        heat = expit(out[:, 0])
+        peak = [cv2.dilate(one, None) == one for one in heat]  # the 3x3 maxima (dilate: a 3x3 max filter)
         return [self.decode(*maps, scale, (w, h)) for maps in zip(out, heat, peak)]
 
     def decode(self, out, heat, peak, scale, size):
@@ -175,6 +202,42 @@ class BuiltinDetector:
             votes = (iou_matrix(boxes.xyxy, xyxy) >= VOTE_IOU) * weight[None]
             boxes.xyxy = ((votes @ xyxy) / votes.sum(axis=1, keepdims=True)).astype(np.float32)
         return boxes
+
+
+def _session_options():
+    """onnxruntime options with torch's thread count (the node's ``~threads``), idle threads sleeping."""
+    import onnxruntime
+    import torch
+    options = onnxruntime.SessionOptions()
+    options.intra_op_num_threads = torch.get_num_threads()
+    # idle threads sleep instead of spinning: the cores go to the stereo matching and the other nodes
+    options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    return options
+
+
+def _onnx_session(model, tolerance):
+    """An onnxruntime session of the builtin inference net ``model`` (input ``image``, dynamic batch
+    and sides), with torch's thread count, whose outputs on a seeded noise batch lie within
+    ``tolerance`` of torch's; DetectorError naming the export's fault or the difference otherwise."""
+    import onnxruntime
+    import torch
+    x = torch.rand(RUNTIME_CHECK_SHAPE, generator=torch.Generator().manual_seed(0))
+    graph = io.BytesIO()
+    try:
+        with warnings.catch_warnings():  # the TorchScript exporter on purpose: torch.export's needs onnxscript
+            warnings.simplefilter("ignore", DeprecationWarning)
+            torch.onnx.export(model, x, graph, dynamo=False, opset_version=17, input_names=["image"],
+                              dynamic_axes={"image": {0: "batch", 2: "height", 3: "width"}})
+        session = onnxruntime.InferenceSession(graph.getvalue(), _session_options(), providers=["CPUExecutionProvider"])
+        got = session.run(None, {"image": x.numpy()})[0]
+    except Exception as error:  # any export or session fault leaves torch
+        raise DetectorError(f"the net does not run in onnxruntime: {type(error).__name__}: {error}") from None
+    with torch.inference_mode():
+        difference = float(np.max(np.abs(got - model(x).numpy())))
+    if not difference <= tolerance:
+        raise DetectorError(f"onnxruntime's outputs differ from torch's by up to {difference:.2g} "
+                            f"(tolerance {tolerance:g})")
+    return session
 
 
 def letterbox(image, size):
@@ -242,15 +305,15 @@ DECODERS = {"yolov8": decode_yolov8, "yolov5": decode_yolov5}
 
 
 def _decode(cxcywh, scores, confidence, classes):
-    """Each anchor's best class among ``classes`` (None: all) of ``scores`` (C, anchors), kept from
-    ``confidence``, with its box ``cxcywh`` (4, anchors) as corners."""
-    if classes is not None:
-        mask = np.zeros(scores.shape[0], bool)
-        mask[[c for c in classes if c < scores.shape[0]]] = True
-        scores = np.where(mask[:, None], scores, 0.0)
+    """Each anchor's best class of ``scores`` (C, anchors), kept from ``confidence`` when it is one
+    of ``classes`` (None: all), with its box ``cxcywh`` (4, anchors) as corners. As in ultralytics'
+    NMS, the class filter comes after the best class: an anchor that is more car than person is
+    not a person."""
     best = scores.argmax(axis=0)
     score = scores[best, np.arange(scores.shape[1])]
     keep = score >= confidence
+    if classes is not None:
+        keep &= np.isin(best, list(classes))
     cx, cy, w, h = cxcywh[:, keep]
     xyxy = np.column_stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2]).astype(np.float32)
     return Boxes(xyxy, score[keep].astype(np.float32), best[keep].astype(np.int64))
@@ -272,7 +335,7 @@ class OnnxDetector:
                                     "(install onnxruntime-gpu)")
             providers.insert(0, "CUDAExecutionProvider")
         try:
-            self.session = onnxruntime.InferenceSession(str(path), providers=providers)
+            self.session = onnxruntime.InferenceSession(str(path), _session_options(), providers=providers)
         except Exception as error:
             raise DetectorError(f"weights file {path} is not a usable ONNX model: {error}") from None
         entry = self.session.get_inputs()[0]
@@ -292,6 +355,8 @@ class OnnxDetector:
             self.layout = yolo_layout(output.shape, len(self.names) or None)
         except DetectorError as error:
             raise DetectorError(f"weights file {path}: output {output.name}: {error}") from None
+        rows, columns = output.shape[1:]
+        _check_classes(path, classes, rows - 4 if self.layout == "yolov8" else columns - 5, self.names)
         self.confidence, self.iou_thresh, self.max_detections = confidence, iou_thresh, max_detections
         self.classes = classes
 
@@ -305,11 +370,25 @@ class OnnxDetector:
                                       for i in range(0, len(batch), self.batch)])
         results = []
         for output, image, (_, scale, (pad_x, pad_y)) in zip(outputs, images, prepared):
-            boxes = DECODERS[self.layout](output, self.confidence, self.classes)
+            # NMS on the whole boxes, then clipped to the image (as ultralytics): clipping first would
+            # change the overlaps of boxes that cross the image border
+            boxes = nms(DECODERS[self.layout](output, self.confidence, self.classes), self.confidence,
+                        self.iou_thresh, self.max_detections)
             h, w = image.shape[:2]
             boxes.xyxy = np.clip((boxes.xyxy - [pad_x, pad_y, pad_x, pad_y]) / scale, 0, [w, h, w, h]).astype(np.float32)
-            results.append(nms(boxes, self.confidence, self.iou_thresh, self.max_detections))
+            results.append(boxes)
         return results
+
+
+def _check_classes(path, classes, count, names):
+    """DetectorError naming the ids of ``classes`` (None: all) that the model of weights ``path``,
+    with ``count`` classes of ``names`` (empty when the file has none), does not have."""
+    missing = sorted(set(classes or ()) - set(range(count)))
+    if missing:
+        known = (", ".join(f"{i} {name}" for i, name in enumerate(names)) if names
+                 else f"ids 0 to {count - 1} (no names in the file)")
+        raise DetectorError(f"weights file {path}: classes {list(classes)} asked for, but the model has no class "
+                            f"{', '.join(map(str, missing))}; its classes: {known}")
 
 
 def _names(text):
@@ -329,17 +408,20 @@ class UltralyticsDetector:
 
     def __init__(self, weights, confidence=0.25, iou_thresh=0.45, max_detections=300, img_size=640,
                  device="cpu", half=False, classes=None):
+        path = _check_weights(weights)
         try:
             from ultralytics import YOLO
         except ImportError:
-            raise DetectorError("backend ultralytics needs the ultralytics package, which is not installed: "
-                                "pip install ultralytics (or export the model to ONNX and use backend onnx)") from None
-        path = _check_weights(weights)
+            raise DetectorError(f"backend ultralytics needs the ultralytics package, which is not installed: export "
+                                f"the model to ONNX for backend onnx, scripts/export_yolo {path} --out "
+                                f"{path.with_suffix('.onnx')} (or pip install ultralytics, with a torchvision "
+                                f"that imports beside this torch)") from None
         try:
             self.model = YOLO(str(path))
         except Exception as error:
             raise DetectorError(f"weights file {path} cannot be loaded by ultralytics: {error}") from None
         self.names = [str(self.model.names[k]) for k in sorted(self.model.names)]
+        _check_classes(path, classes, len(self.names), self.names)
         self.options = dict(conf=confidence, iou=iou_thresh, max_det=max_detections, imgsz=img_size,
                             device=device, half=half, classes=classes, verbose=False)
 
@@ -395,10 +477,11 @@ def choose_backend(backend, weights, builtin_weights):
 
 
 def make_detector(backend, weights, confidence=0.3, iou_thresh=0.5, max_detections=300, img_size=640,
-                  device="cpu", half=False, classes=None):
-    """The detector of ``backend`` (one of BACKENDS); ``classes`` filters the YOLO backends' classes."""
+                  device="cpu", half=False, classes=None, runtime="auto"):
+    """The detector of ``backend`` (one of BACKENDS); ``classes`` filters the YOLO backends' classes,
+    ``runtime`` (one of RUNTIMES) runs the builtin net."""
     if backend == "builtin":
-        return BuiltinDetector(weights, confidence, iou_thresh, max_detections, img_size, device, half)
+        return BuiltinDetector(weights, confidence, iou_thresh, max_detections, img_size, device, half, runtime)
     kinds = {"onnx": OnnxDetector, "ultralytics": UltralyticsDetector}
     if backend not in kinds:
         raise DetectorError(f"unknown backend {backend!r} (one of {', '.join(BACKENDS)})")

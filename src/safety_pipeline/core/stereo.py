@@ -151,15 +151,17 @@ def match_boxes(geometry, left, right, row_tolerance, min_range, max_range,
     return pairs, np.setdiff1d(np.arange(n), pairs[:, 0]), np.setdiff1d(np.arange(m), pairs[:, 1])
 
 
-def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0, np.inf), iterations=LK_ITERATIONS):
+def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0, np.inf), iterations=LK_ITERATIONS,
+                     grays=None):
     """Sub-pixel disparity of the left ``box`` (xyxy) near ``disparity`` (+- ``search`` px, within
     ``limits``, the (min, max) disparity of the admissible depths).
 
-    ``left``/``right`` are BGR (or mono) images. The box (grown to MIN_PATCH) is first correlated
-    (``cv2.TM_CCOEFF_NORMED`` on grey) along its rows of the right image, the peak refined by a
-    parabola; then a 1-D Lucas-Kanade (Gauss-Newton on the colour channels, bilinear sampling)
-    removes the parabola's pull towards whole pixels. Returns ``(disparity, score)``;
-    ``disparity`` is NaN (not measurable: the pair is not triangulated) when the patch or the
+    ``left``/``right`` are BGR (or mono) images, ``grays`` their grey images when the caller has
+    them (:meth:`StereoMatcher.match` converts a pair once for all its boxes). The box (grown to
+    MIN_PATCH) is first correlated (``cv2.TM_CCOEFF_NORMED`` on grey) along its rows of the right
+    image, the peak refined by a parabola; then a 1-D Lucas-Kanade (Gauss-Newton on the colour
+    channels, bilinear sampling) removes the parabola's pull towards whole pixels. Returns
+    ``(disparity, score)``; ``disparity`` is NaN (not measurable: the pair is not triangulated) when the patch or the
     search window leaves the image, the patch is flat, the peak lies on the window's edge or
     scores below MIN_SCORE.
     """
@@ -175,7 +177,7 @@ def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0,
     s1 = min(int(np.ceil(x1 - principal - low)), w - 1)
     if x0 < 0 or x1 > w or s1 - s0 < x1 - x0 + 2 or y1 - y0 < 3:
         return float("nan"), 0.0
-    gray_l, gray_r = _gray(left), _gray(right)
+    gray_l, gray_r = grays or (_gray(left), _gray(right))
     patch = gray_l[y0:y1, x0:x1]
     if float(patch.std()) < 1e-3:
         return float("nan"), 0.0
@@ -274,8 +276,10 @@ class StereoMatcher:
             self.size_weight, self.appearance_weight)
         cl, cr = centres(left.xyxy), centres(right.xyxy)
         limits = (geometry.fx_baseline / self.max_range, geometry.fx_baseline / self.min_range)
+        grays = (_gray(left_image), _gray(right_image)) if len(pairs) else None
         disparities = np.array([refine_disparity(geometry, left_image, right_image, left.xyxy[i],
-                                                 geometry.disparity(cl[i, 0], cr[j, 0]), self.refine_search, limits)[0]
+                                                 geometry.disparity(cl[i, 0], cr[j, 0]), self.refine_search, limits,
+                                                 grays=grays)[0]
                                 for i, j in pairs])
         return pairs, lone_l, lone_r, disparities.reshape(-1)
 

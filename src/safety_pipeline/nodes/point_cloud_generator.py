@@ -23,7 +23,7 @@ import tf2_ros
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from safety_pipeline import conversions
-from safety_pipeline.core.detection import BACKENDS, DetectorError, choose_backend, make_detector
+from safety_pipeline.core.detection import BACKENDS, RUNTIMES, DetectorError, choose_backend, make_detector
 from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.stamps import stamp_problem
 from safety_pipeline.core.stereo import CONVENTIONS, GeometryError, StereoGeometry, StereoMatcher, frame_from_optical
@@ -78,7 +78,12 @@ PARAMS = (
     Param("classes", [0], list, "class ids kept by the YOLOv8 backends (person is 0 in COCO and in the usual "
           "Okutama exports); `[]` keeps every class; the builtin model has one class",
           lambda v: all(isinstance(c, int) and c >= 0 for c in v), "a list of class ids >= 0 (empty: all classes)"),
-    Param("threads", 2, int, "torch CPU threads", lambda v: v >= 0, ">= 0 (0: torch's default)"),
+    Param("threads", 2, int, "CPU threads of torch and of onnxruntime (backends builtin and onnx)", lambda v: v >= 0,
+          ">= 0 (0: torch's default)"),
+    Param("runtime", "auto", str, "builtin only, what runs its net: `auto` is `onnxruntime` on the cpu in float32 "
+          "(the faster: 0.5-0.8x torch's time per stereo pair on 2 cores, models/MODEL_CARD.md), else `torch`; "
+          "onnxruntime runs only where its outputs match torch's within 1e-4 on a start-up check, else torch runs "
+          "and the start-up warning says why", lambda v: v in RUNTIMES, "one of " + ", ".join(RUNTIMES)),
     Param("max_stereo_skew", 0.02, float, "s: left/right stamps further apart are not matched", lambda v: v >= 0,
           ">= 0 s"),
     Param("min_range", 1.0, float, "m, nearest plausible depth along the optical axis", **POSITIVE),
@@ -153,7 +158,7 @@ class PointCloudGenerator:
             backend, weights = choose_backend(
                 backend, weights, f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt")
             self.detector = make_detector(backend, weights, confidence, iou_thresh, max_detections, img_size,
-                                          device, half, classes or None)
+                                          device, half, classes or None, p.runtime)
         except DetectorError as error:
             raise ParameterError(f"parameter ~weights / ~backend: {error}") from None
         if self.detector.warning:
@@ -173,9 +178,11 @@ class PointCloudGenerator:
                           for side in ("left", "right")]
         self.pending = {"left": collections.deque(maxlen=queue_size), "right": collections.deque(maxlen=queue_size)}
         self.pending_lock, self.work_lock = threading.Lock(), threading.Lock()
-        self.image_subs = [rospy.Subscriber(f"stereo/{side}/image_raw", Image, self.on_image, side, queue_size=2,
+        # queue_size 1: after a pair, the newest image of each side comes next, not an older one
+        self.image_subs = [rospy.Subscriber(f"stereo/{side}/image_raw", Image, self.on_image, side, queue_size=1,
                                             buff_size=1 << 24) for side in ("left", "right")]
-        rospy.loginfo("point_cloud_generator: backend %s, weights %s, classes %s", backend, weights, self.names)
+        rospy.loginfo("point_cloud_generator: backend %s%s, weights %s, classes %s", backend,
+                      f" (runtime {self.detector.runtime})" if backend == "builtin" else "", weights, self.names)
 
     @staticmethod
     def _device_of_index(index):

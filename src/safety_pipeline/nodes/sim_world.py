@@ -87,6 +87,16 @@ PARAMS = (
 )
 
 
+def camera_info(camera, right, header):
+    """The CameraInfo of the left or right image of a rectified :class:`StereoCamera` (no distortion)."""
+    info = CameraInfo(header=header, width=camera.width, height=camera.height, distortion_model="plumb_bob")
+    info.D = [0.0] * 5
+    info.K = camera.K.flatten().tolist()
+    info.R = np.eye(3).flatten().tolist()
+    info.P = camera.P(right).flatten().tolist()
+    return info
+
+
 class SimWorld:
     def __init__(self):
         path = read_params(PARAMS[:1]).world
@@ -144,15 +154,6 @@ class SimWorld:
                       camera.height, self.camera_rate, self.real_time_factor)
         self.thread = threading.Thread(target=self.run, name="sim_world", daemon=True)
         self.thread.start()
-
-    def _camera_info(self, right, header):
-        camera = self.camera
-        info = CameraInfo(header=header, width=camera.width, height=camera.height, distortion_model="plumb_bob")
-        info.D = [0.0] * 5
-        info.K = camera.K.flatten().tolist()
-        info.R = np.eye(3).flatten().tolist()
-        info.P = camera.P(right).flatten().tolist()
-        return info
 
     def _static_transforms(self):
         transforms = []
@@ -255,7 +256,7 @@ class SimWorld:
         images = self.world.render(T_map_base)
         for right, image, image_pub, info_pub in zip((False, True), images, self.image_pubs, self.info_pubs):
             image_pub.publish(conversions.array_to_image(image, "bgr8", header))
-            info_pub.publish(self._camera_info(right, header))
+            info_pub.publish(camera_info(self.camera, right, header))
 
     def publish_people(self, stamp):
         header = Header(stamp=stamp, frame_id=self.frames["map"])

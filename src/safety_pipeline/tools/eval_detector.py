@@ -8,7 +8,13 @@ scene seeds below 10^9 and ground seeds 1000-1039 (``train_detector``). Prints
   have the box of their visible part (``detector_data``), "ignore" when it is less than half of
   their whole box (a detection on one is neither a hit nor a false alarm);
 - CPU time per stereo pair at the camera's resolution (detect both images as one batch, match,
-  triangulate), median and p95, with the node's torch thread count;
+  triangulate), median and p95, with the node's thread count (``--threads``), side by side on the
+  same pairs: the detector by the node's default path (for the builtin: onnxruntime, where its
+  outputs match torch's), the builtin in torch, and YOLOv8n through the onnx backend (``--yolov8n``,
+  else exported from ultralytics' yolov8n.yaml with random weights by ``scripts/export_yolo`` into
+  a temporary folder, made afresh each run so that it always follows the exporter and its
+  ultralytics); the detectors take turns on each pair, in every order in rotation, so that the
+  host's load hits them alike;
 - the horizontal error of the triangulated people against ground truth at 10 m altitude (points
   assigned to people one-to-one within ``GATE`` m, people cut by the image border included so that
   their points are not counted as false; the error and the share found over the people in view),
@@ -17,15 +23,19 @@ scene seeds below 10^9 and ground seeds 1000-1039 (``train_detector``). Prints
 With ``--json`` the last line is one JSON object with every figure.
 """
 import argparse
+import itertools
 import json
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import rospkg
 import torch
 from scipy.optimize import linear_sum_assignment
 
-from safety_pipeline.core.detection import choose_backend, iou_matrix, make_detector
+from safety_pipeline.core.detection import DetectorError, choose_backend, iou_matrix, make_detector
 from safety_pipeline.core.stereo import StereoGeometry, StereoMatcher
 from safety_pipeline.tools.detector_data import SceneMaker
 
@@ -91,17 +101,23 @@ def detection_metrics(detector, scenes, confidence):
     return result
 
 
-def stereo_errors(detector, matcher, scenes):
-    """Per-pair times (ms) and horizontal errors (m) of the triangulated points."""
-    times, errors, people, found, false_points = [], [], 0, 0, 0
+def stereo_errors(detectors, matcher, scenes):
+    """Per-pair times (ms) of each of ``detectors`` (name -> detector; on each pair they take turns
+    in one of their orders, every order in rotation) and horizontal errors (m) of the first one's
+    triangulated points."""
+    times, errors, people, found, false_points = {name: [] for name in detectors}, [], 0, 0, 0
+    first, orders = next(iter(detectors)), itertools.cycle(itertools.permutations(detectors))
     for scene in scenes:
         geometry = StereoGeometry.from_P(scene.camera.P(), scene.camera.P(right=True))
-        start = time.perf_counter()
-        left, right = detector.detect([scene.left, scene.right])
-        pairs, lone_l, lone_r, disparities = matcher.match(geometry, scene.left, scene.right, left, right)
-        # the camera pose in the map (z = 0 is the ground) for the height check, as the node has it from tf
-        result = matcher.points(geometry, left, right, pairs, lone_l, lone_r, disparities, scene.T_map_optical)
-        times.append(1000 * (time.perf_counter() - start))
+        for name in next(orders):
+            start = time.perf_counter()
+            left, right = detectors[name].detect([scene.left, scene.right])
+            pairs, lone_l, lone_r, disparities = matcher.match(geometry, scene.left, scene.right, left, right)
+            # the camera pose in the map (z = 0 is the ground) for the height check, as the node has it from tf
+            points = matcher.points(geometry, left, right, pairs, lone_l, lone_r, disparities, scene.T_map_optical)
+            times[name].append(1000 * (time.perf_counter() - start))
+            if name == first:
+                result = points
         world = result.points @ scene.T_map_optical[:3, :3].T + scene.T_map_optical[:3, 3]
         # Points are assigned to every person, those cut by the image border ("ignore") included: a
         # point on one is no false point, but only the people in view count for the error and recall.
@@ -117,7 +133,19 @@ def stereo_errors(detector, matcher, scenes):
         errors.extend(distance[rows[counted], cols[counted]].tolist())
         found += int(counted.sum())
         false_points += len(world) - int(ok.sum())
-    return np.array(times), np.array(errors), people, found, false_points
+    return {name: np.array(t) for name, t in times.items()}, np.array(errors), people, found, false_points
+
+
+def export_yolov8n(folder):
+    """YOLOv8n (ultralytics' yolov8n.yaml, random weights) exported to ONNX at 640 by scripts/export_yolo."""
+    path = Path(folder) / "yolov8n.onnx"
+    exporter = Path(rospkg.RosPack().get_path("safety_pipeline")) / "scripts" / "export_yolo"
+    done = subprocess.run([str(exporter), "yolov8n.yaml", "--out", str(path), "--imgsz", "640", "--seed", "0"],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"eval_detector: {exporter} failed ({done.stderr.strip() or done.stdout.strip()}); "
+                         f"give a YOLOv8n ONNX export with --yolov8n FILE.onnx")
+    return str(path)
 
 
 def main(argv=None):
@@ -127,12 +155,29 @@ def main(argv=None):
     parser.add_argument("--confidence", type=float, default=0.3, help="the node's ~confidence")
     parser.add_argument("--scenes", type=int, default=150, help="held-out scenes for the detection metrics")
     parser.add_argument("--stereo-scenes", type=int, default=60, help="held-out scenes at 10 m for the stereo error")
-    parser.add_argument("--threads", type=int, default=2, help="torch threads (the node's ~threads)")
+    parser.add_argument("--threads", type=int, default=2, help="CPU threads (the node's ~threads)")
+    parser.add_argument("--yolov8n", default="", help="a YOLOv8n ONNX export timed beside the detector; default: "
+                        "yolov8n.yaml (random weights) exported at 640 by scripts/export_yolo into a temporary folder")
     parser.add_argument("--json", action="store_true", help="end with one JSON line of every figure")
     args = parser.parse_args(argv)
     args.backend, args.weights = choose_backend(
         args.backend, args.weights, f"{rospkg.RosPack().get_path('safety_pipeline')}/models/person_detector.pt")
     torch.set_num_threads(args.threads)
+    with tempfile.TemporaryDirectory() as folder:
+        try:
+            yolov8n = make_detector("onnx", args.yolov8n or export_yolov8n(folder), confidence=args.confidence,
+                                    classes=[0])
+        except DetectorError as error:
+            raise SystemExit(f"eval_detector: the YOLOv8n export: {error}") from None
+        figures = evaluate(args, yolov8n,
+                           args.yolov8n or "yolov8n.yaml, random weights: its speed does not depend on them")
+    if args.json:
+        print(json.dumps(figures))
+
+
+def evaluate(args, yolov8n, yolov8n_source):
+    """Every figure, printed as it comes; ``yolov8n`` is the YOLOv8n detector timed beside, made from
+    ``yolov8n_source`` (a file, or what scripts/export_yolo made)."""
     # mAP needs the low-confidence detections too; precision/recall are read at --confidence.
     detector = make_detector(args.backend, args.weights, confidence=0.05)
     maker = SceneMaker(EVAL_GROUND_SEEDS)
@@ -144,21 +189,39 @@ def main(argv=None):
     print(f"  beside {PAPER}")
 
     detector = make_detector(args.backend, args.weights, confidence=args.confidence)
+    name = f"{args.backend} by {detector.runtime}" if args.backend == "builtin" else args.backend
+    detectors = {name: detector, "YOLOv8n": yolov8n}
+    if args.backend == "builtin" and detector.runtime != "torch":  # else the detector is the builtin by torch
+        detectors["builtin by torch"] = make_detector("builtin", args.weights, confidence=args.confidence,
+                                                      runtime="torch")
     matcher = StereoMatcher()
     stereo = [maker.make(EVAL_SEED_BASE + 500_000 + i, altitude=10.0) for i in range(args.stereo_scenes)]
-    detector.detect([stereo[0].left, stereo[0].right])  # warm-up
-    times, errors, people, found, false_points = stereo_errors(detector, matcher, stereo)
+    for each in detectors.values():
+        each.detect([stereo[0].left, stereo[0].right])  # warm-up
+    times, errors, people, found, false_points = stereo_errors(detectors, matcher, stereo)
+    medians = {key: float(np.median(t)) for key, t in times.items()}
     width, height = stereo[0].camera.width, stereo[0].camera.height
     figures = dict(metrics, confidence=args.confidence,
-                   stereo_pair_ms_median=float(np.median(times)), stereo_pair_ms_p95=float(np.percentile(times, 95)),
+                   stereo_pair_ms_median=medians[name], stereo_pair_ms_p95=float(np.percentile(times[name], 95)),
                    threads=args.threads, resolution=[width, height],
                    horizontal_error_m_median=float(np.median(errors)) if len(errors) else float("nan"),
                    horizontal_error_m_p95=float(np.percentile(errors, 95)) if len(errors) else float("nan"),
-                   stereo_people=people, stereo_people_found=found, stereo_false_points=false_points)
-    print(f"stereo pair {width}x{height} (detect + match + triangulate, {args.threads} torch threads): "
+                   stereo_people=people, stereo_people_found=found, stereo_false_points=false_points,
+                   detector=name, pair_ms_median=medians[name],
+                   yolov8n_pair_ms_median=medians["YOLOv8n"],
+                   speed_ratio_vs_yolov8n=medians[name] / medians["YOLOv8n"])
+    print(f"stereo pair {width}x{height} (detect + match + triangulate, {args.threads} threads, {name}): "
           f"median {figures['stereo_pair_ms_median']:.1f} ms  p95 {figures['stereo_pair_ms_p95']:.1f} ms  (target <= 40 ms)")
+    if "builtin by torch" in medians:
+        figures.update(builtin_torch_pair_ms_median=medians["builtin by torch"],
+                       speed_ratio_vs_builtin_torch=medians[name] / medians["builtin by torch"])
+        print(f"  builtin by torch on the same pairs: median {medians['builtin by torch']:.1f} ms "
+              f"({name} {figures['speed_ratio_vs_builtin_torch']:.2f}x of it)")
+    threads = yolov8n.session.get_session_options().intra_op_num_threads
+    threads = f"{threads} threads" if threads else "onnxruntime's default threads, one per core"
+    print(f"  YOLOv8n ({yolov8n_source}; backend onnx, {yolov8n.img_size} px letterbox, {threads}) on the same "
+          f"pairs: median {medians['YOLOv8n']:.1f} ms ({name} {figures['speed_ratio_vs_yolov8n']:.2f}x of it)")
     print(f"horizontal error at 10 m altitude over {found} of {people} people in view "
           f"({false_points} points farther than {GATE} m from everyone): median "
           f"{figures['horizontal_error_m_median']:.3f} m  p95 {figures['horizontal_error_m_p95']:.3f} m  (target median <= 0.3 m)")
-    if args.json:
-        print(json.dumps(figures))
+    return figures
