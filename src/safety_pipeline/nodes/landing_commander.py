@@ -466,7 +466,8 @@ class LandingCommander:
                 targets.active_index = len(targets.targets) - 1
         self.occupancy_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=out.ravel().view(_NumpyData)))
         self.targets_pub.publish(targets)
-        self.markers_pub.publish(self.markers(msg.header.stamp, result, active))
+        if self.markers_pub.get_num_connections():  # thousands of points: built only for a viewer
+            self.markers_pub.publish(self.markers(msg.header.stamp, result, active))
 
     def markers(self, stamp, result, active):
         def marker(ns, kind, color):

@@ -137,7 +137,8 @@ class PeopleTracker:
         header = Header(stamp=msg.header.stamp, frame_id=self.frame_id)
         self.tracks_pub.publish(conversions.tracks_to_msg(tracks.ids, tracks.state, tracks.covariance,
                                                           tracks.hits, tracks.unseen, header))
-        self.markers_pub.publish(self.markers(header, tracks))
+        if self.markers_pub.get_num_connections():  # built only for a viewer
+            self.markers_pub.publish(self.markers(header, tracks))
 
     def lookup(self, frame, stamp, what):
         """4x4 transform of ``frame`` into ~frame_id at ``stamp``; raises ConversionError naming the problem."""
