@@ -46,7 +46,7 @@ catkin_install_python(PROGRAMS scripts/vehicle_emulator scripts/mavros_bridge sc
 # evaluator (Python)
 catkin_install_python(PROGRAMS scripts/evaluator DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # end to end (Python)
-catkin_install_python(PROGRAMS scripts/mission_monitor scripts/run_scenarios scripts/bench_pipeline
+catkin_install_python(PROGRAMS scripts/mission_monitor scripts/run_scenarios scripts/cpu_share scripts/bench_pipeline
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # point cloud generator (Python)
 catkin_install_python(PROGRAMS scripts/point_cloud_generator scripts/train_detector scripts/eval_detector scripts/export_yolo

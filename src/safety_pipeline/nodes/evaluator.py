@@ -239,7 +239,8 @@ class Evaluator:
         if not evaluated:
             rospy.logwarn_throttle(10.0, "evaluator: no ground-truth people yet; map not evaluated")
             return
-        self.publish_ground_truth(people, meta, grid.shape, points, grid_msg.header.stamp)
+        if self.ground_truth_pub.get_num_connections():  # a grid of every cell: built only for a listener
+            self.publish_ground_truth(people, meta, grid.shape, points, grid_msg.header.stamp)
 
     # ------------------------------------------------------------------ outputs
     @guarded()
