@@ -16,6 +16,8 @@ people were found at a target, after their tracks are lost.
 """
 import numpy as np
 
+CHUNK_CELLS = 1 << 20  # cell-sample distances computed at once by predicted_cells (bounds its memory)
+
 
 def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, origin_y, lead=0.0,
                     person_radius=0.4, sigma=2.0, max_std=np.inf):
@@ -55,10 +57,12 @@ def predicted_cells(state, covariance, horizon, shape, resolution, origin_x, ori
             continue
         cy = origin_y + (np.arange(row0, row1) + 0.5) * resolution
         cx = origin_x + (np.arange(col0, col1) + 0.5) * resolution
-        inside = np.zeros((row1 - row0, col1 - col0), bool)
-        for sx, sy, r in zip(px, py, radius):
-            inside |= (cy[:, None] - sy) ** 2 + (cx[None, :] - sx) ** 2 <= r * r
-        mask[row0:row1, col0:col1] |= inside
+        # the discs of several samples at once, in chunks of at most CHUNK_CELLS cell-sample pairs
+        chunk = max(1, CHUNK_CELLS // ((row1 - row0) * (col1 - col0)))
+        for k in range(0, len(tau), chunk):
+            sx, sy, r = px[k:k + chunk], py[k:k + chunk], radius[k:k + chunk]
+            dy2, dx2 = (cy[:, None] - sy) ** 2, (cx[:, None] - sx) ** 2   # (rows, samples), (columns, samples)
+            mask[row0:row1, col0:col1] |= (dy2[:, None] + dx2[None] <= r * r).any(axis=2)
     return mask
 
 
