@@ -237,6 +237,18 @@ def test_rows_success_failure_and_reasons():
     assert row["success"] and row["reaction_s"] == 0.4
 
 
+def test_every_row_has_the_same_timing_fields():
+    run = rs.Run(rs.Scenario("s", rs.SUITES), 0)
+    evaluation, monitor = _summaries()
+    monitor["timings"]["detector_network"] = {"median_ms": 20.0, "p95_ms": 30.0, "count": 3}
+    monitor["timings"]["unknown_module"] = {"median_ms": 1.0, "p95_ms": 1.0, "count": 1}
+    row = rs.make_row(run, evaluation, monitor, None, 0, 1.0, "/")
+    crashed = rs.make_row(run, None, None, None, 1, 1.0, "/")
+    assert set(row) == set(crashed)
+    assert (row["detector_network_ms"], row["detector_network_p95_ms"]) == (20.0, 30.0)
+    assert row["detector_pair_age_ms"] is None and "unknown_module_ms" not in row
+
+
 def test_summary_and_table():
     run = rs.Run(rs.Scenario("s", rs.SUITES), 0)
     rows = [rs.make_row(run, *_summaries(distance=d), None, 0, 1.0, "/") for d in (3.0, 2.5)]

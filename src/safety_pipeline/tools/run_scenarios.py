@@ -40,6 +40,8 @@ import yaml
 PACKAGE = Path(__file__).resolve().parents[3]
 SUITES = PACKAGE / "config" / "scenarios" / "suites.yaml"
 MODULES = ("point_cloud_generator", "temporal_octomap", "landing_commander")
+# Every row has a median and a p95 of each: the modules, and the detector's network and pair age
+TIMINGS = MODULES + ("detector_network", "detector_pair_age")
 # The paper's commander (method:=paper) against the default, which also avoids the tracked
 # people's predicted paths (``--compare paper``; docs/nodes/people_tracker.md).
 PAPER_COMPARISON = [("predict", {"predict": "true"}), ("paper", {"predict": "false"})]
@@ -261,7 +263,7 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
            "min_descent_distance_m": None, "reaction_s": None, "duration_s": None,
            "wall_s": round(wall_s, 1), "end": None, "reason": reason, "folder": str(folder),
            "people": None, "people_seen": None, "not_exercised": False}
-    for module in MODULES:
+    for module in TIMINGS:
         row[f"{module}_ms"] = row[f"{module}_p95_ms"] = None
     if monitor is None:
         row["reason"] = reason or f"launch ended (status {returncode}) before the mission monitor wrote its summary"
@@ -269,8 +271,10 @@ def make_row(run, evaluation, monitor, reason, returncode, wall_s, folder):
     row["end"] = monitor["end"]
     row["duration_s"] = monitor["end_time"]
     row["people"], row["people_seen"] = monitor.get("people"), monitor.get("people_seen")
-    for module, figures in monitor["timings"].items():
-        row[f"{module}_ms"], row[f"{module}_p95_ms"] = figures["median_ms"], figures["p95_ms"]
+    for module in TIMINGS:
+        if module in monitor["timings"]:
+            figures = monitor["timings"][module]
+            row[f"{module}_ms"], row[f"{module}_p95_ms"] = figures["median_ms"], figures["p95_ms"]
     if monitor.get("intrusion"):
         row["reaction_s"] = monitor["intrusion"]["reaction_s"]
         row["intrusion"] = monitor["intrusion"]
