@@ -6,7 +6,8 @@ import pytest
 from safety_pipeline.core.detection import Boxes
 from safety_pipeline.core.geometry import transform
 from safety_pipeline.core.stereo import (GeometryError, StereoGeometry, StereoMatcher, centres, frame_from_optical,
-                                         intersect_plane, match_boxes, refine_disparity, triangulate)
+                                         intersect_plane, match_boxes, mean_colours, refine_disparity, triangulate)
+from safety_pipeline.core.stereo import _subpixel_shift
 from safety_pipeline.sim.camera import BASE_TO_CAMERA, StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.renderer import StereoRenderer
 
@@ -203,6 +204,52 @@ def test_subpixel_disparity_of_a_known_fractional_shift():
         d, score = refine_disparity(GEOMETRY, left, right, np.array([90.0, 50.0, 106.0, 70.0]), round(true_shift), 2.0)
         assert score > 0.9
         assert d == pytest.approx(true_shift, abs=0.05)
+
+
+def _first_order_condition(left, right, window, shift):
+    """<gradient, residual> of the zero-mean colour patches at ``shift``, the right image sampled by
+    cv2.remap (bilinear), and the gradient's energy: the Lucas-Kanade condition, computed directly."""
+    x0, y0, x1, y1 = window
+    patch = left[y0:y1, x0:x1].astype(np.float32)
+    patch -= patch.mean(axis=(0, 1))
+    source = right.astype(np.float32)
+    gradient = cv2.Sobel(source, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
+    ys, xs = np.mgrid[y0:y1, x0:x1].astype(np.float32)
+    map_x = (xs - np.float32(shift)).astype(np.float32)
+    moved = cv2.remap(source, map_x, ys, cv2.INTER_LINEAR)
+    slope = cv2.remap(gradient, map_x, ys, cv2.INTER_LINEAR)
+    residual = patch - (moved - moved.mean(axis=(0, 1)))
+    return float((slope * residual).sum()), float((slope * slope).sum())
+
+
+def test_the_closed_form_shift_meets_the_lucas_kanade_condition():
+    """The refined shift is where the residual is orthogonal to the sampled gradient, and that
+    condition changes sign across it (a root, not a flat spot)."""
+    rng = np.random.default_rng(4)
+    texture = cv2.GaussianBlur(rng.uniform(0, 255, (80, 160, 3)).astype(np.float32), (0, 0), 1.5)
+    for true_shift, guess in ((3.3, 3.1), (5.72, 5.5), (2.05, 2.4)):
+        moved = cv2.warpAffine(texture, np.float32([[1, 0, -true_shift], [0, 1, 0]]), (160, 80),
+                               flags=cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+        window = (60, 20, 84, 50)
+        shift = _subpixel_shift(texture.astype(np.uint8), moved.astype(np.uint8), window, guess)
+        assert shift == pytest.approx(true_shift, abs=0.05)
+        condition, energy = _first_order_condition(texture.astype(np.uint8), moved.astype(np.uint8), window, shift)
+        assert abs(condition) < 1e-3 * energy
+        before = _first_order_condition(texture.astype(np.uint8), moved.astype(np.uint8), window, shift - 0.05)[0]
+        after = _first_order_condition(texture.astype(np.uint8), moved.astype(np.uint8), window, shift + 0.05)[0]
+        assert before * after < 0
+
+
+def test_mean_colours_of_the_inner_half_of_each_box():
+    image = np.zeros((40, 60, 3), np.uint8)
+    image[10:30, 20:40] = (10, 20, 30)
+    boxes = np.array([[10.0, 0.0, 50.0, 40.0], [20.0, 10.0, 40.0, 30.0], [-30.0, -10.0, 2.0, 4.0]])
+    colours = mean_colours(image, boxes)
+    np.testing.assert_allclose(colours[0], (10, 20, 30))   # its inner half is the square
+    np.testing.assert_allclose(colours[1], (10, 20, 30))
+    np.testing.assert_allclose(colours[2], 0.0)            # cut by the border: the part inside
+    np.testing.assert_allclose(mean_colours(image[..., 1], boxes[:2]), [[20.0], [20.0]])
+    assert mean_colours(image, np.zeros((0, 4))).shape == (0, 3)
 
 
 def test_a_person_unmatched_in_both_images_gets_one_fallback_point():

@@ -13,9 +13,8 @@ optical frame's +x either way.
    ``[min_range, max_range]``; among those the cost is the row difference, the box size ratio and
    the mean-colour difference (appearance).
 2. :func:`refine_disparity` measures each matched pair's disparity to a fraction of a pixel by
-   normalised cross-correlation of the left box on the right image's rows, then a 1-D
-   Lucas-Kanade on the colour patches (box centres from two
-   separate detections are too coarse: one pixel of disparity is metres of depth at 10 m); a pair
+   normalised cross-correlation of the left box on the right image's rows, then the exact
+   least-squares shift of the colour patches (box centres from two separate detections are too coarse: one pixel of disparity is metres of depth at 10 m); a pair
    whose disparity cannot be measured so, or implies a depth outside the range, is not triangulated.
 3. :func:`triangulate` (``cv2.triangulatePoints``); with the camera pose in the ground frame a
    triangulated point whose height above the ground lies outside ``point_heights`` (people stand
@@ -32,7 +31,6 @@ from scipy.optimize import linear_sum_assignment
 INFEASIBLE = 1e9
 MIN_PATCH = 5      # px: smaller boxes are grown to this side before correlation
 MIN_SCORE = 0.5    # correlation below which a pair's disparity counts as not measured
-LK_ITERATIONS = 5  # Gauss-Newton steps of the sub-pixel refinement
 DUPLICATE_RADIUS = 0.5  # m: a fallback point this close to a point already placed is left out
 
 
@@ -110,14 +108,15 @@ def centres(xyxy):
 def mean_colours(image, xyxy):
     """Mean colour of the inner half of each box (n, channels): the appearance tie-breaker."""
     image = image if image.ndim == 3 else image[..., None]
-    h, w = image.shape[:2]
-    out = np.zeros((len(xyxy), image.shape[2]))
-    for i, (x0, y0, x1, y1) in enumerate(np.asarray(xyxy, dtype=float).reshape(-1, 4)):
-        cx, cy, hw, hh = (x0 + x1) / 2, (y0 + y1) / 2, max((x1 - x0) / 4, 0.5), max((y1 - y0) / 4, 0.5)
-        a, b = int(np.clip(np.floor(cx - hw), 0, w - 1)), int(np.clip(np.ceil(cx + hw), 1, w))
-        c, d = int(np.clip(np.floor(cy - hh), 0, h - 1)), int(np.clip(np.ceil(cy + hh), 1, h))
-        out[i] = image[c:max(d, c + 1), a:max(b, a + 1)].reshape(-1, image.shape[2]).mean(axis=0)
-    return out
+    h, w, channels = image.shape
+    x0, y0, x1, y1 = np.asarray(xyxy, dtype=float).reshape(-1, 4).T
+    cx, cy, hw, hh = (x0 + x1) / 2, (y0 + y1) / 2, np.maximum((x1 - x0) / 4, 0.5), np.maximum((y1 - y0) / 4, 0.5)
+    a, c = np.clip(np.floor(cx - hw), 0, w - 1).astype(int), np.clip(np.floor(cy - hh), 0, h - 1).astype(int)
+    b = np.maximum(np.clip(np.ceil(cx + hw), 1, w).astype(int), a + 1)
+    d = np.maximum(np.clip(np.ceil(cy + hh), 1, h).astype(int), c + 1)
+    table = cv2.integral(image).reshape(h + 1, w + 1, channels)   # sums over every top-left rectangle
+    sums = table[d, b] - table[c, b] - table[d, a] + table[c, a]
+    return sums / ((b - a) * (d - c))[:, None]
 
 
 def match_boxes(geometry, left, right, row_tolerance, min_range, max_range,
@@ -151,16 +150,15 @@ def match_boxes(geometry, left, right, row_tolerance, min_range, max_range,
     return pairs, np.setdiff1d(np.arange(n), pairs[:, 0]), np.setdiff1d(np.arange(m), pairs[:, 1])
 
 
-def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0, np.inf), iterations=LK_ITERATIONS,
-                     grays=None):
+def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0, np.inf), grays=None):
     """Sub-pixel disparity of the left ``box`` (xyxy) near ``disparity`` (+- ``search`` px, within
     ``limits``, the (min, max) disparity of the admissible depths).
 
     ``left``/``right`` are BGR (or mono) images, ``grays`` their grey images when the caller has
     them (:meth:`StereoMatcher.match` converts a pair once for all its boxes). The box (grown to
     MIN_PATCH) is first correlated (``cv2.TM_CCOEFF_NORMED`` on grey) along its rows of the right
-    image, the peak refined by a parabola; then a 1-D Lucas-Kanade (Gauss-Newton on the colour
-    channels, bilinear sampling) removes the parabola's pull towards whole pixels. Returns
+    image, the peak refined by a parabola; then the least-squares shift of the colour patches, right
+    image sampled linearly (:func:`_subpixel_shift`), removes the parabola's pull towards whole pixels. Returns
     ``(disparity, score)``; ``disparity`` is NaN (not measurable: the pair is not triangulated) when the patch or the
     search window leaves the image, the patch is flat, the peak lies on the window's edge or
     scores below MIN_SCORE.
@@ -190,36 +188,59 @@ def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0,
     denominator = a - 2 * b + c
     offset = 0.5 * (a - c) / denominator if denominator < 0 else 0.0
     shift = x0 - (s0 + k + offset)  # how far the patch moved from left to right
-    return float(_lucas_kanade(left, right, (x0, y0, x1, y1), shift, iterations) - principal), score
+    return float(_subpixel_shift(left, right, (x0, y0, x1, y1), shift) - principal), score
 
 
-def _lucas_kanade(left, right, window, shift, iterations):
-    """The horizontal shift of ``window`` (x0, y0, x1, y1) of ``left`` in ``right`` that minimises
-    the squared difference of the zero-mean colour patches, by Gauss-Newton from ``shift``."""
+def _subpixel_shift(left, right, window, shift):
+    """The horizontal shift, within 1 px of ``shift``, of ``window`` (x0, y0, x1, y1) of ``left`` in
+    ``right`` at which the zero-mean colour patches agree to first order: the right image, sampled
+    linearly between its columns, leaves a residual orthogonal to its own (central-difference)
+    gradient, the fixed point of a 1-D Lucas-Kanade. ``shift`` itself when no such point lies
+    within 1 px (it left the correlation peak).
+
+    Solved in closed form rather than iterated: on each pixel interval the linear sample and its
+    gradient are linear in the fraction of the way between two columns, so the condition is a
+    quadratic in it, whose terms are dot products of the patch and the right image's windows at
+    whole-pixel shifts (one small Gram matrix). Among several roots the one of least squared
+    difference wins.
+    """
     x0, y0, x1, y1 = window
-    patch = left[y0:y1, x0:x1].astype(np.float32).reshape(y1 - y0, x1 - x0, -1)
-    patch -= patch.mean(axis=(0, 1))
-    lo = max(int(np.floor(x0 - shift)) - 3, 0)  # the strip of the right image within 1 px of the start
-    hi = min(int(np.ceil(x1 - shift)) + 3, right.shape[1])
-    source = right[y0:y1, lo:hi].astype(np.float32)
-    gradient = cv2.Sobel(source, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
-    ys, xs = np.mgrid[0:y1 - y0, x0 - lo:x1 - lo].astype(np.float32)
-    start = shift
-    for _ in range(iterations):
-        map_x = (xs - np.float32(shift)).astype(np.float32)
-        moved = cv2.remap(source, map_x, ys, cv2.INTER_LINEAR).reshape(patch.shape)
-        slope = cv2.remap(gradient, map_x, ys, cv2.INTER_LINEAR).reshape(patch.shape)
-        residual = patch - (moved - moved.mean(axis=(0, 1)))
-        energy = float((slope * slope).sum())
-        if energy < 1e-6:
-            return start
-        step = -float((slope * residual).sum()) / energy
-        shift += step
-        if abs(shift - start) > 1.0:  # left the correlation peak: keep the peak
-            return start
-        if abs(step) < 1e-3:
-            break
-    return shift
+    width = x1 - x0
+    # whole-pixel shifts j: the interval [j - 1, j] blends the windows at shifts j and j - 1; the gradient needs j +- 2
+    j_min = max(int(np.floor(shift)), x1 + 2 - right.shape[1])
+    j_max = min(int(np.ceil(shift + 1)), x0 - 1)
+    if j_max < j_min:
+        return shift
+    top = j_max + 1
+    patch, strip = left[y0:y1, x0:x1], right[y0:y1, x0 - top:x1 - j_min + 2]
+    stack = np.stack([patch] + [strip[:, k:k + width] for k in range(top - j_min + 3)]).reshape(
+        top - j_min + 4, patch.shape[0] * width, -1)
+    stack = stack.transpose(0, 2, 1).astype(np.float64, order="C")   # (vectors, channels, pixels)
+    means = stack.mean(axis=2)
+    # zero-mean dot products of the patch (0) and the windows at shifts top, top - 1, ..., j_min - 2 (1, 2, ...)
+    gram = cv2.mulTransposed(stack.reshape(len(stack), -1), False) - stack.shape[2] * (means @ means.T)
+
+    best, least = shift, np.inf
+    for j in range(j_min, j_max + 1):
+        at = {offset: 1 + top - j - offset for offset in (-2, -1, 0, 1)}   # the window at shift j + offset
+        vectors = np.zeros((4, len(stack)))
+        vectors[0, [0, at[0]]] = 1.0, -1.0                # error: patch - sample at fraction 0
+        vectors[1, [at[-1], at[0]]] = 1.0, -1.0           # step: the sample's change to fraction 1
+        vectors[2, [at[-1], at[1]]] = 0.5, -0.5           # gradient at fraction 0
+        vectors[3, [at[-2], at[-1], at[0], at[1]]] = 0.5, -0.5, -0.5, 0.5   # the gradient's change
+        (ee, ed, _, _), (_, dd, _, _), (ge, gd, _, _), (se, sd, _, _) = (vectors @ gram @ vectors.T).tolist()
+        # <gradient + g change, error - g step> = c0 + c1 g + c2 g^2 = 0
+        c0, c1, c2 = ge, se - gd, -sd
+        if abs(c2) > 1e-9 * abs(c1):
+            discriminant = c1 * c1 - 4 * c2 * c0
+            roots = () if discriminant < 0 else [(-c1 + sign * np.sqrt(discriminant)) / (2 * c2) for sign in (1, -1)]
+        else:
+            roots = (-c0 / c1,) if c1 else ()
+        for g in roots:
+            cost = ee - 2 * g * ed + g * g * dd
+            if max(j - shift - 1, 0.0) <= g <= min(j - shift + 1, 1.0) and cost < least:
+                best, least = j - g, cost
+    return float(best)
 
 
 def triangulate(geometry, points_left, points_right):
