@@ -11,7 +11,7 @@ import pytest
 from safety_pipeline.conversions import GridMeta
 from safety_pipeline.core import evaluation
 from safety_pipeline.core.evaluation import IN_AIR, LANDING, ON_GROUND, MissionEvaluator
-from safety_pipeline.core.landing import safety_element
+from safety_pipeline.core.landing import OUTPUT_PREDICTED, safety_element
 from safety_pipeline.tools import bags
 
 ACTIVE = 106   # -150 wrapped into int8, the authors' active target
@@ -118,6 +118,16 @@ def test_observed_iou_leaves_out_the_cells_the_map_has_not_observed():
     grid[6, 6] = 100                                  # part of the unseen one's square, now claimed
     assert evaluation.evaluate_grid(grid, meta, [(2.5, 2.5), (7.5, 7.5)], 1.0).iou_observed == pytest.approx(10 / 10)
     assert evaluation.evaluate_grid(np.full((4, 4), -1, np.int8), meta, [(1.5, 1.5)], 1.0).iou_observed is None
+
+
+def test_predicted_cells_are_no_map_cells_for_the_iou():
+    """Eq. 5 measures the map: the commander's prediction overlay (99) is neither occupied nor a miss."""
+    meta = GridMeta(1.0, 0.0, 0.0)
+    grid = np.zeros((10, 10), np.int8)
+    grid[1:4, 1:4] = 100                              # the person at (2.5, 2.5), kernel r = 1 m
+    grid[1:4, 4:10] = OUTPUT_PREDICTED                # the path it may walk
+    result = evaluation.evaluate_grid(grid, meta, [(2.5, 2.5)], 1.0)
+    assert result.iou == pytest.approx(1.0) and result.iou_observed == pytest.approx(1.0)
 
 
 # ------------------------------------------------------------------ valid points, distances, success

@@ -312,6 +312,25 @@ def test_occupancy_output_in_the_authors_convention():
     assert candidates.sum() == result.candidates - 1 and not candidates[out == 100].any()
 
 
+def test_predicted_cells_are_their_own_value_in_the_occupancy_output():
+    """The cells people may reach and their inflation are 99, apart from the map's inflation (100):
+    the evaluator's IoU measures the map, the overlay stays visible and is never a candidate."""
+    grid = np.zeros((12, 12), np.int8)
+    grid[3, 3] = 100
+    predicted = np.zeros((12, 12), bool)
+    predicted[8, 4:9] = True       # a walker's path
+    predicted[4, 4] = True         # within the map's inflation: stays 100
+    result = landing.LandingSearch(landing.SearchConfig(safety_dist=1.0)).update(
+        grid, 1.0, 0.0, 0.0, 0.0, 0.0, predicted=predicted)
+    out = landing.occupancy_output(grid, result, 50, predicted=predicted)
+    assert (out[2:5, 2:5] == landing.OUTPUT_INFLATED).all()
+    assert (out[7:10, 3:10] == landing.OUTPUT_PREDICTED).all() and out[6, 6] != landing.OUTPUT_PREDICTED
+    assert out[4, 4] == landing.OUTPUT_INFLATED and out[5, 5] == landing.OUTPUT_PREDICTED   # the map's wins where both
+    assert not np.isin(out[7:10, 3:10], (landing.OUTPUT_CANDIDATE, landing.OUTPUT_ACTIVE)).any()
+    without = landing.occupancy_output(grid, result, 50)
+    assert not (without == landing.OUTPUT_PREDICTED).any()
+
+
 def test_grid_bounds_name_the_bound_and_its_parameter():
     limits = landing.GridLimits(min_resolution=0.05, max_resolution=10.0, max_extent=5000.0, max_cells=1_000_000)
     assert landing.grid_size_problem(1000, 1000, 0.05, limits) is None

@@ -55,6 +55,10 @@ REMEMBERED = 1
 # The authors' /occupancy_output convention: safety inflation 100, candidates -120, active target
 # -150, which does not fit int8: their grids carry it wrapped (two's complement, 106), so do ours.
 OUTPUT_INFLATED, OUTPUT_CANDIDATE, OUTPUT_ACTIVE = 100, -120, -150 + 256
+# Ours, with prediction: the cells people may reach and their safety inflation, where the map's own
+# inflation does not reach (a keep-out of the plan, not a map of where people are: 99 is cyan in
+# rviz's costmap colour scheme, 100 purple).
+OUTPUT_PREDICTED = 99
 
 
 def kernel_radius(safety_dist, resolution):
@@ -429,11 +433,16 @@ class LandingSearch:
                             resolution=resolution, origin_x=origin_x, origin_y=origin_y)
 
 
-def occupancy_output(grid, result, occupied_threshold, active_cell=None):
+def occupancy_output(grid, result, occupied_threshold, active_cell=None, predicted=None):
     """int8 (h, w): ``grid`` with the safety inflation of its observed obstacles as 100, the
-    candidates of ``result`` as -120 and the active target's cell (row, col) as the wrapped -150."""
+    candidates of ``result`` as -120 and the active target's cell (row, col) as the wrapped -150;
+    given ``predicted`` (bool (h, w), the cells people may reach), those cells and their safety
+    inflation as OUTPUT_PREDICTED where the map's own inflation does not reach."""
     out = np.array(grid, dtype=np.int8)
-    out[~free_cells(out < occupied_threshold, result.element, outside_blocked=False)] = OUTPUT_INFLATED
+    inflated = ~free_cells(out < occupied_threshold, result.element, outside_blocked=False)
+    if predicted is not None:
+        out[~free_cells(~np.asarray(predicted, bool), result.element, outside_blocked=False)] = OUTPUT_PREDICTED
+    out[inflated] = OUTPUT_INFLATED
     out.ravel()[result.index.flat] = OUTPUT_CANDIDATE
     if active_cell is not None:
         row, col = active_cell

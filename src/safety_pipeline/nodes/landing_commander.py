@@ -422,8 +422,6 @@ class LandingCommander:
         pose = self.current_pose()
         ref = self.home if self.land_to_base or pose is None else pose[0][:2]
         result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells)
-        if cells is not None:
-            grid = np.where(cells, np.int8(landing.OUTPUT_INFLATED), grid)   # shown as inflated
         if pose is not None:
             far = sum(not self.fsm.within_reach(target, pose[0]) for target in result.targets)
             if far:
@@ -439,7 +437,7 @@ class LandingCommander:
         if active is not None and not result.is_free(*active):
             active = None   # aborting from a target this map holds unsafe: not shown as a target
         t2 = time.perf_counter()
-        self.publish_outputs(msg, grid, meta, (origin_x, origin_y), result, active)
+        self.publish_outputs(msg, grid, meta, (origin_x, origin_y), result, active, cells)
         t3 = time.perf_counter()
         debug = LandingCommanderDebug(
             convert_ms=(t1 - t0) * 1e3, output_ms=(t3 - t2) * 1e3, map_width=grid.shape[1], map_height=grid.shape[0],
@@ -448,9 +446,9 @@ class LandingCommander:
         debug.header = msg.header
         self.debug_pub.publish(debug)
 
-    def publish_outputs(self, msg, grid, meta, origin, result, active):
+    def publish_outputs(self, msg, grid, meta, origin, result, active, predicted):
         active_cell = None if active is None else replace(meta, origin_x=origin[0], origin_y=origin[1]).world_to_cell(*active)
-        out = landing.occupancy_output(grid, result, self.search_config.occupied_threshold, active_cell)
+        out = landing.occupancy_output(grid, result, self.search_config.occupied_threshold, active_cell, predicted)
         targets = LandingTargets(header=msg.header, active_index=-1)
         targets.header.frame_id = self.frame_id
         for (x, y), d, c in zip(result.targets, result.distances, result.clearances):
