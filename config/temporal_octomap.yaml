@@ -9,7 +9,9 @@ occupancy_threshold: 0.5      # probability from which a voxel is occupied (betw
 sensor_model/max_range: 30.0  # m from the sensor; farther points and ground are ignored (> 0 m); older name max_range
 lifetime: 5.0                 # s; a node in the camera's view not re-observed within it is removed; above 60 s a warning says it is unsafe (the older names add up: decaytime/sec + 1e-9 x decaytime/nsec) (> 0 s); older names decaytime/sec, decaytime/nsec
 # memory: 120.0               # s a node out of the camera's view is kept after its last observation; = lifetime makes the expiry ignore the view (the expiry of the paper) (0 (the whole flight) or >= ~lifetime s); default: 120, or lifetime if longer
+memory_confirmation: 0.9      # occupancy probability an occupied node must reach (3 scans at sensor_model/hit 0.7) to be kept by ~memory; below it, it expires after ~lifetime in view or not, so a false detection of one frame is not remembered; above ~sensor_model/max, the node is confirmed at that clamp (with a warning) (in [~occupancy_threshold, 1))
 ground_z: 0.0                 # m, height of the ground plane of the footprint (finite)
+footprint_height: 1.8         # m; a ground cell is in the observed footprint only when the column up to this height above it projects into the image (a standing person there is in view whole, so the detector could have seen them): 0 counts every ground cell in the image, also where a person would be cut by the border (finite and >= 0 m)
 occupancy_min_z: -1.0         # m, lower end of the height band of occupied voxels that project as 100 (finite); older name min_z
 occupancy_max_z: 3.0          # m, upper end of that band (finite and > ~occupancy_min_z); older name max_z
 publish_rate: 2.0             # Hz, timer that expires and publishes when no map went out for its period (expiry shows without clouds) (in (0, 1000] Hz)

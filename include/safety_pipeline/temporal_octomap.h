@@ -61,8 +61,15 @@ struct TemporalOctomapConfig {
                                      //   ignored (m)
   double lifetime = 5.0;             // lifetime: a node in the camera's view not re-observed within it is removed (s)
   double memory = 5.0;               // memory: a node out of view is kept this long after its last observation
+  double memory_confirmation = 0.9;  // memory_confirmation: occupancy probability an occupied node must reach
+                                     //   to be kept by memory (3 scans at hit 0.7; at most clamp_max); below it, it
+                                     //   expires after lifetime wherever it is: a one-frame false detection is not
+                                     //   remembered
                                      //   (s, >= lifetime; 0: the whole flight; = lifetime: expiry ignores the view)
   double ground_z = 0.0;             // ground_z: height of the ground plane (m)
+  double footprint_height = 1.8;     // footprint_height: a ground cell is observed when the column up to this
+                                     //   height above it projects into the image (m, >= 0): a standing person there
+                                     //   is in view whole, so the detector could see them
   double min_z = -1.0;               // occupancy_min_z, occupancy_max_z: occupied voxels in this height band
   double max_z = 3.0;                //   project to the grid as 100 (m)
 };
@@ -119,13 +126,15 @@ class TemporalOctomap {
   explicit TemporalOctomap(const TemporalOctomapConfig& config);  // throws std::invalid_argument
 
   // Ground cells (keys at ground_z) whose centres the camera sees: in front of it, inside the
-  // image, within max_range of the camera. camera_in_map is the optical frame (z forward).
+  // image with the point footprint_height above them, within max_range of the camera.
+  // camera_in_map is the optical frame (z forward).
   octomap::KeySet footprint(const CameraModel& camera, const octomath::Pose6D& camera_in_map) const;
 
   // Inserts a scan: points in the sensor frame (sensor_in_map puts them in the map), ray cast
   // from the sensor origin to each end voxel (free), end voxels occupied; `observed_ground`
   // (from footprint()) is marked free too, except voxels occupied in this scan. Every touched
-  // node is stamped with `stamp` and kept until `stamp + memory`; a node of the height band in
+  // node is stamped with `stamp` and kept until `stamp + memory` (an occupied one below
+  // memory_confirmation until `stamp + lifetime`); a node of the height band in
   // the columns of `observed_ground` that this scan did not touch was in view and not seen
   // again, so it expires `lifetime` after its last observation. Above and below the band (the
   // rays' air) nodes expire after `lifetime` whatever the view.
@@ -168,6 +177,7 @@ class TemporalOctomap {
   unsigned leaves_ = 0;
   double newest_stamp_ = 0.0;
   octomap::key_type ground_kz_, band_min_kz_, band_max_kz_, scan_min_kz_;
+  float confirmed_log_odds_;  // memory_confirmation (at most sensor_model/max) as log-odds
   std::vector<uint32_t> dirty_;  // columns (kx << 16 | ky) changed since the last projection
   double now_ = 0.0;             // the clock of the latest expire()
   // Free columns by the time they stop being fresh (newest stamp + lifetime), earliest on top;

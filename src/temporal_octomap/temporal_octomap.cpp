@@ -45,7 +45,11 @@ void validate(const TemporalOctomapConfig& c) {
   checkParameter(c.lifetime > 0 && std::isfinite(c.lifetime), "lifetime", c.lifetime, "> 0 s");
   checkParameter(c.memory == 0 || (c.memory >= c.lifetime && std::isfinite(c.memory)), "memory", c.memory,
                  "0 (the whole flight) or >= ~lifetime s");
+  checkParameter(c.memory_confirmation >= c.occupancy_threshold && c.memory_confirmation < 1, "memory_confirmation",
+                 c.memory_confirmation, "in [~occupancy_threshold, 1)");
   checkParameter(std::isfinite(c.ground_z), "ground_z", c.ground_z, "finite");
+  checkParameter(std::isfinite(c.footprint_height) && c.footprint_height >= 0, "footprint_height",
+                 c.footprint_height, "finite and >= 0 m");
   checkParameter(std::isfinite(c.min_z), "occupancy_min_z", c.min_z, "finite");
   checkParameter(std::isfinite(c.max_z) && c.max_z > c.min_z, "occupancy_max_z", c.max_z,
                  "finite and > ~occupancy_min_z");
@@ -86,6 +90,8 @@ TemporalOctomap::TemporalOctomap(const TemporalOctomapConfig& config)
   band_min_kz_ = tree_.coordToKey(config.min_z);
   band_max_kz_ = tree_.coordToKey(config.max_z);
   scan_min_kz_ = std::min(ground_kz_, band_min_kz_);
+  // the clamped log-odds are floats: a node at sensor_model/max counts as confirmed
+  confirmed_log_odds_ = octomap::logodds(std::min(config.memory_confirmation, config.clamp_max)) - 1e-4f;
   map_.resolution = config.resolution;
 }
 
@@ -127,17 +133,20 @@ octomap::KeySet TemporalOctomap::footprint(const CameraModel& camera, const octo
     return cells;
   }
   const octomath::Pose6D map_to_camera = camera_in_map.inv();
+  const auto in_image = [&](const point3d& point) {
+    const point3d in_camera = map_to_camera.transform(point);
+    if (in_camera.z() <= 0) return false;
+    const double u = camera.fx * in_camera.x() / in_camera.z() + camera.cx;
+    const double v = camera.fy * in_camera.y() / in_camera.z() + camera.cy;
+    return u >= 0 && u < camera.width && v >= 0 && v < camera.height;
+  };
+  const point3d up(0, 0, static_cast<float>(config_.footprint_height));
   for (unsigned kx = lo[0]; kx <= hi[0]; ++kx) {
     for (unsigned ky = lo[1]; ky <= hi[1]; ++ky) {
       const point3d cell(tree_.keyToCoord(kx), tree_.keyToCoord(ky), config_.ground_z);
       if ((cell - centre).norm() > config_.max_range) continue;
-      const point3d in_camera = map_to_camera.transform(cell);
-      if (in_camera.z() <= 0) continue;
-      const double u = camera.fx * in_camera.x() / in_camera.z() + camera.cx;
-      const double v = camera.fy * in_camera.y() / in_camera.z() + camera.cy;
-      if (u >= 0 && u < camera.width && v >= 0 && v < camera.height) {
-        cells.insert(OcTreeKey(kx, ky, ground_kz_));
-      }
+      // the column from the ground to footprint_height: a standing person there is in the image whole
+      if (in_image(cell) && in_image(cell + up)) cells.insert(OcTreeKey(kx, ky, ground_kz_));
     }
   }
   return cells;
@@ -220,19 +229,23 @@ std::string TemporalOctomap::bandProblem(const std::vector<point3d>& points,
 void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp) {
   const size_t nodes_before = tree_.size();
   // Lazy: no pruning, so every observation keeps its own leaf (and stamp) at full depth.
-  tree_.updateNode(key, occupied ? tree_.getProbHitLog() : tree_.getProbMissLog(), true);
+  const StampedNode* leaf = tree_.updateNode(key, occupied ? tree_.getProbHitLog() : tree_.getProbMissLog(), true);
   if (tree_.size() != nodes_before) ++leaves_;
   // Stamp here rather than in updateNodeLogOdds, which updateNode skips for a saturated node.
   // Inner nodes keep a lower bound of the deadlines below them (an older, late cloud lowers it).
   const bool in_band = key[2] >= band_min_kz_ && key[2] <= band_max_kz_;
-  const double keep = in_band ? (config_.memory == 0 ? kNever : config_.memory) : config_.lifetime;
+  // An occupied node not yet confirmed by enough scans lives one lifetime, in view or not (its
+  // deadline is set, not raised: it may have been air kept by ~memory before).
+  const bool unconfirmed = occupied && leaf->getLogOdds() < confirmed_log_odds_;
+  const double keep =
+      in_band && !unconfirmed ? (config_.memory == 0 ? kNever : config_.memory) : config_.lifetime;
   StampedNode* node = tree_.getRoot();
   for (int level = static_cast<int>(tree_.getTreeDepth()) - 1; level >= 0; --level) {
     node->deadline = std::min(node->deadline, stamp + keep);
     node = tree_.getNodeChild(node, octomap::computeChildIdx(key, level));
   }
   node->stamp = std::max(node->stamp, stamp);
-  node->deadline = std::max(node->deadline, node->stamp + keep);
+  node->deadline = unconfirmed ? node->stamp + keep : std::max(node->deadline, node->stamp + keep);
   markDirty(key);
 }
 

@@ -83,7 +83,17 @@ const std::vector<ParamSpec>& parameterTable() {
        "s a node out of the camera's view is kept after its last observation; = lifetime makes the expiry ignore "
        "the view (the expiry of the paper)",
        "0 (the whole flight) or >= ~lifetime s", {}, "120, or `lifetime` if longer"},
+      {"memory_confirmation", "double", d.memory_confirmation, "",
+       "occupancy probability an occupied node must reach (3 scans at sensor_model/hit 0.7) to be kept by ~memory; "
+       "below it, it expires after ~lifetime in view or not, so a false detection of one frame is not remembered; "
+       "above ~sensor_model/max, the node is confirmed at that clamp (with a warning)",
+       "in [~occupancy_threshold, 1)", {}, ""},
       {"ground_z", "double", d.ground_z, "", "m, height of the ground plane of the footprint", "finite", {}, ""},
+      {"footprint_height", "double", d.footprint_height, "",
+       "m; a ground cell is in the observed footprint only when the column up to this height above it projects "
+       "into the image (a standing person there is in view whole, so the detector could have seen them): "
+       "0 counts every ground cell in the image, also where a person would be cut by the border",
+       "finite and >= 0 m", {}, ""},
       {"occupancy_min_z", "double", d.min_z, "",
        "m, lower end of the height band of occupied voxels that project as 100", "finite", {"min_z"}, ""},
       {"occupancy_max_z", "double", d.max_z, "", "m, upper end of that band", "finite and > ~occupancy_min_z",
@@ -276,9 +286,16 @@ class TemporalOctomapNode {
     c.lifetime = readLifetime();
     c.memory = params_.number("memory", std::max(spec("memory").number, c.lifetime));
     c.ground_z = params_.number("ground_z");
+    c.memory_confirmation = params_.number("memory_confirmation");
+    c.footprint_height = params_.number("footprint_height");
     c.min_z = params_.number("occupancy_min_z");
     c.max_z = params_.number("occupancy_max_z");
     validate(c);
+    if (c.memory_confirmation > c.clamp_max && c.memory != c.lifetime) {
+      ROS_WARN("parameter ~memory_confirmation = %g is above ~sensor_model/max = %g, which a node's occupancy never "
+               "exceeds: a node is confirmed for ~memory once it reaches %g%s", c.memory_confirmation, c.clamp_max,
+               c.clamp_max, c.clamp_max <= c.prob_hit ? ", in its first scan: one false detection is remembered" : "");
+    }
     if (c.lifetime > kLongLifetime) {
       ROS_WARN("parameter ~lifetime = %g s is unsafe: ground seen free stays free for %g s although people may "
                "have walked onto it since, out of view, and people stay mapped that long after they left (the "

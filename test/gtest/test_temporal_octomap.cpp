@@ -22,6 +22,7 @@ TemporalOctomapConfig testConfig() {
   config.resolution = 0.5;
   config.lifetime = 5.0;
   config.max_range = 30.0;
+  config.footprint_height = 0.0;  // the footprint is the image on the ground (FootprintLeavesOutTheBorderBand)
   return config;
 }
 
@@ -241,6 +242,39 @@ TEST(TemporalOctomap, FootprintOfANadirCameraIsTheImageRectangleOnTheGround) {
   EXPECT_NEAR(hi_y, 27.25, 1e-4);
 }
 
+TEST(TemporalOctomap, FootprintLeavesOutTheBorderBandWhereAPersonWouldBeCut) {
+  TemporalOctomapConfig config = testConfig();
+  config.footprint_height = 1.8;
+  config.memory = 0.0;  // out of view: kept for the whole flight
+  TemporalOctomap octomap(config);
+  // From 10 m a column 1.8 m tall is whole in the image where its top is: the image at 8.2 m
+  // covers 16.4 m x 12.3 m, so cell centres within 8.2 m in x and 6.15 m in y of the camera.
+  const octomap::KeySet cells = octomap.footprint(vga(), nadirCamera(10, 20, 10));
+  EXPECT_EQ(cells.size(), 32u * 24u);
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  for (const octomap::OcTreeKey& key : cells) {
+    const point3d centre = octomap.tree().keyToCoord(key);
+    lo_x = std::min<double>(lo_x, centre.x());
+    hi_x = std::max<double>(hi_x, centre.x());
+    lo_y = std::min<double>(lo_y, centre.y());
+    hi_y = std::max<double>(hi_y, centre.y());
+  }
+  EXPECT_NEAR(lo_x, 2.25, 1e-4);
+  EXPECT_NEAR(hi_x, 17.75, 1e-4);
+  EXPECT_NEAR(lo_y, 14.25, 1e-4);
+  EXPECT_NEAR(hi_y, 25.75, 1e-4);
+  // A person standing in the band keeps its state: the camera never had them whole in view.
+  const octomath::Pose6D camera = nadirCamera(0, 0, 10);
+  const point3d edge_person(9.1, 0.1, 1.0);  // feet 9.1 m out (image edge at 10 m), head beyond it
+  for (double t : {0.8, 0.9, 1.0}) {  // three scans: confirmed (memory_confirmation)
+    octomap.insert({inCamera(edge_person, 0, 0, 10)}, camera, t, octomap.footprint(vga(), camera));
+  }
+  for (double t = 2.0; t <= 9.0; t += 1.0) octomap.insert({}, camera, t, octomap.footprint(vga(), camera));
+  octomap.expire(9.0);
+  EXPECT_EQ(octomap.project().at(9.1, 0.1), ProjectedMap::kOccupied);
+  EXPECT_EQ(octomap.project().at(4.1, 0.1), ProjectedMap::kFree);
+}
+
 TEST(TemporalOctomap, FootprintOfATiltedCameraStopsAtMaxRange) {
   TemporalOctomapConfig config = testConfig();
   config.max_range = 20.0;
@@ -308,6 +342,7 @@ TEST(TemporalOctomap, OccupiedVoxelsCarryTheirRemainingLifetime) {
 TemporalOctomapConfig rememberingConfig(double memory) {
   TemporalOctomapConfig config = testConfig();
   config.memory = memory;
+  config.memory_confirmation = config.occupancy_threshold;  // one scan confirms (ConfirmationByScans: more)
   return config;
 }
 
@@ -341,6 +376,27 @@ TEST(ViewAwareExpiry, ANodeOutOfViewPersistsUntilMemoryOccupiedAndFreeAlike) {
   octomap.expire(220.1);
   EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);
   EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kUnknown);
+}
+
+TEST(ViewAwareExpiry, ConfirmationByScansDecidesWhatIsRemembered) {
+  TemporalOctomapConfig config = rememberingConfig(120.0);
+  config.memory_confirmation = 0.9;  // the default: three scans at hit 0.7 (0.7, 0.845, 0.927)
+  TemporalOctomap octomap(config);
+  look(octomap, 0, 100.0, {point3d(-3, 2, 1)});
+  look(octomap, 0, 100.1, {point3d(-3, 2, 1)});
+  // (1, 1, 1) one scan; (4, -2, 0.2) too, in a ground voxel kept by memory (seen free before)
+  look(octomap, 0, 100.2, {point3d(1, 1, 1), point3d(-3, 2, 1), point3d(4, -2, 0.2)});
+  for (double t = 101; t < 105; t += 1) look(octomap, 60, t);  // the camera elsewhere
+  octomap.expire(104.9);
+  EXPECT_EQ(octomap.project().at(1, 1), ProjectedMap::kOccupied);   // within one lifetime
+  look(octomap, 60, 105.4);
+  octomap.expire(105.4);
+  EXPECT_EQ(voxel(octomap, 1, 1, 1), nullptr);                        // one scan: forgotten out of view
+  EXPECT_EQ(voxel(octomap, 4, -2, 0.2), nullptr);                     // also where free ground was kept
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kOccupied);  // three scans: remembered
+  for (double t = 106; t < 130; t += 1) look(octomap, 60, t);
+  octomap.expire(129.0);
+  EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kOccupied);
 }
 
 TEST(ViewAwareExpiry, ReenteringTheViewWithTheSpotFreeClearsIt) {

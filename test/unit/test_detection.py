@@ -8,7 +8,7 @@ import pytest
 from onnx import TensorProto
 
 from safety_pipeline.core.detection import (BUILTIN_WARNING, BuiltinDetector, DetectorError, OnnxDetector,
-                                            decode_yolov8, iou_matrix, letterbox, make_detector)
+                                            decode_yolov8, iou_matrix, letterbox, make_detector, vote)
 from safety_pipeline.tools.detector_data import SceneMaker
 
 from conftest import REPO
@@ -182,3 +182,25 @@ def test_builtin_decode_finds_a_neighbour_hidden_by_the_peak_and_votes_the_boxes
     out, heat, peak = centrenet_maps([((5, 5), 0.9, (5.0, 5.0, 2.0, 2.0)), ((5, 6), 0.6, (6.0, 5.0, 2.0, 2.0))])
     boxes = detector.decode(out, heat, peak, 1.0, (64, 48))
     np.testing.assert_allclose(boxes.xyxy[0], np.array([4.0, 4.0, 6.0, 6.0]) * 4, atol=1e-4)
+
+
+def test_vote_over_the_overlapping_boxes_equals_the_dense_vote():
+    """The k-d tree vote gives the weighted mean over every box overlapping by min_iou, as the
+    dense k x m IoU matrix does, on a crowd of overlapping boxes of many sizes."""
+    rng = np.random.default_rng(7)
+    centres = rng.uniform(0, 200, (60, 2))
+    boxes = []
+    for c in centres:   # each person proposed by a dozen jittered cell boxes
+        size = rng.uniform(4, 30, 2)
+        for _ in range(12):
+            jitter_c, jitter_s = c + rng.normal(0, 1.5, 2), size * rng.uniform(0.8, 1.25, 2)
+            boxes.append(np.concatenate([jitter_c - jitter_s / 2, jitter_c + jitter_s / 2]))
+    boxes = np.array(boxes)
+    weight = rng.uniform(0.05, 1.0, len(boxes))
+    kept = boxes[::12]
+    for min_iou in (0.51, 0.6, 0.9):
+        votes = (iou_matrix(kept, boxes) >= min_iou) * weight[None]
+        dense = (votes @ boxes) / votes.sum(axis=1, keepdims=True)
+        np.testing.assert_allclose(vote(kept, boxes, weight, min_iou), dense, rtol=1e-12, atol=1e-9)
+    with pytest.raises(ValueError, match="min_iou > 0.5"):
+        vote(kept, boxes, weight, 0.5)

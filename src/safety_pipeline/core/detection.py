@@ -26,6 +26,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 from scipy.special import expit
 
 BACKENDS = ("builtin", "onnx", "ultralytics")
@@ -71,17 +72,42 @@ class Boxes:
 
 
 def box_area(boxes):
-    """Areas of corner boxes (n, 4); an inverted side counts as 0, a NaN box gives NaN."""
-    return np.prod(np.maximum(boxes[:, 2:] - boxes[:, :2], 0), axis=1)
+    """Areas of corner boxes (..., 4); an inverted side counts as 0, a NaN box gives NaN."""
+    return np.prod(np.maximum(boxes[..., 2:] - boxes[..., :2], 0), axis=-1)
+
+
+def box_iou(a, b):
+    """IoU of corner boxes ``a`` and ``b`` (..., 4), broadcast against each other."""
+    lt = np.maximum(a[..., :2], b[..., :2])
+    rb = np.minimum(a[..., 2:], b[..., 2:])
+    inter = np.prod(np.clip(rb - lt, 0, None), axis=-1)
+    return inter / np.maximum(box_area(a) + box_area(b) - inter, 1e-9)
 
 
 def iou_matrix(a, b):
     """IoU of every corner box in ``a`` (n, 4) with every one in ``b`` (m, 4): (n, m)."""
     a, b = np.asarray(a, float).reshape(-1, 4), np.asarray(b, float).reshape(-1, 4)
-    lt = np.maximum(a[:, None, :2], b[None, :, :2])
-    rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
-    inter = np.prod(np.clip(rb - lt, 0, None), axis=2)
-    return inter / np.maximum(box_area(a)[:, None] + box_area(b)[None] - inter, 1e-9)
+    return box_iou(a[:, None], b[None])
+
+
+def vote(kept, boxes, weight, min_iou):
+    """Each of the ``kept`` boxes (k, 4) as the ``weight``-weighted mean of the ``boxes`` (m, 4)
+    that overlap it by ``min_iou`` (> 0.5) or more. Two boxes overlapping by more than half have
+    each one's centre inside the other (else at most half of it would lie inside), so only the boxes
+    whose centres lie within a kept box's extent are compared (a k-d tree in the max norm): the
+    work follows the overlaps, not k x m."""
+    if not min_iou > 0.5:
+        raise ValueError(f"vote needs min_iou > 0.5, got {min_iou}")
+    kept, boxes = np.asarray(kept, float).reshape(-1, 4), np.asarray(boxes, float).reshape(-1, 4)
+    centres = (boxes[:, :2] + boxes[:, 2:]) / 2
+    reach = np.maximum(kept[:, 2:] - kept[:, :2], 0).max(axis=1) / 2
+    near = cKDTree(centres).query_ball_point((kept[:, :2] + kept[:, 2:]) / 2, reach, p=np.inf)
+    rows = np.repeat(np.arange(len(kept)), [len(n) for n in near])
+    cols = np.concatenate([np.asarray(n, np.int64) for n in near] + [np.zeros(0, np.int64)])
+    w = np.where(box_iou(kept[rows], boxes[cols]) >= min_iou, weight[cols], 0.0)
+    sums = np.zeros_like(kept)
+    np.add.at(sums, rows, w[:, None] * boxes[cols])
+    return sums / np.bincount(rows, weights=w, minlength=len(kept))[:, None]
 
 
 def nms(boxes, confidence, iou_thresh, max_detections):
@@ -199,8 +225,7 @@ class BuiltinDetector:
         boxes = nms(Boxes(xyxy[proposed], scores[proposed], np.zeros(int(proposed.sum()), np.int64)),
                     self.confidence, self.iou_thresh, self.max_detections)
         if len(boxes):  # each kept box votes for itself (its heat is at least its score)
-            votes = (iou_matrix(boxes.xyxy, xyxy) >= VOTE_IOU) * weight[None]
-            boxes.xyxy = ((votes @ xyxy) / votes.sum(axis=1, keepdims=True)).astype(np.float32)
+            boxes.xyxy = vote(boxes.xyxy, xyxy, weight, VOTE_IOU).astype(np.float32)
         return boxes
 
 
