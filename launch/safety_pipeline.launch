@@ -43,6 +43,8 @@
   <arg name="octomap_resolution" default="" doc="m, voxel edge and grid cell; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
+  <arg name="octomap_memory_confirmation" default="" doc="occupancy a map node reaches before it is kept out of view (0.9: three scans); empty: the config's value"/>
+  <arg name="octomap_footprint_height" default="" doc="m: a ground cell counts as looked at only when the column up to this height above it is in the image (a standing person there in view whole); empty: the config's value, 1.8"/>
   <arg name="octomap_max_range" default="" doc="m from the camera; farther points are ignored; empty: the config's value"/>
 
   <!-- landing_commander (+ people_tracker) -->
@@ -116,6 +118,8 @@
     <arg name="resolution" value="$(arg octomap_resolution)"/>
     <arg name="lifetime" value="$(arg octomap_lifetime)"/>
     <arg name="memory" value="$(arg octomap_memory)"/>
+    <arg name="memory_confirmation" value="$(arg octomap_memory_confirmation)"/>
+    <arg name="footprint_height" value="$(arg octomap_footprint_height)"/>
     <arg name="max_range" value="$(arg octomap_max_range)"/>
     <arg name="ground_z" value="$(arg ground_z)"/>
     <arg name="min_z" value="$(eval ground_z - 1.0)"/>

@@ -7,6 +7,8 @@
   <arg name="max_range" default="" doc="m from the sensor; farther points and ground are ignored; empty: the config's value"/>
   <arg name="lifetime" default="" doc="s, a node in the camera's view not re-observed within it is removed; empty: the config's value"/>
   <arg name="memory" default="" doc="s a node out of the camera's view is kept after its last observation (&gt;= lifetime; 0: the whole flight; = lifetime: expiry ignores the view; empty: the config's value, 120 s or lifetime if longer)"/>
+  <arg name="memory_confirmation" default="" doc="occupancy a map node reaches before it is kept out of view (0.9: three scans); empty: the config's value"/>
+  <arg name="footprint_height" default="" doc="m: a ground cell counts as looked at only when the column up to this height above it is in the image (a standing person there in view whole); empty: the config's value, 1.8"/>
   <arg name="ground_z" default="" doc="m, height of the ground plane the footprint lies on; empty: the config's value"/>
   <arg name="min_z" default="" doc="m, occupied voxels from this height ...; empty: the config's value"/>
   <arg name="max_z" default="" doc="m, ... to this one project as 100; empty: the config's value"/>
@@ -27,6 +29,8 @@
     <param name="sensor_model/max_range" value="$(arg max_range)" if="$(eval arg('max_range') != '')"/>
     <param name="lifetime" value="$(arg lifetime)" if="$(eval arg('lifetime') != '')"/>
     <param name="memory" value="$(arg memory)" if="$(eval arg('memory') != '')"/>
+    <param name="memory_confirmation" value="$(arg memory_confirmation)" if="$(eval arg('memory_confirmation') != '')"/>
+    <param name="footprint_height" value="$(arg footprint_height)" if="$(eval arg('footprint_height') != '')"/>
     <param name="ground_z" value="$(arg ground_z)" if="$(eval arg('ground_z') != '')"/>
     <param name="occupancy_min_z" value="$(arg min_z)" if="$(eval arg('min_z') != '')"/>
     <param name="occupancy_max_z" value="$(arg max_z)" if="$(eval arg('max_z') != '')"/>
