@@ -221,25 +221,30 @@ TEST(TemporalOctomap, IncrementalProjectionEqualsAFullProjection) {
   EXPECT_EQ(map.cells, std::vector<int8_t>(map.cells.size(), ProjectedMap::kUnknown));
 }
 
+// The ground cells' centres span x in [lo_x, hi_x] and y in [lo_y, hi_y], all on the ground voxel at ground_z = 0.
+void expectExtent(const TemporalOctomap& octomap, const octomap::KeySet& cells, double lo_x, double hi_x, double lo_y,
+                  double hi_y) {
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const octomap::OcTreeKey& key : cells) {
+    const point3d centre = octomap.tree().keyToCoord(key);
+    EXPECT_NEAR(centre.z(), 0.25, 1e-6);
+    x0 = std::min<double>(x0, centre.x());
+    x1 = std::max<double>(x1, centre.x());
+    y0 = std::min<double>(y0, centre.y());
+    y1 = std::max<double>(y1, centre.y());
+  }
+  EXPECT_NEAR(x0, lo_x, 1e-4);
+  EXPECT_NEAR(x1, hi_x, 1e-4);
+  EXPECT_NEAR(y0, lo_y, 1e-4);
+  EXPECT_NEAR(y1, hi_y, 1e-4);
+}
+
 TEST(TemporalOctomap, FootprintOfANadirCameraIsTheImageRectangleOnTheGround) {
   TemporalOctomap octomap(testConfig());
   // 640 x 480, f = 320 px at 10 m: 20 m x 15 m on the ground, centred under the camera.
   const octomap::KeySet cells = octomap.footprint(vga(), nadirCamera(10, 20, 10));
   EXPECT_EQ(cells.size(), 40u * 30u);
-  const StampedOcTree& tree = octomap.tree();
-  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
-  for (const octomap::OcTreeKey& key : cells) {
-    const point3d centre = tree.keyToCoord(key);
-    EXPECT_NEAR(centre.z(), 0.25, 1e-6);  // the ground voxel at ground_z = 0
-    lo_x = std::min<double>(lo_x, centre.x());
-    hi_x = std::max<double>(hi_x, centre.x());
-    lo_y = std::min<double>(lo_y, centre.y());
-    hi_y = std::max<double>(hi_y, centre.y());
-  }
-  EXPECT_NEAR(lo_x, 0.25, 1e-4);
-  EXPECT_NEAR(hi_x, 19.75, 1e-4);
-  EXPECT_NEAR(lo_y, 12.75, 1e-4);
-  EXPECT_NEAR(hi_y, 27.25, 1e-4);
+  expectExtent(octomap, cells, 0.25, 19.75, 12.75, 27.25);
 }
 
 TEST(TemporalOctomap, FootprintLeavesOutTheBorderBandWhereAPersonWouldBeCut) {
@@ -251,18 +256,7 @@ TEST(TemporalOctomap, FootprintLeavesOutTheBorderBandWhereAPersonWouldBeCut) {
   // covers 16.4 m x 12.3 m, so cell centres within 8.2 m in x and 6.15 m in y of the camera.
   const octomap::KeySet cells = octomap.footprint(vga(), nadirCamera(10, 20, 10));
   EXPECT_EQ(cells.size(), 32u * 24u);
-  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
-  for (const octomap::OcTreeKey& key : cells) {
-    const point3d centre = octomap.tree().keyToCoord(key);
-    lo_x = std::min<double>(lo_x, centre.x());
-    hi_x = std::max<double>(hi_x, centre.x());
-    lo_y = std::min<double>(lo_y, centre.y());
-    hi_y = std::max<double>(hi_y, centre.y());
-  }
-  EXPECT_NEAR(lo_x, 2.25, 1e-4);
-  EXPECT_NEAR(hi_x, 17.75, 1e-4);
-  EXPECT_NEAR(lo_y, 14.25, 1e-4);
-  EXPECT_NEAR(hi_y, 25.75, 1e-4);
+  expectExtent(octomap, cells, 2.25, 17.75, 14.25, 25.75);
   // A person standing in the band keeps its state: the camera never had them whole in view.
   const octomath::Pose6D camera = nadirCamera(0, 0, 10);
   const point3d edge_person(9.1, 0.1, 1.0);  // feet 9.1 m out (image edge at 10 m), head beyond it
