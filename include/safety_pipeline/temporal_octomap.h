@@ -136,8 +136,8 @@ class TemporalOctomap {
   // node is stamped with `stamp` and kept until `stamp + memory` (an occupied one below
   // memory_confirmation until `stamp + lifetime`); a node of the height band in
   // the columns of `observed_ground` that this scan did not touch was in view and not seen
-  // again, so it expires `lifetime` after its last observation. Above and below the band (the
-  // rays' air) nodes expire after `lifetime` whatever the view.
+  // again, so it expires `lifetime` after its last observation. The rays' air (free nodes on the
+  // rays that are not observed ground) expires after `lifetime` whatever the view.
   ScanStats insert(const std::vector<octomap::point3d>& points, const octomath::Pose6D& sensor_in_map,
                    double stamp, const octomap::KeySet& observed_ground = octomap::KeySet());
 
@@ -162,7 +162,8 @@ class TemporalOctomap {
   const TemporalOctomapConfig& config() const { return config_; }
 
  private:
-  void observe(const octomap::OcTreeKey& key, bool occupied, double stamp);
+  // lasting: kept by memory in the height band (false: one lifetime, the rays' air)
+  void observe(const octomap::OcTreeKey& key, bool occupied, double stamp, bool lasting = true);
   // Lowers the deadline of the band's nodes in the view's columns that `stamp` did not touch.
   void forgetUnconfirmed(const octomap::KeySet& observed_ground, double stamp);
   double collectExpired(StampedNode* node, const octomap::OcTreeKey& key, unsigned depth, double now,

@@ -169,13 +169,17 @@ ScanStats TemporalOctomap::insert(const std::vector<point3d>& points, const octo
   }
   // Rays go to the centres of the distinct end voxels: the cost follows the occupied volume,
   // not the number of points, so a dense cloud of a few people stays cheap.
-  octomap::KeySet free(observed_ground);
+  octomap::KeySet air;
   octomap::KeyRay ray;
   for (const OcTreeKey& end : occupied) {
-    if (tree_.computeRayKeys(sensor_in_map.trans(), tree_.keyToCoord(end), ray)) free.insert(ray.begin(), ray.end());
+    if (tree_.computeRayKeys(sensor_in_map.trans(), tree_.keyToCoord(end), ray)) air.insert(ray.begin(), ray.end());
   }
-  for (const OcTreeKey& key : free) {
+  for (const OcTreeKey& key : observed_ground) {
     if (!occupied.count(key)) observe(key, false, stamp);
+  }
+  // The rays' air says nothing lasting about the ground below: it lives one lifetime.
+  for (const OcTreeKey& key : air) {
+    if (!occupied.count(key) && !observed_ground.count(key)) observe(key, false, stamp, false);
   }
   for (const OcTreeKey& key : occupied) observe(key, true, stamp);
   if (config_.memory != config_.lifetime) forgetUnconfirmed(observed_ground, stamp);
@@ -226,7 +230,7 @@ std::string TemporalOctomap::bandProblem(const std::vector<point3d>& points,
   return message.str();
 }
 
-void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp) {
+void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp, bool lasting) {
   const size_t nodes_before = tree_.size();
   // Lazy: no pruning, so every observation keeps its own leaf (and stamp) at full depth.
   const StampedNode* leaf = tree_.updateNode(key, occupied ? tree_.getProbHitLog() : tree_.getProbMissLog(), true);
@@ -238,7 +242,7 @@ void TemporalOctomap::observe(const OcTreeKey& key, bool occupied, double stamp)
   // deadline is set, not raised: it may have been air kept by ~memory before).
   const bool unconfirmed = occupied && leaf->getLogOdds() < confirmed_log_odds_;
   const double keep =
-      in_band && !unconfirmed ? (config_.memory == 0 ? kNever : config_.memory) : config_.lifetime;
+      in_band && lasting && !unconfirmed ? (config_.memory == 0 ? kNever : config_.memory) : config_.lifetime;
   StampedNode* node = tree_.getRoot();
   for (int level = static_cast<int>(tree_.getTreeDepth()) - 1; level >= 0; --level) {
     node->deadline = std::min(node->deadline, stamp + keep);

@@ -393,6 +393,18 @@ TEST(ViewAwareExpiry, ConfirmationByScansDecidesWhatIsRemembered) {
   EXPECT_EQ(octomap.project().at(-3, 2), ProjectedMap::kOccupied);
 }
 
+TEST(ViewAwareExpiry, TheRaysAirLivesOneLifetimeAndTheObservedGroundIsRemembered) {
+  TemporalOctomap octomap(rememberingConfig(120.0));
+  // the ray from the camera at (0, 0, 10) to the end voxel centre (8.25, 0.25, 0.25) crosses z = 1.2 at x = 7.45
+  look(octomap, 0, 100.0, {point3d(8, 0, 0.3)});
+  ASSERT_NE(voxel(octomap, 7.446, 0.2256, 1.2), nullptr);
+  for (double t = 101; t <= 106; t += 1) look(octomap, 60, t);  // the camera elsewhere
+  octomap.expire(106.0);
+  EXPECT_EQ(voxel(octomap, 7.446, 0.2256, 1.2), nullptr);            // air in the band: one lifetime
+  EXPECT_EQ(octomap.project().at(7.4, 0.2), ProjectedMap::kRemembered);  // its ground, seen free: kept
+  EXPECT_EQ(octomap.project().at(8.1, 0.1), ProjectedMap::kOccupied);    // the person, out of view
+}
+
 TEST(ViewAwareExpiry, ReenteringTheViewWithTheSpotFreeClearsIt) {
   TemporalOctomap octomap(rememberingConfig(120.0));
   look(octomap, 0, 100.0, {point3d(1, 1, 1)});

@@ -293,7 +293,8 @@ class TestPointCloudGenerator(unittest.TestCase):
         line = StereoCamera(width=5000, height=1)
         noise = np.random.default_rng(0).integers(0, 256, (1, 5000, 3), dtype=np.uint8)
         feed.send(noise, noise, infos=[camera_info(line, False, header), camera_info(line, True, header)])
-        feed.expect_log("dropped its input: unexpected ValueError: cannot convert float NaN to integer (in mean_colours")
+        line = feed.expect_log("dropped its input: unexpected IndexError")  # a NaN box's pixel index
+        self.assertIn("(in mean_colours", line)
         self.assertIn("/pcg_input", rosnode.get_node_names())
         feed.expect_same_cloud(reference)
 
