@@ -46,44 +46,39 @@ install_debian_packages() {
   rm -f "$log"
 }
 
-create_venv() {
-  if [ ! -x "$VENV/bin/python" ]; then
-    say "venv: creating $VENV from /usr/bin/python3 (with Debian's site packages for rospy)"
-    /usr/bin/python3 -m venv --system-site-packages "$VENV" || die "could not create the venv (is python3-venv installed?)"
+# ensure_venv NAME VENV REQUIREMENTS WHAT CONTENTS [venv options]: the venv VENV with the
+# requirements file installed; pip runs only when the file changed since the last install.
+ensure_venv() {
+  local name="$1" venv="$2" requirements="$3" what="$4" contents="$5"; shift 5
+  local file; file="$(basename "$requirements")"
+  if [ ! -x "$venv/bin/python" ]; then
+    say "$name: creating $venv from /usr/bin/python3 ($what)"
+    /usr/bin/python3 -m venv "$@" "$venv" || die "could not create the $name $venv (is python3-venv installed?)"
   fi
-  local want; want="$(sha < "$REPO/requirements.txt")"
-  if [ "$(cat "$VENV/.requirements.sha256" 2>/dev/null)" = "$want" ]; then
-    say "venv: requirements.txt unchanged"
+  local want; want="$(sha < "$requirements")"
+  if [ "$(cat "$venv/.requirements.sha256" 2>/dev/null)" = "$want" ]; then
+    say "$name: $file unchanged"
     return
   fi
-  say "venv: installing requirements.txt (torch CPU build, numpy, scipy, opencv, pymavlink, ...)"
+  say "$name: installing $file ($contents)"
   local log; log="$(mktemp)"
-  if ! "$VENV/bin/pip" install --disable-pip-version-check -q -r "$REPO/requirements.txt" >"$log" 2>&1; then
-    die "pip install -r requirements.txt failed (is PyPI reachable?): $(grep -i error "$log" | tail -3)"
+  if ! "$venv/bin/pip" install --disable-pip-version-check -q -r "$requirements" >"$log" 2>&1; then
+    die "pip install -r $file into $venv failed (is PyPI reachable? enough disk free?): $(grep -i error "$log" | tail -3 | cut -c1-300)"
   fi
   rm -f "$log"
-  echo "$want" > "$VENV/.requirements.sha256"
+  echo "$want" > "$venv/.requirements.sha256"
+}
+
+create_venv() {
+  ensure_venv venv "$VENV" "$REPO/requirements.txt" "with Debian's site packages for rospy" \
+    "torch CPU build, numpy, scipy, opencv, pymavlink, ..." --system-site-packages
 }
 
 # The tools venv: ultralytics (and its torch and torchvision) for scripts/export_yolo only. No
 # torchvision on PyPI imports beside the main venv's torch CPU build; the nodes never import it.
 create_yolo_venv() {
-  if [ ! -x "$YOLO_VENV/bin/python" ]; then
-    say "tools venv: creating $YOLO_VENV from /usr/bin/python3 (ultralytics for scripts/export_yolo)"
-    /usr/bin/python3 -m venv "$YOLO_VENV" || die "could not create the tools venv $YOLO_VENV (is python3-venv installed?)"
-  fi
-  local want; want="$(sha < "$REPO/requirements-yolo.txt")"
-  if [ "$(cat "$YOLO_VENV/.requirements.sha256" 2>/dev/null)" = "$want" ]; then
-    say "tools venv: requirements-yolo.txt unchanged"
-    return
-  fi
-  say "tools venv: installing requirements-yolo.txt (torch, torchvision, ultralytics, onnx: about 6 GB)"
-  local log; log="$(mktemp)"
-  if ! "$YOLO_VENV/bin/pip" install --disable-pip-version-check -q -r "$REPO/requirements-yolo.txt" >"$log" 2>&1; then
-    die "pip install -r requirements-yolo.txt into $YOLO_VENV failed (is PyPI reachable? 6 GB of disk free?): $(grep -i error "$log" | tail -2 | cut -c1-300)"
-  fi
-  rm -f "$log"
-  echo "$want" > "$YOLO_VENV/.requirements.sha256"
+  ensure_venv "tools venv" "$YOLO_VENV" "$REPO/requirements-yolo.txt" "ultralytics for scripts/export_yolo" \
+    "torch, torchvision, ultralytics, onnx: about 6 GB"
 }
 
 # True when a real package named $1 (MAVROS's mavros_msgs, ...) is visible outside this workspace.
