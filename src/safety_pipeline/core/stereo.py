@@ -13,8 +13,9 @@ optical frame's +x either way.
    ``[min_range, max_range]``; among those the cost is the row difference, the box size ratio and
    the mean-colour difference (appearance).
 2. :func:`refine_disparity` measures each matched pair's disparity to a fraction of a pixel by
-   normalised cross-correlation of the left box on the right image's rows, then the exact
-   least-squares shift of the colour patches (box centres from two separate detections are too coarse: one pixel of disparity is metres of depth at 10 m); a pair
+   normalised cross-correlation of the left box on the right image's rows, then a 1-D
+   Lucas-Kanade on the colour patches, its fixed point solved in closed form (box centres from
+   two separate detections are too coarse: one pixel of disparity is metres of depth at 10 m); a pair
    whose disparity cannot be measured so, or implies a depth outside the range, is not triangulated.
 3. :func:`triangulate` (``cv2.triangulatePoints``); with the camera pose in the ground frame a
    triangulated point whose height above the ground lies outside ``point_heights`` (people stand
@@ -157,8 +158,9 @@ def refine_disparity(geometry, left, right, box, disparity, search, limits=(0.0,
     ``left``/``right`` are BGR (or mono) images, ``grays`` their grey images when the caller has
     them (:meth:`StereoMatcher.match` converts a pair once for all its boxes). The box (grown to
     MIN_PATCH) is first correlated (``cv2.TM_CCOEFF_NORMED`` on grey) along its rows of the right
-    image, the peak refined by a parabola; then the least-squares shift of the colour patches, right
-    image sampled linearly (:func:`_subpixel_shift`), removes the parabola's pull towards whole pixels. Returns
+    image, the peak refined by a parabola; then the Lucas-Kanade fixed point on the colour patches,
+    right image sampled linearly (:func:`_subpixel_shift`), removes the parabola's pull towards
+    whole pixels. Returns
     ``(disparity, score)``; ``disparity`` is NaN (not measurable: the pair is not triangulated) when the patch or the
     search window leaves the image, the patch is flat, the peak lies on the window's edge or
     scores below MIN_SCORE.
