@@ -51,3 +51,4 @@ prediction_max_std: 0.5       # m, cap of the position std that widens the path 
 person_radius: 0.4            # m, body radius around the predicted path (finite, >= 0)
 path_min_speed: 0.5           # m/s; a track seen slower than this, or slower than prediction_sigma standard deviations of its velocity, counts as standing where it is; one coasting unseen keeps what it was when last seen (finite, >= 0)
 standing_memory: 60.0         # s a standing person found at the target (the descent aborted) stays an obstacle where found after the track is lost; 0: not kept (finite, >= 0)
+trail_memory: 60.0            # s the trail of a person seen walking (person_radius around each position) stays out of the choice of targets, while a candidate is left off the trails: people come back the way they went, out of the camera's view (joggers on a loop, a footpath); 0: no trails (finite, >= 0)

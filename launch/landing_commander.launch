@@ -27,6 +27,7 @@
   <arg name="land_speed" default="" doc="m/s, AUTO.LAND's descent speed (PX4 MPC_LAND_SPEED), for the expected touchdown (predict); empty: the config's value"/>
   <arg name="touchdown_margin" default="" doc="s after the expected touchdown a predicted path must keep clear of the target (predict); empty: the config's value"/>
   <arg name="path_min_speed" default="" doc="m/s below which (or below prediction_sigma velocity stds) a track counts as standing (predict); empty: the config's value"/>
+  <arg name="trail_memory" default="" doc="s the trail of a person seen walking stays out of the choice of targets while a candidate is left off the trails (predict); 0: no trails; empty: the config's value, 60"/>
   <arg name="tracks" default="/people_tracker/tracks" doc="input safety_pipeline/Tracks (predict)"/>
   <arg name="map" default="/projected_map" doc="input OccupancyGrid"/>
   <arg name="mavros" default="/mavros" doc="MAVROS namespace"/>
@@ -60,6 +61,7 @@
     <param name="land_speed" value="$(arg land_speed)" if="$(eval arg('land_speed') != '')"/>
     <param name="touchdown_margin" value="$(arg touchdown_margin)" if="$(eval arg('touchdown_margin') != '')"/>
     <param name="path_min_speed" value="$(arg path_min_speed)" if="$(eval arg('path_min_speed') != '')"/>
+    <param name="trail_memory" value="$(arg trail_memory)" if="$(eval arg('trail_memory') != '')"/>
     <remap from="projected_map" to="$(arg map)"/>
     <remap from="tracks" to="$(arg tracks)"/>
     <remap from="mavros/state" to="$(arg mavros)/state"/>

@@ -43,6 +43,7 @@
   <arg name="octomap_resolution" default="" doc="m, voxel edge and grid cell; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
+  <arg name="trail_memory" default="" doc="s the trail of a person seen walking stays out of the choice of targets while a candidate is left off the trails (predict); 0: no trails; empty: the config's value, 60"/>
   <arg name="octomap_memory_confirmation" default="" doc="occupancy a map node reaches before it is kept out of view (0.9: three scans); empty: the config's value"/>
   <arg name="octomap_footprint_height" default="" doc="m: a ground cell counts as looked at only when the column up to this height above it is in the image (a standing person there in view whole); empty: the config's value, 1.8"/>
   <arg name="octomap_max_range" default="" doc="m from the camera; farther points are ignored; empty: the config's value"/>
@@ -139,6 +140,7 @@
     <arg name="safety_mode" value="$(arg safety_mode)"/>
     <arg name="selection" value="$(arg selection)"/>
     <arg name="selection_margin" value="$(arg selection_margin)"/>
+    <arg name="trail_memory" value="$(arg trail_memory)"/>
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>
     <arg name="map_timeout" value="$(arg map_timeout)"/>
     <arg name="engage_on_offboard" value="$(arg engage_on_offboard)"/>

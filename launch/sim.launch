@@ -25,6 +25,7 @@
   <arg name="selection_margin" default="" doc="m beyond safety_dist new targets must be free; empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>
+  <arg name="trail_memory" default="" doc="s the trail of a person seen walking stays out of the choice of targets while a candidate is left off the trails (predict); 0: no trails; empty: the config's value, 60"/>
   <arg name="octomap_memory_confirmation" default="" doc="occupancy a map node reaches before it is kept out of view (0.9: three scans); empty: the config's value"/>
   <arg name="octomap_footprint_height" default="" doc="m: a ground cell counts as looked at only when the column up to this height above it is in the image (a standing person there in view whole); empty: the config's value, 1.8"/>
   <arg name="detector_threads" default="" doc="the detector's CPU threads; empty: the config's value"/>
@@ -73,6 +74,7 @@
     <arg name="selection_margin" value="$(arg selection_margin)"/>
     <arg name="octomap_lifetime" value="$(arg octomap_lifetime)"/>
     <arg name="octomap_memory" value="$(arg octomap_memory)"/>
+    <arg name="trail_memory" value="$(arg trail_memory)"/>
     <arg name="octomap_memory_confirmation" value="$(arg octomap_memory_confirmation)"/>
     <arg name="octomap_footprint_height" value="$(arg octomap_footprint_height)"/>
     <arg name="detector_threads" value="$(arg detector_threads)"/>

@@ -4,7 +4,8 @@ one (predict true, prediction_horizon 3 s). A walker 5 m west of home heads east
 straight at the free cells nearest home; the map holds only its present cell (what the temporal
 octomap shows). The predictive commander must keep its targets safety_dist away from the
 walker's predicted path (published on ~predicted), the paper's picks a target on it; stale,
-malformed and foreign-frame tracks are not used."""
+malformed and foreign-frame tracks are not used; where a second walker went, the predictive one
+keeps its targets off the trail after that walker's track is gone."""
 import unittest
 
 import numpy as np
@@ -23,6 +24,9 @@ META = GridMeta(1.0, -20.0, -20.0, "map")
 WALKER = np.array([-5.0, 0.5, 1.5, 0.0])    # x, y, vx, vy
 HORIZON, SAFETY = 3.0, 2.0
 COVARIANCE = np.diag([0.01, 0.01, 0.01, 0.01])
+# The second walker: seen at x = -6, -4, ..., 10 on y = -3 (2 m a map, 10 m/s), then gone.
+TRAIL_Y, TRAIL_STEPS = -3.0, 9
+TRAIL = np.column_stack([-8.0 + 2.0 * np.arange(1, TRAIL_STEPS + 1), np.full(TRAIL_STEPS, TRAIL_Y)])
 
 
 def path_distance(x, y):
@@ -47,7 +51,7 @@ class TestPredict(unittest.TestCase):
         cls.grid = np.zeros((40, 40), np.int8)
         row, col = META.world_to_cell(*WALKER[:2])
         cls.grid[row, col] = 100
-        cls.tracks = "good"
+        cls.tracks, cls.trail_step = "good", 0
         cls.timer = rospy.Timer(rospy.Duration(0.2), cls.publish)
         # Both commanders up (targets flowing) and the predictive one subscribed to the tracks.
         wait_for(lambda: all(cls.targets.values()) and cls.tracks_pub.get_num_connections() > 0, 30.0,
@@ -59,14 +63,20 @@ class TestPredict(unittest.TestCase):
     @classmethod
     def publish(cls, _event):
         now = rospy.Time.now()
-        state, frame = WALKER[None], "map"
-        if cls.tracks == "nan":
+        ids, state, frame = [7], WALKER[None], "map"
+        if cls.tracks == "trail":
+            ids, state = [7, 9], np.vstack([WALKER, [*TRAIL[cls.trail_step], 10.0, 0.0]])
+            cls.trail_step += 1
+            if cls.trail_step == TRAIL_STEPS:
+                cls.tracks = "good"
+        elif cls.tracks == "nan":
             state = np.array([[np.nan, 0.5, 1.5, 0.0]])
         elif cls.tracks == "foreign":
             frame = "elsewhere"
         if cls.tracks != "none":
             header = Header(stamp=now, frame_id=frame)
-            cls.tracks_pub.publish(conversions.tracks_to_msg([7], state, COVARIANCE[None], [20], [0.0], header))
+            cls.tracks_pub.publish(conversions.tracks_to_msg(ids, state, [COVARIANCE] * len(ids), [20] * len(ids),
+                                                             [0.0] * len(ids), header))
             rospy.sleep(0.05)     # paced: the tracks reach the commander before the map
         cls.map_pub.publish(conversions.array_to_grid(cls.grid, META, stamp=now))
 
@@ -113,6 +123,19 @@ class TestPredict(unittest.TestCase):
 
     def test_tracks_in_another_frame_are_dropped(self):
         self.check_prediction_not_used("foreign", "tracks are in frame 'elsewhere'")
+
+    def test_where_a_person_walked_stays_out_of_the_choice(self):
+        # Named to run last: the trail stays out of the choice for trail_memory (60 s).
+        type(self).trail_step, type(self).tracks = 0, "trail"
+        wait_for(lambda: type(self).tracks == "good", 10.0, "the second walker's walk")
+        start = rospy.get_time() + 0.5      # the second walker's track gone, its trail kept
+        for target in self.latest("predictive", start):
+            self.assertGreater(np.min(np.hypot(*(TRAIL - [target.x, target.y]).T)), SAFETY,
+                               f"target ({target.x}, {target.y}) lies near the trail")
+        mask = np.array(self.predicted[-1].data).reshape(40, 40)
+        for x, y in TRAIL:
+            self.assertEqual(mask[META.world_to_cell(x, y)], 50, f"trail cell at ({x}, {y})")
+        self.assertEqual(mask[META.world_to_cell(0.0, TRAIL_Y - 2.0)], 0)                # beside it
 
 
 if __name__ == "__main__":

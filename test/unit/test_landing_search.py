@@ -273,6 +273,26 @@ def test_predicted_cells_block_the_choice_but_not_the_descents_recheck():
     np.testing.assert_array_equal(result.obstacles, plain.obstacles)
 
 
+def test_avoided_cells_are_kept_out_while_a_candidate_is_left_off_them_and_ignored_after():
+    grid = np.zeros((60, 60), np.int8)
+    trail = np.zeros_like(grid, bool)
+    trail[28:33, :] = True                       # a walker's trail across the whole map, along x
+    search = landing.LandingSearch(landing.SearchConfig(safety_dist=2.0))
+    on_trail = (7.625, 7.625)
+    result = search.update(grid, 0.25, 0.0, 0.0, *on_trail, avoided=trail)
+    assert result.avoided and not result.is_free(*on_trail)
+    assert np.min(np.abs(result.targets[:, 1] - 7.625)) > 2.0   # no target within 2 m of the trail
+    # trails everywhere but on the cells a predicted path blocks: no candidate off both, so the
+    # trails are ignored and the predicted cells still hold
+    everywhere = np.ones_like(grid, bool)
+    predicted = np.zeros_like(grid, bool)
+    predicted[:, 45:50] = True                   # x 11.25-12.5 m
+    fallback = search.update(grid, 0.25, 0.0, 0.0, *on_trail, predicted=predicted, avoided=everywhere)
+    assert not fallback.avoided and fallback.is_free(*on_trail)
+    assert np.min(np.abs(fallback.targets[:, 0] - 11.875)) > 2.0
+    assert set(fallback.timings) == set(result.timings)
+
+
 def test_dynamic_stride_search_samples_a_lattice():
     grid = np.zeros((200, 200), np.int8)
     search = landing.LandingSearch(landing.SearchConfig(dynamic_stride=True, stride_coef=0.05, target_proc_time=20.0))

@@ -9,7 +9,7 @@ from std_msgs.msg import Header
 
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import in_image
-from safety_pipeline.core.prediction import StandingSpots, WalkingRule, moving, path_cells, paths_reach, paths_reaching, predicted_cells
+from safety_pipeline.core.prediction import Sightings, WalkingRule, moving, path_cells, paths_reach, paths_reaching, predicted_cells, trail_cells
 from safety_pipeline.core.tracking import Tracker, TrackerConfig, clean_points
 from safety_pipeline.sim.camera import StereoCamera, optical_pose, vehicle_pose
 from safety_pipeline.sim.scenario import load_scenario
@@ -494,16 +494,29 @@ def test_border_flags_must_match_the_points_and_merge_with_them():
 
 
 def test_standing_spots_are_kept_for_their_memory_after_the_sighting():
-    spots = StandingSpots(memory=60.0)
+    spots = Sightings(memory=60.0)
     spots.add(10.0, [[3.0, 4.0]])
     spots.add(40.0, [[-1.0, 2.0], [5.0, 5.0]])
     assert spots.at(5.0).shape == (0, 2)                       # none sighted yet
     np.testing.assert_allclose(spots.at(69.0), [[3.0, 4.0], [-1.0, 2.0], [5.0, 5.0]])
     np.testing.assert_allclose(spots.at(71.0), [[-1.0, 2.0], [5.0, 5.0]])   # the first is 61 s old
     assert spots.at(101.0).shape == (0, 2)
-    forgetful = StandingSpots(memory=0.0)
+    forgetful = Sightings(memory=0.0)
     forgetful.add(10.0, [[3.0, 4.0]])
     assert forgetful.at(10.0).shape == (0, 2)
+
+
+def test_trail_cells_widen_each_sampled_position_by_the_body_radius():
+    points = np.array([[1.1, 1.1], [3.1, 1.1], [30.0, 30.0]])      # the last lies off the grid
+    mask = trail_cells(points, 0.4, (20, 20), 0.2, 0.0, 0.0)
+    rows, cols = np.nonzero(mask)
+    centres = np.column_stack([(cols + 0.5) * 0.2, (rows + 0.5) * 0.2])
+    held = np.floor(points[:2] / 0.2) * 0.2 + 0.1                   # centres of the cells holding the points
+    nearest = np.min(np.hypot(*(centres[:, None] - held[None]).transpose(2, 0, 1)), axis=1)
+    assert np.all(nearest <= 0.4 + 1e-9)                              # within the radius of a holding cell
+    assert mask[5, 3] and mask[5, 17] and not mask[5, 10]             # two discs 2 m apart, a gap between
+    assert mask.sum() == 2 * 13                                       # a disc of radius 2 cells: 13 cells
+    assert not trail_cells(np.zeros((0, 2)), 0.4, (20, 20), 0.2, 0.0, 0.0).any()
 
 
 def test_a_walker_coasting_out_of_view_keeps_walking_and_a_noisy_standing_track_keeps_standing():

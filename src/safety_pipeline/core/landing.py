@@ -35,7 +35,7 @@ resolution, extent, cell count or position lies outside :class:`GridLimits`, bef
 """
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -338,6 +338,7 @@ class SearchResult:
     distances: np.ndarray
     clearances: np.ndarray
     timings: dict = field(default_factory=dict)
+    avoided: bool = False        # the search kept its ``avoided`` cells out (LandingSearch.update)
 
     resolution: float = 1.0
     origin_x: float = 0.0
@@ -387,17 +388,31 @@ class LandingSearch:
         self.stride_controller = (StrideController(config.stride_coef, config.target_proc_time,
                                                    config.minimum_stride) if config.dynamic_stride else None)
 
-    def update(self, grid, resolution, origin_x, origin_y, ref_x, ref_y, predicted=None):
+    def update(self, grid, resolution, origin_x, origin_y, ref_x, ref_y, predicted=None, avoided=None):
         """``predicted``: optional bool (h, w) of cells people are predicted to reach. They block the
         choice of targets (free, candidates, clearance) but are no obstacles of the descent's
         re-check (``unobstructed``): a predicted path sweeps metres ahead of a walker, and in a
-        crossing stream it reached every target during the descent (every descent aborted)."""
+        crossing stream it reached every target during the descent (every descent aborted).
+        ``avoided``: optional bool (h, w) of cells blocked in the same way only while a candidate is
+        left off them (people's trails); where none is, the search ignores them
+        (``SearchResult.avoided`` False; its timings add up both searches)."""
+        if avoided is None or not np.any(avoided):
+            return self._search(grid, resolution, origin_x, origin_y, ref_x, ref_y, predicted)
+        blocked = np.asarray(avoided, bool) if predicted is None else np.asarray(predicted, bool) | avoided
+        first = self._search(grid, resolution, origin_x, origin_y, ref_x, ref_y, blocked)
+        if len(first.targets):
+            return replace(first, avoided=True)
+        result = self._search(grid, resolution, origin_x, origin_y, ref_x, ref_y, predicted)
+        result.timings = {key: value + first.timings[key] for key, value in result.timings.items()}
+        return result
+
+    def _search(self, grid, resolution, origin_x, origin_y, ref_x, ref_y, blocked):
         cfg = self.config
         grid = np.asarray(grid)
         t0 = time.perf_counter()
         passable = passable_mask(grid, cfg.occupied_threshold, cfg.unknown_is_free)
-        if predicted is not None:
-            passable &= ~np.asarray(predicted, bool)
+        if blocked is not None:
+            passable &= ~np.asarray(blocked, bool)
         element = safety_element(cfg.safety_dist, resolution, cfg.safety_mode)
         free = free_cells(passable, element, outside_blocked=True)
         if cfg.selection_margin > 0:

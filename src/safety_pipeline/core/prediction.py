@@ -11,9 +11,11 @@ constant-velocity path widened by its body radius plus ``sigma`` standard deviat
 predicted position (the covariance propagated along the path). :func:`path_cells` marks the cells
 near each moving track's mean path over a time window and :func:`paths_reach` asks whether one
 comes near a point (the landing commander's search and descent check until the expected
-touchdown, seconds beyond what the discs cover). :class:`StandingSpots` remembers where standing
-people were found at a target, after their tracks are lost.
+touchdown, seconds beyond what the discs cover). :class:`Sightings` keeps points for a while:
+where standing people were found at a target after their tracks are lost, and the trails where
+people walked, which :func:`trail_cells` rasterises.
 """
+import cv2
 import numpy as np
 
 CHUNK_CELLS = 1 << 20  # cell-sample distances computed at once by predicted_cells (bounds its memory)
@@ -140,27 +142,47 @@ def path_cells(state, start, end, shape, resolution, origin_x, origin_y, radius)
     return mask
 
 
-class StandingSpots:
-    """Where standing people were found at a landing target, kept ``memory`` s after each sighting.
+class Sightings:
+    """Points sighted at given stamps, each kept ``memory`` s after its sighting (0: none kept).
 
-    A person the detector finds only from low altitude (in a dense crowd, half hidden) is tracked
-    during a descent and lost again once the vehicle climbs back; without this memory the search
-    would choose the same target again and the descent would abort there again and again."""
+    The commander keeps two: where standing people were found at a landing target (a person the
+    detector finds only from low altitude in a dense crowd, half hidden, is tracked during a
+    descent and lost again once the vehicle climbs back; without this memory the search would
+    choose the same target again and the descent would abort there again and again), and the
+    trails of the people seen walking (people come back the way they went)."""
 
     def __init__(self, memory):
         self.memory = memory
-        self._spots = np.zeros((0, 3))   # stamp, x, y
+        self._points = np.zeros((0, 3))   # stamp, x, y
 
     def add(self, stamp, points):
-        """Sightings at ``stamp`` (s) of people standing at ``points`` (n, 2)."""
+        """Sightings at ``stamp`` (s) of ``points`` (n, 2)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if self.memory > 0 and len(points):
-            self._spots = np.vstack([self._spots, np.column_stack([np.full(len(points), stamp), points])])
+            self._points = np.vstack([self._points, np.column_stack([np.full(len(points), stamp), points])])
 
     def at(self, stamp):
-        """(n, 2) the spots sighted within ``memory`` s before ``stamp``; older ones are dropped."""
-        self._spots = self._spots[self._spots[:, 0] >= stamp - self.memory]
-        return self._spots[self._spots[:, 0] <= stamp, 1:]
+        """(n, 2) the points sighted within ``memory`` s before ``stamp``; older ones are dropped."""
+        self._points = self._points[self._points[:, 0] >= stamp - self.memory]
+        return self._points[self._points[:, 0] <= stamp, 1:]
+
+
+def trail_cells(points, radius, shape, resolution, origin_x, origin_y):
+    """bool (h, w) grid of the cells within ``radius`` of the cells that hold ``points`` (n, 2):
+    a trail of positions sampled along people's walks, widened by their body radius (to within half
+    a cell). Points outside the grid mark nothing. Grid convention of
+    :mod:`safety_pipeline.conversions` (row = y, column = x)."""
+    height, width = shape
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    cols = np.floor((points[:, 0] - origin_x) / resolution)
+    rows = np.floor((points[:, 1] - origin_y) / resolution)
+    inside = (cols >= 0) & (cols < width) & (rows >= 0) & (rows < height)
+    mask = np.zeros((height, width), np.uint8)
+    mask[rows[inside].astype(int), cols[inside].astype(int)] = 1
+    reach = int(radius / resolution)
+    offsets = np.arange(-reach, reach + 1)
+    disc = (offsets[:, None] ** 2 + offsets[None] ** 2 <= (radius / resolution) ** 2).astype(np.uint8)
+    return cv2.dilate(mask, disc).astype(bool)
 
 
 def _segments(state, start, end):

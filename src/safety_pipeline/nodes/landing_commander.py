@@ -37,6 +37,7 @@ NumpyGrid = numpy_msg(OccupancyGrid)
 # serialising the marker stays a few ms on large maps.
 MARKER_CANDIDATES = 5000
 LOG_PERIOD = 5.0   # s between two error lines of the same kind
+TRAIL = 50         # value of a trail cell in ~predicted (a predicted one is 100)
 
 
 AUTHORS_NO_EFFECT = {
@@ -144,6 +145,10 @@ PARAMS = (
           "was when last seen", group=PREDICTION, **NONNEG),
     Param("standing_memory", 60.0, float, "s a standing person found at the target (the descent aborted) stays an "
           "obstacle where found after the track is lost; 0: not kept", group=PREDICTION, **NONNEG),
+    Param("trail_memory", 60.0, float, "s the trail of a person seen walking (`person_radius` around each position) "
+          "stays out of the choice of targets, while a candidate is left off the trails: people come back the way "
+          "they went, out of the camera's view (joggers on a loop, a footpath); 0: no trails", group=PREDICTION,
+          **NONNEG),
 )
 
 
@@ -193,7 +198,8 @@ class LandingCommander:
         self.prediction_sigma = p.prediction_sigma
         self.prediction_max_std = p.prediction_max_std
         self.person_radius = p.person_radius
-        self.standing_spots = prediction.StandingSpots(p.standing_memory)
+        self.standing_spots = prediction.Sightings(p.standing_memory)
+        self.trails = prediction.Sightings(p.trail_memory)
         self.walking_rule = prediction.WalkingRule(p.path_min_speed, p.prediction_sigma)
         self.map_timeout = fsm_config.map_timeout
         self.tracks_msg = None
@@ -298,9 +304,13 @@ class LandingCommander:
         # For the mean paths until touchdown only the tracks that walk keep their velocity
         # (extrapolated over seconds, noise reads as a walk); the discs keep every track's.
         last_seen = np.array([t.last_seen for t in msg.tracks], dtype=float)
-        walking = self.walking_rule(ids, state, covariance, np.where(np.isfinite(last_seen), last_seen, np.inf))
+        last_seen = np.where(np.isfinite(last_seen), last_seen, np.inf)
+        walking = self.walking_rule(ids, state, covariance, last_seen)
         self.tracks_msg = (msg.header.stamp, arrays, walking)
         stamp = msg.header.stamp.to_sec()
+        walks_in_view = (last_seen <= 0.0) & (np.hypot(walking[:, 2], walking[:, 3]) > 0.0)
+        with self.lock:
+            self.trails.add(stamp, walking[walks_in_view, :2])
         radius = self.search_config.safety_dist
 
         def paths_reach(point, start, end):
@@ -350,6 +360,13 @@ class LandingCommander:
         touchdown = self.fsm.touchdown_in(self.fsm.config.approach_altitude)
         return mask | prediction.path_cells(walking, lead, lead + touchdown, shape, meta.resolution, *origin,
                                             radius=self.person_radius)
+
+    def trail_cells(self, shape, meta, origin, stamp):
+        """bool mask of the cells within ``person_radius`` of where people were seen walking in the
+        last ``trail_memory`` s."""
+        with self.lock:
+            points = self.trails.at(stamp.to_sec())
+        return prediction.trail_cells(points, self.person_radius, shape, meta.resolution, *origin)
 
     def on_engage(self, _request):
         with self.lock:
@@ -413,15 +430,21 @@ class LandingCommander:
         except conversions.ConversionError as error:
             self.log(f"dropped map on {self.map_sub.resolved_name}: {error}")
             return
-        cells = None
+        cells = trails = None
         if self.predict:
             cells = self.predicted(grid.shape, meta, (origin_x, origin_y), msg.header.stamp)
-            mask = np.where(cells, np.int8(100), np.int8(0))
+            trails = self.trail_cells(grid.shape, meta, (origin_x, origin_y), msg.header.stamp)
+            mask = np.where(cells, np.int8(100), np.where(trails, np.int8(TRAIL), np.int8(0)))
             self.predicted_pub.publish(NumpyGrid(header=msg.header, info=msg.info, data=mask.ravel().view(_NumpyData)))
         t1 = time.perf_counter()
         pose = self.current_pose()
         ref = self.home if self.land_to_base or pose is None else pose[0][:2]
-        result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells)
+        result = self.search.update(grid, meta.resolution, origin_x, origin_y, *ref, predicted=cells, avoided=trails)
+        if result.avoided:
+            cells = cells | trails
+        elif trails is not None and trails.any():
+            rospy.loginfo_throttle(LOG_PERIOD, "landing_commander: every candidate lies on a trail of the last %.0f s "
+                                   "(~trail_memory): trails not avoided" % self.trails.memory)
         if pose is not None:
             far = sum(not self.fsm.within_reach(target, pose[0]) for target in result.targets)
             if far:
