@@ -517,6 +517,7 @@ def test_trail_cells_widen_each_sampled_position_by_the_body_radius():
     assert mask[5, 3] and mask[5, 17] and not mask[5, 10]             # two discs 2 m apart, a gap between
     assert mask.sum() == 2 * 13                                       # a disc of radius 2 cells: 13 cells
     assert not trail_cells(np.zeros((0, 2)), 0.4, (20, 20), 0.2, 0.0, 0.0).any()
+    assert trail_cells(points, 0.4, (0, 0), 0.2, 0.0, 0.0).shape == (0, 0)    # an empty map (none observed yet)
 
 
 def test_a_walker_coasting_out_of_view_keeps_walking_and_a_noisy_standing_track_keeps_standing():

@@ -174,6 +174,8 @@ def trail_cells(points, radius, shape, resolution, origin_x, origin_y):
     :mod:`safety_pipeline.conversions` (row = y, column = x)."""
     height, width = shape
     points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not (height and width and len(points)):
+        return np.zeros((height, width), bool)
     cols = np.floor((points[:, 0] - origin_x) / resolution)
     rows = np.floor((points[:, 1] - origin_y) / resolution)
     inside = (cols >= 0) & (cols < width) & (rows >= 0) & (rows < height)
