@@ -21,3 +21,4 @@ max_points: 500000            # a cloud with more points, or a width or height a
 max_stamp_lead: 1.0           # s; a cloud stamped further ahead of now is refused (>= 0 s and < ~lifetime (a cloud stamped further ahead would read as a clock jumping back))
 max_stamp_age: 10.0           # s; a cloud stamped further behind now is refused; under use_sim_time these are simulated seconds, so a simulation run much faster than real time ages a delayed cloud as fast, and may need more (> 0 s)
 frame_id: map                 # map frame (a frame name)
+camera_convention: optical    # convention of the camera_info frame the footprint is cast from: optical (z forward, x right, y down) or body (a camera link, x forward, y left, z up), as the point cloud generator's (one of optical, body)

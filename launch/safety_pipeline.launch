@@ -127,11 +127,13 @@
     <arg name="max_z" value="$(eval ground_z + 3.0)"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="camera_info" value="$(arg left_info)"/>
+    <arg name="camera_convention" value="$(arg camera_convention)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(eval landing_commander is True and method == 'predict')" file="$(find safety_pipeline)/launch/people_tracker.launch">
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="camera_info" value="$(arg left_info)"/>
+    <arg name="camera_convention" value="$(arg camera_convention)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(arg landing_commander)" file="$(find safety_pipeline)/launch/landing_commander.launch">

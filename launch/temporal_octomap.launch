@@ -16,6 +16,7 @@
   <arg name="max_publish_rate" default="" doc="Hz, at most this often on insertion; empty: the config's value"/>
   <arg name="frame_id" default="" doc="map frame; empty: the config's value"/>
   <arg name="max_points" default="" doc="a cloud with more points (or rows) is refused; empty: the config's value"/>
+  <arg name="camera_convention" default="" doc="optical (z forward, x right, y down) | body (a camera link, x forward, y left, z up): the convention of the camera_info frame; empty: the config's value"/>
   <arg name="cloud" default="/PointCloud" doc="input PointCloud2 (float32 x, y, z), in the camera frame"/>
   <arg name="camera_info" default="/stereo/left/camera_info" doc="camera_info of the camera that saw the cloud"/>
   <arg name="projected_map" default="/projected_map"/>
@@ -38,6 +39,7 @@
     <param name="max_publish_rate" value="$(arg max_publish_rate)" if="$(eval arg('max_publish_rate') != '')"/>
     <param name="frame_id" value="$(arg frame_id)" if="$(eval arg('frame_id') != '')"/>
     <param name="max_points" value="$(arg max_points)" if="$(eval arg('max_points') != '')"/>
+    <param name="camera_convention" value="$(arg camera_convention)" if="$(eval arg('camera_convention') != '')"/>
     <remap from="PointCloud" to="$(arg cloud)"/>
     <remap from="stereo/left/camera_info" to="$(arg camera_info)"/>
     <remap from="projected_map" to="$(arg projected_map)"/>

@@ -95,6 +95,17 @@ struct CameraModel {
   unsigned width = 0, height = 0;
 };
 
+// The convention of the frame a camera's images (and camera_info) are stamped in: optical
+// (REP 103: z forward, x right, y down) or body (a camera link: x forward, y left, z up).
+enum class CameraConvention { kOptical, kBody };
+
+// "optical" or "body"; throws std::invalid_argument naming ~camera_convention otherwise.
+CameraConvention cameraConvention(const std::string& name);
+
+// The pose of the camera's optical frame, given the pose of its frame of `convention` (the
+// two share their origin).
+octomath::Pose6D opticalPose(const octomath::Pose6D& frame_in_map, CameraConvention convention);
+
 struct ScanStats {
   unsigned used = 0;          // finite points within max_range, inserted
   unsigned invalid = 0;       // NaN / inf

@@ -95,6 +95,21 @@ TemporalOctomap::TemporalOctomap(const TemporalOctomapConfig& config)
   map_.resolution = config.resolution;
 }
 
+CameraConvention cameraConvention(const std::string& name) {
+  if (name == "optical") return CameraConvention::kOptical;
+  if (name == "body") return CameraConvention::kBody;
+  throw std::invalid_argument("parameter ~camera_convention = '" + name +
+                              "' is out of range: must be one of optical, body (the convention of the frame of the "
+                              "images and camera_info)");
+}
+
+octomath::Pose6D opticalPose(const octomath::Pose6D& frame_in_map, CameraConvention convention) {
+  if (convention == CameraConvention::kOptical) return frame_in_map;
+  // body x = optical z, body y = -optical x, body z = -optical y: roll -90 degrees, yaw -90 degrees
+  static const octomath::Pose6D optical_in_body(octomath::Vector3(0, 0, 0), octomath::Quaternion(0.5, -0.5, 0.5, -0.5));
+  return frame_in_map * optical_in_body;
+}
+
 octomap::KeySet TemporalOctomap::footprint(const CameraModel& camera, const octomath::Pose6D& camera_in_map) const {
   octomap::KeySet cells;
   const point3d centre = camera_in_map.trans();

@@ -117,6 +117,10 @@ const std::vector<ParamSpec>& parameterTable() {
        "simulation run much faster than real time ages a delayed cloud as fast, and may need more",
        "> 0 s", {}, ""},
       {"frame_id", "string", 0, "map", "map frame", "a frame name", {}, ""},
+      {"camera_convention", "string", 0, "optical",
+       "convention of the camera_info frame the footprint is cast from: `optical` (z forward, x right, y down) or "
+       "`body` (a camera link, x forward, y left, z up), as the point cloud generator's", "one of optical, body",
+       {}, ""},
   };
   return table;
 }
@@ -318,6 +322,7 @@ class TemporalOctomapNode {
     map_frame_ = params_.text("frame_id");
     if (!map_frame_.empty() && map_frame_[0] == '/') map_frame_.erase(0, 1);  // tf2 frames have no leading slash
     if (map_frame_.empty()) throw std::invalid_argument("parameter ~frame_id = '' is out of range: must be a frame name");
+    camera_convention_ = cameraConvention(params_.text("camera_convention"));
     // The authors' octomap_server names without an equivalent here.
     params_.ignore("latch", "projected_map is always latched, so a late subscriber gets the current map");
     params_.ignore("color_factor", "the markers are coloured by remaining lifetime");
@@ -520,7 +525,7 @@ class TemporalOctomapNode {
     const std::string& frame = camera_frame_.empty() ? cloud_header.frame_id : camera_frame_;
     try {
       const auto camera_in_map = buffer_.lookupTransform(map_frame_, frame, cloud_header.stamp);
-      return octomap_.footprint(*camera_, poseFromTransform(camera_in_map.transform));
+      return octomap_.footprint(*camera_, opticalPose(poseFromTransform(camera_in_map.transform), camera_convention_));
     } catch (const tf2::TransformException& error) {
       ROS_WARN_THROTTLE(kLogPeriod, "temporal_octomap: footprint not marked: %s", error.what());
       return octomap::KeySet();
@@ -608,6 +613,7 @@ class TemporalOctomapNode {
   uint64_t max_points_ = 0;
   ros::Duration transform_timeout_;
   std::string map_frame_;
+  CameraConvention camera_convention_ = CameraConvention::kOptical;  // set by readConfig, so declared before octomap_
   TemporalOctomap octomap_;
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;

@@ -247,6 +247,33 @@ TEST(TemporalOctomap, FootprintOfANadirCameraIsTheImageRectangleOnTheGround) {
   expectExtent(octomap, cells, 0.25, 19.75, 12.75, 27.25);
 }
 
+TEST(TemporalOctomap, OpticalPoseTurnsTheBodyAxesIntoTheOpticalOnes) {
+  const octomath::Pose6D identity;
+  const octomath::Pose6D optical = opticalPose(identity, CameraConvention::kBody);
+  const auto expectNear = [](const point3d& a, const point3d& b) { EXPECT_LT((a - b).norm(), 1e-6) << a << " vs " << b; };
+  expectNear(optical.rot().rotate(point3d(0, 0, 1)), point3d(1, 0, 0));   // optical z forward = body x
+  expectNear(optical.rot().rotate(point3d(1, 0, 0)), point3d(0, -1, 0));  // optical x right = body -y
+  expectNear(optical.rot().rotate(point3d(0, 1, 0)), point3d(0, 0, -1));  // optical y down = body -z
+  const octomath::Pose6D camera = nadirCamera(1, 2, 3);
+  expectNear(opticalPose(camera, CameraConvention::kOptical).rot().rotate(point3d(0, 0, 1)), point3d(0, 0, -1));
+  EXPECT_EQ(cameraConvention("body"), CameraConvention::kBody);
+  EXPECT_EQ(cameraConvention("optical"), CameraConvention::kOptical);
+  EXPECT_THROW(cameraConvention("Body"), std::invalid_argument);
+}
+
+TEST(TemporalOctomap, FootprintOfANadirCameraLinkOfBodyConventionIsItsImageOnTheGround) {
+  TemporalOctomap octomap(testConfig());
+  // A camera link (x forward) pitched 90 degrees down: the image's rows run along map -x and its
+  // columns along map -y, so 640 x 480 px at f = 320 px from 10 m is 15 m in x by 20 m in y.
+  const double half = std::sqrt(0.5);
+  const octomath::Pose6D link(octomath::Vector3(10, 20, 10), octomath::Quaternion(half, 0, half, 0));
+  const octomap::KeySet cells = octomap.footprint(vga(), opticalPose(link, CameraConvention::kBody));
+  EXPECT_EQ(cells.size(), 30u * 40u);
+  expectExtent(octomap, cells, 2.75, 17.25, 10.25, 29.75);
+  // Read as an optical frame, the same pose looks at the horizon: no ground under the vehicle.
+  EXPECT_EQ(octomap.footprint(vga(), link).count(octomap.tree().coordToKey(point3d(10.25, 20.25, testConfig().ground_z))), 0u);
+}
+
 TEST(TemporalOctomap, FootprintLeavesOutTheBorderBandWhereAPersonWouldBeCut) {
   TemporalOctomapConfig config = testConfig();
   config.footprint_height = 1.8;

@@ -244,7 +244,8 @@ class TestTemporalOctomap(OctomapDriver, unittest.TestCase):
         cases = (("_lifetime:=-1.0", "parameter ~lifetime = -1 is out of range"),
                  ("_sensor_model/hit:=0.3", "parameter ~sensor_model/hit = 0.3 is out of range"),
                  ("_publish_rate:=0.0", "parameter ~publish_rate = 0 is out of range"),
-                 ("_resolution:=fine", "parameter ~resolution must be of type double"))
+                 ("_resolution:=fine", "parameter ~resolution must be of type double"),
+                 ("_camera_convention:=Body", "parameter ~camera_convention = 'Body' is out of range"))
         for index, (argument, expected) in enumerate(cases):  # a name each: the parameters stay set
             result = subprocess.run(["rosrun", "safety_pipeline", "temporal_octomap", f"__name:=bad_octomap_{index}",
                                      argument], capture_output=True, text=True, timeout=30)

@@ -20,6 +20,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from safety_pipeline import conversions
 from safety_pipeline.core.geometry import in_image, transform
 from safety_pipeline.core.stamps import stamp_problem
+from safety_pipeline.core.stereo import CONVENTIONS, frame_from_optical
 from safety_pipeline.core.tracking import Tracker, TrackerConfig
 from safety_pipeline.msg import Tracks
 from safety_pipeline.nodes.callbacks import ThrottledLog, guarded
@@ -47,6 +48,9 @@ PARAMS = (
           "no walking speed", **POSITIVE),
     Param("frame_id", "map", str, "frame of the tracks (the clouds are transformed into it)", lambda v: len(v) > 0,
           "a non-empty frame name"),
+    Param("camera_convention", "optical", str, "convention of the camera_info frame the view is computed from: "
+          "`optical` (z forward, x right, y down) or `body` (a camera link, x forward, y left, z up), as the point "
+          "cloud generator's", lambda v: v in CONVENTIONS, "one of " + ", ".join(CONVENTIONS)),
     Param("tf_timeout", 0.1, float, "s to wait for the cloud's transform", lambda v: v >= 0, ">= 0"),
     Param("view_margin", 2.0, float, "m (at the point's depth) inside the image border: the band where detections "
           "count with `border_noise`; a track counts as in view 2 x this inside (see below)", lambda v: v >= 0,
@@ -70,6 +74,7 @@ class PeopleTracker:
             max_velocity_std=p.max_velocity_std, max_coast=p.max_coast, border_noise=p.border_noise)
         self.frame_id = p.frame_id
         self.tf_timeout = p.tf_timeout
+        self.T_frame_optical = frame_from_optical(p.camera_convention)
         self.view_margin = p.view_margin
         self.max_points = p.max_points
         self.max_stamp_lead = p.max_stamp_lead
@@ -167,7 +172,7 @@ class PeopleTracker:
         except conversions.ConversionError as error:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: {error}: tracks not seen for max_age die even out of view")
             return None
-        return functools.partial(in_image, T_map_camera=T, P=np.reshape(info.P, (3, 4)), width=info.width,
+        return functools.partial(in_image, T_map_camera=T @ self.T_frame_optical, P=np.reshape(info.P, (3, 4)), width=info.width,
                                  height=info.height)
 
     @staticmethod
