@@ -52,8 +52,10 @@ class TestTemporalOctomapSimTime(OctomapDriver, unittest.TestCase):
         wall_start = time.monotonic()
         self.maps.wait_for(lambda g: cell(g, -2.0, 3.0) == 100, what="map with the person")
 
-        self.clock.set(last + 0.8 * LIFETIME)  # 8 simulated seconds later: fading
+        # Cleared before the clock moves: the one map of the new time (the clock then stands still,
+        # so the timer fires no other) must not be cleared away.
         self.maps.clear()
+        self.clock.set(last + 0.8 * LIFETIME)  # 8 simulated seconds later: fading
         grid = self.maps.wait_for(lambda g: g.header.stamp.to_sec() >= last + 0.8 * LIFETIME, what="map at the new time")
         self.assertEqual(cell(grid, -2.0, 3.0), 100)
         self.assertEqual(cell(grid, 0.0, 0.0), 0)
@@ -64,8 +66,8 @@ class TestTemporalOctomapSimTime(OctomapDriver, unittest.TestCase):
         self.assertAlmostEqual(red, 0.2, delta=0.05)
         self.assertAlmostEqual(blue, 0.8, delta=0.05)
 
-        self.clock.set(last + LIFETIME + 0.5)  # past the lifetime: the person and the ground expire
         self.maps.clear()
+        self.clock.set(last + LIFETIME + 0.5)  # past the lifetime: the person and the ground expire
         grid = self.maps.wait_for(lambda g: g.header.stamp.to_sec() >= last + LIFETIME + 0.5, what="map after expiry")
         self.assertEqual(cell(grid, -2.0, 3.0), -1)
         self.assertEqual(cell(grid, 0.0, 0.0), -1)

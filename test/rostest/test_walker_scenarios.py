@@ -1,11 +1,10 @@
 #!/usr/bin/env python3
-"""One whole mission on each of the walker scenarios joggers and busy_plaza, each launched by run_scenarios' run_mission (mission.launch, its own ROS master
+"""One whole mission on each of the walker scenarios joggers, busy_plaza, converging and
+stand_then_walk, each launched by run_scenarios' run_mission (mission.launch, its own ROS master
 and UDP ports, sim time), with the commander that avoids the people's predicted paths
 (``predict: true``, whatever mission.launch's default): the vehicle lands, touchdown at least the
 safety radius from everyone, within the scenario's max_duration (<= 120 s of sim time), and the
-camera saw the scenario's people (the mission exercised the pipeline). converging and
-stand_then_walk are not here: under load prediction does not yet avoid their walkers every time
-(docs/results.md: Under load), so they are measured with run_scenarios, not asserted.
+camera saw the scenario's people (the mission exercised the pipeline).
 """
 import tempfile
 import unittest
@@ -42,6 +41,12 @@ class WalkerScenarios(unittest.TestCase):
 
     def test_busy_plaza(self):
         self.assertEqual(self.fly("busy_plaza")["people"], 40)
+
+    def test_converging(self):
+        self.fly("converging")
+
+    def test_stand_then_walk(self):
+        self.fly("stand_then_walk")
 
 if __name__ == "__main__":
     rostest.rosrun("safety_pipeline", "walker_scenarios", WalkerScenarios)
