@@ -23,6 +23,7 @@ import functools
 import json
 import math
 import os
+import random
 import shutil
 import signal
 import socket
@@ -142,10 +143,39 @@ def seeded_scenario(scenario, seed, folder):
     return out
 
 
+# Ports handed out by free_port in this process, never handed out twice.
+_given_ports, _given_ports_lock = set(), threading.Lock()
+
+
+def _ephemeral_range():
+    """(low, high) of the kernel's ephemeral ports, where every node's XML-RPC server binds."""
+    try:
+        low, high = map(int, Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split())
+        return low, high
+    except (OSError, ValueError):
+        return 32768, 60999
+
+
 def free_port(kind=socket.SOCK_STREAM):
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A port free now, below the ephemeral range and not handed out before: a port of that range,
+    free when chosen, may be taken by another mission's node before the master or the bridge binds
+    it (roslaunch then fails with 'port ... is already in use')."""
+    low = min(_ephemeral_range()[0], 65536)
+    first = min(10000, low // 2)
+    rng = random.Random()
+    for _ in range(1000):
+        port = rng.randrange(first, low)
+        with _given_ports_lock:
+            if port in _given_ports:
+                continue
+            with socket.socket(socket.AF_INET, kind) as s:
+                try:
+                    s.bind(("127.0.0.1", port))
+                except OSError:
+                    continue
+            _given_ports.add(port)
+            return port
+    raise RuntimeError(f"no free port in [{first}, {low}) after 1000 tries")
 
 
 def _stop(process, folder, grace=20.0):
