@@ -10,7 +10,7 @@ from safety_pipeline.tools import run_scenarios as rs
 
 @pytest.mark.parametrize("kind", [socket.SOCK_STREAM, socket.SOCK_DGRAM])
 def test_ports_are_free_distinct_and_below_the_ephemeral_range(kind):
-    low, _ = rs._ephemeral_range()
+    low = rs.ephemeral_low()
     ports = [rs.free_port(kind) for _ in range(200)]
     assert len(set(ports)) == len(ports)
     assert all(port < low for port in ports)
@@ -20,7 +20,7 @@ def test_ports_are_free_distinct_and_below_the_ephemeral_range(kind):
 
 
 def test_a_taken_port_is_not_handed_out():
-    low, _ = rs._ephemeral_range()
+    low = rs.ephemeral_low()
     held = []
     try:
         for port in range(min(10000, low // 2), min(10000, low // 2) + 2000):

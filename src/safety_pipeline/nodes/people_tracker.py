@@ -172,8 +172,8 @@ class PeopleTracker:
         except conversions.ConversionError as error:
             rospy.logwarn_throttle(LOG_PERIOD, f"people_tracker: {error}: tracks not seen for max_age die even out of view")
             return None
-        return functools.partial(in_image, T_map_camera=T @ self.T_frame_optical, P=np.reshape(info.P, (3, 4)), width=info.width,
-                                 height=info.height)
+        return functools.partial(in_image, T_map_camera=T @ self.T_frame_optical, P=np.reshape(info.P, (3, 4)),
+                                 width=info.width, height=info.height)
 
     @staticmethod
     def markers(header, tracks):

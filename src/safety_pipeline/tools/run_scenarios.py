@@ -147,20 +147,19 @@ def seeded_scenario(scenario, seed, folder):
 _given_ports, _given_ports_lock = set(), threading.Lock()
 
 
-def _ephemeral_range():
-    """(low, high) of the kernel's ephemeral ports, where every node's XML-RPC server binds."""
+def ephemeral_low():
+    """The lowest of the kernel's ephemeral ports, where every node's XML-RPC server binds."""
     try:
-        low, high = map(int, Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split())
-        return low, high
-    except (OSError, ValueError):
-        return 32768, 60999
+        return int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 32768
 
 
 def free_port(kind=socket.SOCK_STREAM):
     """A port free now, below the ephemeral range and not handed out before: a port of that range,
     free when chosen, may be taken by another mission's node before the master or the bridge binds
     it (roslaunch then fails with 'port ... is already in use')."""
-    low = min(_ephemeral_range()[0], 65536)
+    low = ephemeral_low()
     first = min(10000, low // 2)
     rng = random.Random()
     for _ in range(1000):
