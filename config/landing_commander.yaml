@@ -5,7 +5,7 @@ safety_radius: 2.0            # m, safety radius around every occupied (and unkn
 safety_mode: kernel           # kernel (the paper's square mean kernel) or clearance (Euclidean disc) (one of kernel, clearance)
 occupied_threshold: 50        # grid value from which a cell is occupied (in 1..100)
 unknown_is_free: false        # unknown cells count as free (unsafe); the border band is never a candidate
-selection: nearest            # nearest or score (distance weighed against clearance) (one of nearest, score)
+selection: nearest            # nearest or score (distance weighed against clearance; the node alone defaults to the paper's nearest cell, safety_pipeline.launch sets score with method predict) (one of nearest, score)
 max_targets: 20               # targets published, best first (>= 1)
 score_clearance_weight: 2.0   # m of extra flight per m of clearance below the goal (selection: score) (finite, >= 0)
 score_clearance_goal: 4.0     # m of clearance that costs nothing; also the cap of published clearances (in (0, 50] m)

@@ -9,7 +9,7 @@
   <arg name="safety_mode" default="kernel" doc="the commander's safety element, also the evaluator's ground truth: kernel (square) | clearance (disc)"/>
   <arg name="approach_altitude" default="" doc="m, the commander's approach height; empty: the config's value"/>
   <arg name="map_timeout" default="" doc="s without a map before the commander holds; empty: the config's value"/>
-  <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: the config's value"/>
+  <arg name="selection" default="" doc="the commander's target selection: nearest | score; empty: score with prediction, nearest (the paper's rule) with the paper's method"/>
   <arg name="selection_margin" default="" doc="m beyond safety_dist the commander's new targets must be free (hysteresis); empty: the config's value"/>
   <arg name="octomap_lifetime" default="" doc="s a map node in the camera's view lives without a new observation; empty: the config's value"/>
   <arg name="octomap_memory" default="" doc="s a map node out of view is kept (&gt;= octomap_lifetime; 0: the whole flight; empty: the config's value, 120 s or octomap_lifetime if longer)"/>

@@ -53,7 +53,7 @@
   <arg name="method" default="predict" doc="predict: people_tracker runs and the commander avoids the people's predicted paths (recommended) | paper: the paper's commander (reproduction mode)"/>
   <arg name="safety_dist" default="2.0" doc="m, safety radius around every occupied and unknown cell"/>
   <arg name="safety_mode" default="kernel" doc="kernel (the paper's square) | clearance (disc)"/>
-  <arg name="selection" default="" doc="nearest | score (distance weighed against clearance); empty: the config's value"/>
+  <arg name="selection" default="" doc="nearest | score (distance weighed against clearance); empty: score with method predict, nearest (the paper's rule) with method paper"/>
   <arg name="selection_margin" default="" doc="m beyond safety_dist a new target must be free; empty: the config's value"/>
   <arg name="approach_altitude" default="" doc="m, local z of the approach; empty: the config's value"/>
   <arg name="map_timeout" default="" doc="s without a fresh map: hold, never descend; empty: the config's value"/>
@@ -140,7 +140,7 @@
     <arg name="predict" value="$(eval method == 'predict')"/>
     <arg name="safety_dist" value="$(arg safety_dist)"/>
     <arg name="safety_mode" value="$(arg safety_mode)"/>
-    <arg name="selection" value="$(arg selection)"/>
+    <arg name="selection" value="$(eval arg('selection') or ('score' if method == 'predict' else 'nearest'))"/>
     <arg name="selection_margin" value="$(arg selection_margin)"/>
     <arg name="trail_memory" value="$(arg trail_memory)"/>
     <arg name="approach_altitude" value="$(arg approach_altitude)"/>

@@ -76,7 +76,17 @@ def test_rviz_launch_adds_rviz_and_takes_the_pipeline_args():
 ])
 def test_every_launch_with_the_commander_runs_prediction_by_default(launch, args):
     assert "/people_tracker" in nodes(launch, *args)
-    assert params(launch, *args)["/landing_commander/predict"] is True
+    dumped = params(launch, *args)
+    assert dumped["/landing_commander/predict"] is True
+    assert dumped["/landing_commander/selection"] == "score"
+
+
+@pytest.mark.parametrize("args, selection", [
+    (("method:=paper",), "nearest"), (("method:=paper", "selection:=score"), "score"),
+    (("selection:=nearest",), "nearest"),
+])
+def test_the_paper_method_selects_the_nearest_cell_and_an_explicit_selection_wins(args, selection):
+    assert params("safety_pipeline.launch", *args)["/landing_commander/selection"] == selection
 
 
 @pytest.mark.parametrize("predict", [False, True])
@@ -84,3 +94,4 @@ def test_mission_launch_predict_starts_the_tracker_and_tells_the_commander(predi
     arg = f"predict:={str(predict).lower()}"
     assert ("/people_tracker" in nodes("mission.launch", arg)) == predict
     assert params("mission.launch", arg)["/landing_commander/predict"] is predict
+    assert params("mission.launch", arg)["/landing_commander/selection"] == ("score" if predict else "nearest")

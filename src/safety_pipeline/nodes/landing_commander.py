@@ -62,7 +62,8 @@ PARAMS = (
           "in 1..100", group=SEARCH),
     Param("unknown_is_free", False, bool, "unknown cells count as free (unsafe); the border band is never a candidate",
           group=SEARCH),
-    Param("selection", "nearest", str, "`nearest` or `score` (distance weighed against clearance)",
+    Param("selection", "nearest", str, "`nearest` or `score` (distance weighed against clearance; the node alone "
+          "defaults to the paper's nearest cell, safety_pipeline.launch sets score with method predict)",
           lambda v: v in landing.SELECTIONS, "one of " + ", ".join(landing.SELECTIONS), group=SEARCH),
     Param("max_targets", 20, int, "targets published, best first", lambda v: v >= 1, ">= 1", group=SEARCH),
     Param("score_clearance_weight", 2.0, float, "m of extra flight per m of clearance below the goal "
