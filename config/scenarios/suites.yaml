@@ -47,7 +47,7 @@ suites:
   all: [sp0, sp1_dense, sp2, dense_walkers, short_survey, intruder_approach, intruder_descent, no_people,
         no_safe_spot]
   # Walking crowds and intruders: the paper's commander against prediction (run_scenarios --suite walkers
-  # --compare predict).
+  # --compare paper).
   walkers: [dense_walkers, crossing_crowd, dense_stream, intruder_approach, intruder_descent, intruder_late,
             footpath, joggers, busy_plaza, converging, stand_then_walk]
   faults: [fault_map_stops, fault_link_cut, fault_detector_killed, fault_slow_camera, no_people]
