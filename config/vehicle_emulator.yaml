@@ -18,4 +18,5 @@ stream_min_duration: 1.0      # s of stream before OFFBOARD is accepted (a finit
 land_detect_time: 1.0         # s on the ground and still -> landed (a finite number > 0)
 disarm_delay: 2.0             # s landed -> auto-disarm (COM_DISARM_LAND) (a finite number > 0)
 tilt: true                    # roll/pitch from the acceleration (false: the vehicle stays level)
+attitude_time_constant: 0.15  # s, first-order lag of roll/pitch behind the acceleration (about 1 / MC_ROLL_P); 0: none (in [0, 10] s)
 signing_key: ''               # MAVLink 2 signing of its link, as mavros_bridge's; empty: off

@@ -139,6 +139,41 @@ class TestSimWorld(unittest.TestCase):
         after = conversions.image_to_array(left.next())  # rendered after the bad pose: still the good one
         self.assertLess(np.abs(after.astype(int) - moved).mean(), 10.0)
 
+    def test_vehicle_pose_of_a_repeated_stamp_is_not_rendered(self):
+        # tf2 keeps the first transform of a stamp: an image rendered from a second pose of that
+        # stamp would show a camera other than the one tf gives at the image's stamp.
+        left = Collector("/stereo/left/image_raw", Image)
+        publisher = rospy.Publisher("/mavros/local_position/pose", PoseStamped, queue_size=10)
+
+        def pose_at(x, stamp):
+            pose = PoseStamped()
+            pose.header.frame_id, pose.header.stamp = "map", stamp
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, 10.0, 20.0
+            pose.pose.orientation.w = 1.0
+            return pose
+
+        def image_stamped(stamp):
+            deadline = rospy.get_time() + 20.0
+            while rospy.get_time() < deadline:
+                image = left.next()
+                if image.header.stamp == stamp:
+                    return conversions.image_to_array(image)
+            self.fail(f"no image stamped {stamp.to_sec():.3f}")
+
+        stamp = rospy.Time.now() - rospy.Duration(0.025)
+        publisher.publish(pose_at(40.0, stamp))
+        first = image_stamped(stamp)
+        publisher.publish(pose_at(-40.0, stamp))
+        rospy.sleep(0.5)
+        left.drain()
+        for _ in range(3):
+            self.assertLess(np.abs(image_stamped(stamp).astype(int) - first).mean(), 1.0,
+                            "a second pose of the same stamp was rendered")
+        later = rospy.Time.now() - rospy.Duration(0.025)
+        publisher.publish(pose_at(-40.0, later))
+        self.assertGreater(np.abs(image_stamped(later).astype(int) - first).mean(), 10.0,
+                           "a pose of a new stamp was not rendered")
+
     def test_malformed_world_stops_the_node_naming_file_and_element(self):
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "bad.yaml"

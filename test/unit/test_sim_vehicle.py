@@ -1,6 +1,7 @@
 """The vehicle emulator's core on a controlled clock: PX4 mode encoding, the OFFBOARD stream
 check, stream loss -> AUTO.LOITER, kinematic limits, AUTO.TAKEOFF, AUTO.LAND, land detector and
 auto-disarm."""
+import dataclasses
 import math
 
 import numpy as np
@@ -165,9 +166,35 @@ def test_climb_rate_limit_and_yaw_rate_limit():
 
 def test_tilt_follows_acceleration():
     vehicle, clock = airborne()
-    run(vehicle, clock, 0.2, (30.0, 0.0, -5.0))  # accelerating north with yaw 0: nose down
+    run(vehicle, clock, 1.0, (30.0, 0.0, -5.0))  # accelerating north with yaw 0: nose down
     assert vehicle.pitch == pytest.approx(-math.atan(vehicle.config.max_accel_xy / 9.81), abs=0.02)
     assert abs(vehicle.roll) < 1e-6
+
+
+def cruise_pitches(attitude_time_constant):
+    """Pitch (deg) at every step of 8 s cruising north at 3 m/s behind a carrot setpoint that
+    moves every third step (a 17 Hz stream on 50 Hz steps), after 5 s of settling."""
+    vehicle, clock = airborne()
+    vehicle.config = dataclasses.replace(vehicle.config, attitude_time_constant=attitude_time_constant)
+    carrot, pitches = vehicle.position.copy(), []
+    for i in range(int(13.0 / DT)):
+        clock.now += DT
+        if i % 3 == 0:
+            carrot = carrot + np.array([3.0 * 3 * DT, 0.0, 0.0])
+        vehicle.set_position_target(clock.now, carrot, 0.0)
+        vehicle.step(clock.now)
+        pitches.append(math.degrees(vehicle.pitch))
+    assert vehicle.velocity[0] == pytest.approx(3.0, abs=0.1)
+    return np.array(pitches[int(5.0 / DT):])
+
+
+def test_attitude_lags_the_acceleration_bursts_of_a_stepping_setpoint():
+    # The kinematics reach the carrot's speed in bursts at the acceleration limit; a tilt that
+    # followed them at once would swing the camera by a whole limit tilt from one step to the next.
+    assert np.abs(np.diff(cruise_pitches(0.0))).max() > 20.0
+    pitches = cruise_pitches(VehicleConfig().attitude_time_constant)
+    assert np.abs(np.diff(pitches)).max() < 3.0
+    assert np.abs(pitches).max() < 3.0
 
 
 # ---- take-off, landing ---------------------------------------------------------------------

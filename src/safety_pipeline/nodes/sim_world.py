@@ -182,9 +182,14 @@ class SimWorld:
             rospy.logerr_throttle(5.0, f"sim_world: ignored vehicle pose on {self.pose_sub.resolved_name}: "
                                        f"{problem} ({self.bad_poses} ignored so far)")
             return
+        stamp = msg.header.stamp if not msg.header.stamp.is_zero() else None
         with self.lock:
+            if stamp is not None and stamp == self.pose_stamp:
+                # tf2 keeps the first transform of a stamp (a coarse sim clock gives two poses one):
+                # images rendered from the second would disagree with tf at their stamp
+                return
             self.T_map_base = transform(values[:3], values[3:])
-            self.pose_stamp = msg.header.stamp if not msg.header.stamp.is_zero() else None
+            self.pose_stamp = stamp
 
     def on_walker_goal(self, msg):
         """A walker (by name) sent to a new goal, e.g. an intruder walking onto a landing target; the

@@ -38,6 +38,8 @@ PARAMS = (
     Param("land_detect_time", 1.0, float, "s on the ground and still -> landed", **_POSITIVE),
     Param("disarm_delay", 2.0, float, "s landed -> auto-disarm (COM_DISARM_LAND)", **_POSITIVE),
     Param("tilt", True, bool, "roll/pitch from the acceleration (false: the vehicle stays level)"),
+    Param("attitude_time_constant", 0.15, float, "s, first-order lag of roll/pitch behind the acceleration "
+          "(about 1 / MC_ROLL_P); 0: none", lambda v: 0.0 <= v <= 10.0, "in [0, 10] s"),
     Param("signing_key", "", str, "MAVLink 2 signing of its link, as mavros_bridge's; empty: off"),
 )
 
@@ -52,7 +54,8 @@ class VehicleEmulatorNode:
             max_yaw_rate=math.radians(p.max_yaw_rate_deg), land_speed=p.land_speed,
             takeoff_altitude=p.takeoff_altitude, stream_timeout=p.stream_timeout,
             stream_min_duration=p.stream_min_duration, land_detect_time=p.land_detect_time,
-            disarm_delay=p.disarm_delay, tilt=p.tilt)
+            disarm_delay=p.disarm_delay, tilt=p.tilt,
+            attitude_time_constant=p.attitude_time_constant)
         key = signing_key(p.signing_key)
         try:
             parsed = parse_fcu_url(url)

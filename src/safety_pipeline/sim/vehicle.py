@@ -94,6 +94,8 @@ class VehicleConfig:
     land_detect_time: float = 1.0    # on the ground and still this long -> landed, s
     disarm_delay: float = 2.0        # COM_DISARM_LAND: landed this long -> disarm, s
     tilt: bool = True                # roll/pitch follow the horizontal acceleration
+    attitude_time_constant: float = 0.15  # s, first-order lag of roll/pitch behind the acceleration
+                                          #   (1 / MC_ROLL_P, MC_PITCH_P = 6.5); 0: none
 
 
 _GRAVITY = 9.81
@@ -269,8 +271,12 @@ class Vehicle:
             forward = cos_yaw * self.acceleration[0] + sin_yaw * self.acceleration[1]
             right = -sin_yaw * self.acceleration[0] + cos_yaw * self.acceleration[1]
             vertical = _GRAVITY - self.acceleration[2]
-            self.pitch = math.atan2(-forward, vertical)
-            self.roll = math.atan2(right, math.hypot(forward, vertical))
+            # The attitude loop lags the acceleration: the kinematics change it in bursts of the
+            # acceleration limit, step after step, which no airframe's attitude follows.
+            follow = 1.0 - math.exp(-dt / self.config.attitude_time_constant) \
+                if self.config.attitude_time_constant > 0.0 else 1.0
+            self.pitch += follow * (math.atan2(-forward, vertical) - self.pitch)
+            self.roll += follow * (math.atan2(right, math.hypot(forward, vertical)) - self.roll)
         else:
             self.roll = self.pitch = 0.0
 
