@@ -95,7 +95,7 @@ class VehicleConfig:
     disarm_delay: float = 2.0        # COM_DISARM_LAND: landed this long -> disarm, s
     tilt: bool = True                # roll/pitch follow the horizontal acceleration
     attitude_time_constant: float = 0.15  # s, first-order lag of roll/pitch behind the acceleration
-                                          #   (1 / MC_ROLL_P, MC_PITCH_P = 6.5); 0: none
+                                          #   (about 1 / MC_ROLL_P = 1 / 6.5); 0: none
 
 
 _GRAVITY = 9.81
